@@ -1,0 +1,93 @@
+#pragma once
+// MarkerDetector: the paper's 2D pipeline (section IV) in one object that owns its working memory.
+//
+//   grey image -> local threshold (region mean) -> 3x3 median -> run-length regions with a
+//   containment tree -> topological identification -> geometric ordering and checks -> markers
+//
+// One detector per camera: detect() reuses the buffers of the previous call, so after the first
+// frame of a given size it does not allocate. Not thread-safe; use one instance per thread.
+
+#include <array>
+#include <memory>
+#include <span>
+#include <string_view>
+
+#include "papertrack/markers/codes.hpp"
+#include "papertrack/markers/marker_geometry.hpp"
+#include "papertrack/markers/sheet_layout.hpp"
+#include "papertrack/vision/image.hpp"
+
+namespace papertrack::vision {
+
+using markers::Face;
+using markers::MarkerCode;
+using markers::Point2;
+
+struct ThresholdParams {
+  /// Half size r of the (2r+1) x (2r+1) mean window, pixels. 0 picks max(width, height) / 40
+  /// (at least 8): the window must span about two marker units of the largest marker so that the
+  /// inside of a bar still sees its dark border.
+  int radius_px = 0;
+  /// A pixel is light when I > mean + offset (grey levels). A positive offset turns flat areas,
+  /// whatever their level, dark instead of into noise.
+  double offset = 8.0;
+};
+
+struct DetectorParams {
+  ThresholdParams threshold;
+  bool median = true;             // 3x3 median on the binary image
+  int min_marker_area_px = 150;   // A's area, filled, below which a candidate is ignored
+  double min_contrast = 16.0;     // grey levels between the mean of A and of its bars
+  double max_dot_residual = 0.45;  // marker units: a dot further from its predicted place fails
+};
+
+struct DetectedDot {
+  int bar = 0;    // i, 0..3
+  int index = 0;  // j, 0..n_i-1
+  Point2 center_px;
+};
+
+inline constexpr int kMaxDotsPerMarker = markers::kBarCount * markers::kMaxDotsPerBar;
+
+struct DetectedMarker {
+  int id = 0;
+  MarkerCode code;
+  Face face = Face::kFront;
+  Point2 center_px;
+  std::array<Point2, markers::kBarCount> bars_px{};
+  std::array<DetectedDot, kMaxDotsPerMarker> dot_storage{};
+  int dot_count = 0;
+  /// 1 for a marker whose dots sit exactly where its geometry predicts, falling towards 0 as the
+  /// RMS dot residual approaches DetectorParams::max_dot_residual.
+  double quality = 0.0;
+
+  std::span<const DetectedDot> dots() const { return {dot_storage.data(), std::size_t(dot_count)}; }
+};
+
+/// Milliseconds per pipeline stage of the last detect() call.
+struct StageTimes {
+  double threshold_ms = 0, median_ms = 0, regions_ms = 0, identify_ms = 0, total_ms = 0;
+};
+
+class MarkerDetector {
+ public:
+  explicit MarkerDetector(DetectorParams params = {});
+  ~MarkerDetector();
+  MarkerDetector(MarkerDetector&&) noexcept;
+  MarkerDetector& operator=(MarkerDetector&&) noexcept;
+
+  /// Detects every complete marker in the image. The span stays valid until the next call.
+  /// Throws std::invalid_argument on an empty view.
+  std::span<const DetectedMarker> detect(const GreyImageView& image);
+
+  const StageTimes& last_times() const;
+  const DetectorParams& params() const;
+  /// Bytes of working memory held (buffers sized by the largest frame seen).
+  std::size_t working_memory_bytes() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace papertrack::vision

@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# Installs everything papertrack needs to build, test and run, from Debian's packages only.
+# Idempotent: packages already present are left alone; safe to run on every CI start.
+set -euo pipefail
+
+packages=(
+  build-essential cmake ninja-build ccache pkg-config git
+  clang-format
+  libeigen3-dev
+  libopencv-dev libopencv-contrib-dev
+  libbullet-dev
+  libceres-dev
+  cyclonedds-dev cyclonedds-tools
+  libgtest-dev libgmock-dev libbenchmark-dev
+  libapriltag-dev
+  nlohmann-json3-dev
+  iproute2
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "setup: all ${#packages[@]} packages present"
+  exit 0
+fi
+
+SUDO=""
+[ "$(id -u)" -eq 0 ] || SUDO="sudo"
+echo "setup: installing ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+echo "setup: done"

@@ -1,0 +1,33 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Test support: synthetic images with exact ground truth, shared by the unit tests.
+file(GLOB support_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
+if(support_sources)
+  add_library(papertrack_test_support STATIC ${support_sources})
+  target_compile_options(papertrack_test_support PRIVATE ${PAPERTRACK_WARNINGS})
+  set(scope PUBLIC)
+else()
+  add_library(papertrack_test_support INTERFACE)
+  set(scope INTERFACE)
+endif()
+target_include_directories(papertrack_test_support ${scope} ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(papertrack_test_support ${scope} papertrack_all GTest::gtest)
+
+# One executable per tests/unit/test_*.cpp, every test labelled "unit".
+file(GLOB unit_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/test_*.cpp)
+foreach(src ${unit_tests})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_compile_options(${name} PRIVATE ${PAPERTRACK_WARNINGS})
+  target_link_libraries(${name} PRIVATE papertrack_test_support GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    PAPERTRACK_BINARY_DIR="${PROJECT_BINARY_DIR}" PAPERTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST PROPERTIES LABELS unit)
+endforeach()
+
+# Tests of whole programs (command lines, files, exit codes).
+file(GLOB tool_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tools/*.cmake)
+foreach(script ${tool_tests})
+  include(${script})
+endforeach()
