@@ -1,3 +1,6 @@
 papertrack_library(vision
-  SOURCES src/marker_detector.cpp
+  SOURCES src/local_threshold.cpp src/median_filter.cpp src/region_graph.cpp
+          src/marker_detector.cpp
   DEPS papertrack::markers)
+# The hot loops are the product: optimise them fully even in RelWithDebInfo builds.
+target_compile_options(papertrack_vision PRIVATE $<$<NOT:$<CONFIG:Debug>>:-O3>)

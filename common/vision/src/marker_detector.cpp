@@ -1,0 +1,386 @@
+#include "papertrack/vision/marker_detector.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+
+#include "papertrack/vision/local_threshold.hpp"
+#include "papertrack/vision/median_filter.hpp"
+#include "papertrack/vision/region_graph.hpp"
+
+namespace papertrack::vision {
+namespace {
+
+using markers::kBarCount;
+using Clock = std::chrono::steady_clock;
+
+double ms_since(Clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+struct Vec2 {
+  double x = 0, y = 0;
+  Vec2 operator+(Vec2 o) const { return {x + o.x, y + o.y}; }
+  Vec2 operator-(Vec2 o) const { return {x - o.x, y - o.y}; }
+  Vec2 operator*(double s) const { return {x * s, y * s}; }
+  double dot(Vec2 o) const { return x * o.x + y * o.y; }
+  double cross(Vec2 o) const { return x * o.y - y * o.x; }
+  double norm() const { return std::hypot(x, y); }
+};
+
+Point2 to_point(Vec2 v) { return {v.x, v.y}; }
+
+// Symmetric 2x2 matrix [xx xy; xy yy].
+struct Sym2 {
+  double xx = 0, xy = 0, yy = 0;
+  Sym2 operator+(const Sym2& o) const { return {xx + o.xx, xy + o.xy, yy + o.yy}; }
+  Sym2 operator-(const Sym2& o) const { return {xx - o.xx, xy - o.xy, yy - o.yy}; }
+  Sym2 operator*(double s) const { return {xx * s, xy * s, yy * s}; }
+  double frobenius() const { return std::sqrt(xx * xx + 2 * xy * xy + yy * yy); }
+  static Sym2 outer(Vec2 v) { return {v.x * v.x, v.x * v.y, v.y * v.y}; }
+};
+
+// Largest eigenvalue and its unit eigenvector, plus the smallest eigenvalue.
+struct Eigen2 {
+  double max_value, min_value;
+  Vec2 max_vector;
+};
+Eigen2 eigen(const Sym2& m) {
+  const double mean = 0.5 * (m.xx + m.yy);
+  const double radius = std::hypot(0.5 * (m.xx - m.yy), m.xy);
+  const double angle = 0.5 * std::atan2(2 * m.xy, m.xx - m.yy);
+  return {mean + radius, mean - radius, {std::cos(angle), std::sin(angle)}};
+}
+
+// Zeroth, first and second moments of a set of pixels (pixel-centre coordinates).
+struct Moments {
+  double n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0;
+
+  void add_run(const Run& run, int y) {
+    // Sums over x = x0 .. x1-1 of 1, x and x^2, in closed form.
+    const double a = run.x0, b = run.x1 - 1.0, len = b - a + 1;
+    const double s1 = 0.5 * (a + b) * len;
+    const double s2 = (b * (b + 1) * (2 * b + 1) - (a - 1) * a * (2 * a - 1)) / 6.0;
+    n += len;
+    sx += s1;
+    sy += len * y;
+    sxx += s2;
+    sxy += s1 * y;
+    syy += len * static_cast<double>(y) * y;
+  }
+  void add(const Moments& o) {
+    n += o.n, sx += o.sx, sy += o.sy, sxx += o.sxx, sxy += o.sxy, syy += o.syy;
+  }
+  Vec2 centroid() const { return {sx / n, sy / n}; }
+  Sym2 covariance() const {
+    const Vec2 c = centroid();
+    return {sxx / n - c.x * c.x, sxy / n - c.x * c.y, syy / n - c.y * c.y};
+  }
+};
+
+Moments region_moments(const RegionGraph& graph, std::int32_t id) {
+  Moments m;
+  for (std::uint32_t k = graph.region(id).first_run; k != RegionGraph::kEndOfRuns;
+       k = graph.next_run(k))
+    m.add_run(graph.run(k), graph.run_row(k));
+  return m;
+}
+
+// Mean grey level over a region's own pixels.
+double region_mean_grey(const RegionGraph& graph, std::int32_t id, const GreyImageView& image) {
+  std::uint64_t sum = 0, count = 0;
+  for (std::uint32_t k = graph.region(id).first_run; k != RegionGraph::kEndOfRuns;
+       k = graph.next_run(k)) {
+    const Run run = graph.run(k);
+    const std::uint8_t* row = image.row(graph.run_row(k));
+    for (int x = run.x0; x < run.x1; ++x) sum += row[x];
+    count += run.x1 - run.x0;
+  }
+  return count ? static_cast<double>(sum) / static_cast<double>(count) : 0.0;
+}
+
+// Centroid of a dot weighted by how much of the ink colour each pixel carries, over the dot's
+// bounding box grown by one pixel: sub-pixel where the binary centroid is pixel-quantised.
+// `background` is the surrounding bar's level, `ink` the marker body's. A small dead zone keeps
+// background noise from pulling the centre towards the middle of the box.
+Vec2 weighted_dot_center(const Region& dot, const GreyImageView& image, double background,
+                         double ink, Vec2 fallback) {
+  const double span = ink - background;
+  if (std::abs(span) < 1.0) return fallback;
+  const int x0 = std::max(0, dot.min_x - 1), x1 = std::min(image.width - 1, dot.max_x + 1);
+  const int y0 = std::max(0, dot.min_y - 1), y1 = std::min(image.height - 1, dot.max_y + 1);
+  constexpr double kDeadZone = 0.15;
+  double sw = 0, sx = 0, sy = 0;
+  for (int y = y0; y <= y1; ++y) {
+    const std::uint8_t* row = image.row(y);
+    for (int x = x0; x <= x1; ++x) {
+      const double t = (row[x] - background) / span;
+      const double w = std::clamp((t - kDeadZone) / (1 - kDeadZone), 0.0, 1.0);
+      sw += w;
+      sx += w * x;
+      sy += w * y;
+    }
+  }
+  return sw > 0 ? Vec2{sx / sw, sy / sw} : fallback;
+}
+
+// Position along the bar axis of the marker centre (local y = 8.5) from the four bar centres at
+// local y = 2.5, 6.5, 10.5, 14.5, with a 1D projective map s = (a t + b) / (c t + 1): exact under
+// perspective where the plain midpoint of B1 and B2 is not.
+double projective_center_offset(const std::array<double, kBarCount>& s) {
+  // Least squares on a t + b - c t s = s.
+  double m[3][3] = {}, r[3] = {};
+  for (int i = 0; i < kBarCount; ++i) {
+    const double t = markers::bar_center_units(i).y;
+    const double row[3] = {t, 1.0, -t * s[i]};
+    for (int p = 0; p < 3; ++p) {
+      for (int q = 0; q < 3; ++q) m[p][q] += row[p] * row[q];
+      r[p] += row[p] * s[i];
+    }
+  }
+  // Cramer's rule on the 3x3 normal equations.
+  auto det3 = [](double a[3][3]) {
+    return a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1]) -
+           a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0]) +
+           a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0]);
+  };
+  const double d = det3(m);
+  const double t_c = markers::marker_center_units().y;
+  if (std::abs(d) < 1e-12) return 0.5 * (s[1] + s[2]);
+  double sol[3];
+  for (int k = 0; k < 3; ++k) {
+    double mk[3][3];
+    for (int p = 0; p < 3; ++p)
+      for (int q = 0; q < 3; ++q) mk[p][q] = q == k ? r[p] : m[p][q];
+    sol[k] = det3(mk) / d;
+  }
+  const double denominator = sol[2] * t_c + 1.0;
+  if (std::abs(denominator) < 1e-6) return 0.5 * (s[1] + s[2]);
+  return (sol[0] * t_c + sol[1]) / denominator;
+}
+
+}  // namespace
+
+struct MarkerDetector::Impl {
+  DetectorParams params;
+  LocalThreshold threshold;
+  BitImage binary, filtered;
+  RegionGraph graph;
+  std::vector<DetectedMarker> found;
+  StageTimes times;
+
+  void identify(const GreyImageView& image);
+  bool evaluate(const GreyImageView& image, std::int32_t root,
+                const std::array<std::int32_t, kBarCount>& bars, DetectedMarker& out) const;
+};
+
+// Topology first (cheap, rejects almost everything), then geometry on the survivors.
+void MarkerDetector::Impl::identify(const GreyImageView& image) {
+  found.clear();
+  const auto& regions = graph.regions();
+  for (std::int32_t id = 0; id < static_cast<std::int32_t>(regions.size()); ++id) {
+    const Region& a = regions[id];
+    if (a.child_count != kBarCount || a.touches_border) continue;
+    std::array<std::int32_t, kBarCount> bars{};
+    std::array<int, kBarCount> counts{};
+    bool topology_ok = true;
+    int i = 0;
+    for (std::int32_t b = a.first_child; b != kNoRegion; b = regions[b].next_sibling, ++i) {
+      bars[i] = b;
+      counts[i] = regions[b].child_count;
+      if (counts[i] > markers::kMaxDotsPerBar) topology_ok = false;
+      for (std::int32_t c = regions[b].first_child; topology_ok && c != kNoRegion;
+           c = regions[c].next_sibling)
+        if (regions[c].child_count != 0) topology_ok = false;
+      if (!topology_ok) break;
+    }
+    if (!topology_ok || !markers::id_from_dot_counts(counts)) continue;
+    DetectedMarker marker;
+    if (evaluate(image, id, bars, marker)) found.push_back(marker);
+  }
+}
+
+bool MarkerDetector::Impl::evaluate(const GreyImageView& image, std::int32_t root,
+                                    const std::array<std::int32_t, kBarCount>& bar_ids,
+                                    DetectedMarker& out) const {
+  const Region& a = graph.region(root);
+  const Face face = a.light ? Face::kBack : Face::kFront;
+
+  // Filled moments of each bar (the bar with its dots) and of the whole marker.
+  std::array<Moments, kBarCount> bar_moments;
+  Moments filled = region_moments(graph, root);
+  for (int i = 0; i < kBarCount; ++i) {
+    bar_moments[i] = region_moments(graph, bar_ids[i]);
+    for (std::int32_t c = graph.region(bar_ids[i]).first_child; c != kNoRegion;
+         c = graph.region(c).next_sibling)
+      bar_moments[i].add(region_moments(graph, c));
+    filled.add(bar_moments[i]);
+  }
+  if (filled.n < params.min_marker_area_px) return false;
+
+  // Geometric order: the two bars furthest apart are B0 and B3, B0 the one with fewer dots.
+  std::array<Vec2, kBarCount> centers;
+  for (int i = 0; i < kBarCount; ++i) centers[i] = bar_moments[i].centroid();
+  int end0 = 0, end3 = 1;
+  double widest = -1;
+  for (int p = 0; p < kBarCount; ++p)
+    for (int q = p + 1; q < kBarCount; ++q)
+      if (const double d = (centers[p] - centers[q]).norm(); d > widest) {
+        widest = d, end0 = p, end3 = q;
+      }
+  auto dots_of = [&](int k) { return static_cast<int>(graph.region(bar_ids[k]).child_count); };
+  if (dots_of(end0) == dots_of(end3)) return false;
+  if (dots_of(end0) > dots_of(end3)) std::swap(end0, end3);
+  std::array<int, kBarCount> order{end0, -1, -1, end3};
+  for (int k = 0; k < kBarCount; ++k)
+    if (k != end0 && k != end3) (order[1] < 0 ? order[1] : order[2]) = k;
+  if ((centers[order[2]] - centers[end0]).norm() < (centers[order[1]] - centers[end0]).norm())
+    std::swap(order[1], order[2]);
+  // Printed bars carry non-decreasing dot counts from top to bottom.
+  for (int i = 1; i < kBarCount; ++i)
+    if (dots_of(order[i]) < dots_of(order[i - 1])) return false;
+
+  std::array<Vec2, kBarCount> b;
+  for (int i = 0; i < kBarCount; ++i) b[i] = centers[order[i]];
+
+  // Local affine frame: ey per unit of marker y from the bar centres; ex from the bars' shape, an
+  // 11 x 3 unit rectangle whose covariance is (121/12) ex ex^T + (9/12) ey ey^T.
+  const Vec2 ey = (b[3] - b[0]) * (1.0 / 12.0);
+  const double unit_y = ey.norm();
+  if (unit_y < 0.5) return false;
+  for (int i = 1; i <= 2; ++i)
+    if ((b[i] - (b[0] + ey * (4.0 * i))).norm() > 0.6 * unit_y) return false;
+  Sym2 mean_cov;
+  for (const Moments& m : bar_moments) mean_cov = mean_cov + m.covariance() * 0.25;
+  const Eigen2 residual = eigen(mean_cov - Sym2::outer(ey) * 0.75);
+  if (residual.max_value <= 0 || residual.min_value > 0.3 * residual.max_value) return false;
+  Vec2 ex = residual.max_vector * std::sqrt(residual.max_value * 12.0 / 121.0);
+  const Vec2 v = b[0] - b[3];
+  const Vec2 v_perp{-v.y, v.x};
+  const double side = face == Face::kFront ? 1.0 : -1.0;  // markers.md: -v_perp on the back
+  if (ex.dot(v_perp) * side < 0) ex = ex * -1.0;
+  const double unit_area = std::abs(ex.cross(ey));
+  const double unit = std::sqrt(unit_area);
+  const double aspect = ex.norm() / unit_y;
+  if (aspect < 0.2 || aspect > 5.0) return false;
+  if (std::abs(ex.dot(ey)) > 0.9 * ex.norm() * unit_y) return false;
+
+  // Sizes and shapes against the model.
+  constexpr double kMarkerArea = markers::kMarkerWidthUnits * markers::kMarkerHeightUnits;
+  constexpr double kBarArea = markers::kBarWidthUnits * markers::kBarHeightUnits;
+  const double marker_ratio = filled.n / (kMarkerArea * unit_area);
+  if (marker_ratio < 0.5 || marker_ratio > 1.6) return false;
+  const Sym2 bar_model = Sym2::outer(ex) * (121.0 / 12.0) + Sym2::outer(ey) * 0.75;
+  for (const Moments& m : bar_moments) {
+    const double ratio = m.n / (kBarArea * unit_area);
+    if (ratio < 0.4 || ratio > 1.8) return false;
+    if ((m.covariance() - bar_model).frobenius() > 0.5 * bar_model.frobenius()) return false;
+  }
+
+  // Centre: projective along the bar axis, mean offset across it.
+  const Vec2 axis = ey * (1.0 / unit_y), across{-axis.y, axis.x};
+  std::array<double, kBarCount> along{};
+  double mean_across = 0;
+  for (int i = 0; i < kBarCount; ++i) {
+    along[i] = (b[i] - b[0]).dot(axis);
+    mean_across += 0.25 * (b[i] - b[0]).dot(across);
+  }
+  const Vec2 center = b[0] + axis * projective_center_offset(along) + across * mean_across;
+  if ((filled.centroid() - center).norm() > 0.6 * unit) return false;
+
+  // Contrast between the marker body and its bars, in the direction the face implies.
+  const double body_grey = region_mean_grey(graph, root, image);
+  double bar_grey = 0;
+  for (int i = 0; i < kBarCount; ++i) bar_grey += 0.25 * region_mean_grey(graph, bar_ids[i], image);
+  if ((bar_grey - body_grey) * side < params.min_contrast) return false;
+
+  // Dots: order each bar's dots along v_perp (front) or -v_perp (back), refine their centres and
+  // check each against the place the marker's geometry predicts.
+  out.dot_count = 0;
+  double squared_residuals = 0;
+  for (int i = 0; i < kBarCount; ++i) {
+    const std::int32_t bar = bar_ids[order[i]];
+    const int n = graph.region(bar).child_count;
+    std::array<std::pair<double, std::int32_t>, markers::kMaxDotsPerBar> sorted{};
+    int k = 0;
+    for (std::int32_t c = graph.region(bar).first_child; c != kNoRegion;
+         c = graph.region(c).next_sibling, ++k) {
+      const Region& dot = graph.region(c);
+      const Vec2 dc{dot.centroid_x(), dot.centroid_y()};
+      sorted[k] = {dc.dot(v_perp) * side, c};
+    }
+    // Insertion sort: at most five dots.
+    for (int p = 1; p < n; ++p)
+      for (int q = p; q > 0 && sorted[q].first < sorted[q - 1].first; --q)
+        std::swap(sorted[q], sorted[q - 1]);
+    for (int j = 0; j < n; ++j) {
+      const Region& dot = graph.region(sorted[j].second);
+      const double dot_ratio = dot.area_px / unit_area;
+      if (dot_ratio < 0.15 || dot_ratio > 3.0) return false;
+      const Vec2 binary_center{dot.centroid_x(), dot.centroid_y()};
+      const Vec2 c = weighted_dot_center(dot, image, bar_grey, body_grey, binary_center);
+      const Vec2 predicted = b[i] + ex * (markers::dot_center_units(i, n, j).x - 6.5);
+      const double r = (c - predicted).norm() / unit;
+      if (r > 2 * params.max_dot_residual) return false;
+      squared_residuals += r * r;
+      out.dot_storage[out.dot_count++] = {i, j, to_point(c)};
+    }
+  }
+  const double rms = std::sqrt(squared_residuals / out.dot_count);
+  if (rms > params.max_dot_residual) return false;
+
+  std::array<int, kBarCount> counts{};
+  for (int i = 0; i < kBarCount; ++i) counts[i] = dots_of(order[i]);
+  out.code = MarkerCode{counts};
+  out.id = markers::marker_id(out.code);
+  out.face = face;
+  out.center_px = to_point(center);
+  for (int i = 0; i < kBarCount; ++i) out.bars_px[i] = to_point(b[i]);
+  out.quality = std::clamp(1.0 - rms / params.max_dot_residual, 0.0, 1.0);
+  return true;
+}
+
+MarkerDetector::MarkerDetector(DetectorParams params) : impl_(std::make_unique<Impl>()) {
+  impl_->params = params;
+}
+MarkerDetector::~MarkerDetector() = default;
+MarkerDetector::MarkerDetector(MarkerDetector&&) noexcept = default;
+MarkerDetector& MarkerDetector::operator=(MarkerDetector&&) noexcept = default;
+
+std::span<const DetectedMarker> MarkerDetector::detect(const GreyImageView& image) {
+  if (image.empty()) throw std::invalid_argument("MarkerDetector: empty image");
+  Impl& d = *impl_;
+  const auto start = Clock::now();
+  const int radius = d.params.threshold.radius_px > 0
+                         ? d.params.threshold.radius_px
+                         : auto_threshold_radius(image.width, image.height);
+  d.threshold.apply(image, radius, d.params.threshold.offset, d.binary);
+  const auto t1 = Clock::now();
+  d.times.threshold_ms = std::chrono::duration<double, std::milli>(t1 - start).count();
+  const BitImage* binary = &d.binary;
+  if (d.params.median) {
+    median3x3(d.binary, d.filtered);
+    binary = &d.filtered;
+  }
+  const auto t2 = Clock::now();
+  d.times.median_ms = std::chrono::duration<double, std::milli>(t2 - t1).count();
+  d.graph.build(*binary);
+  const auto t3 = Clock::now();
+  d.times.regions_ms = std::chrono::duration<double, std::milli>(t3 - t2).count();
+  d.identify(image);
+  d.times.identify_ms = ms_since(t3);
+  d.times.total_ms = ms_since(start);
+  return d.found;
+}
+
+const StageTimes& MarkerDetector::last_times() const { return impl_->times; }
+const DetectorParams& MarkerDetector::params() const { return impl_->params; }
+
+std::size_t MarkerDetector::working_memory_bytes() const {
+  const Impl& d = *impl_;
+  return d.threshold.capacity_bytes() + d.binary.capacity_bytes() + d.filtered.capacity_bytes() +
+         d.graph.capacity_bytes() + d.found.capacity() * sizeof(DetectedMarker);
+}
+
+}  // namespace papertrack::vision
