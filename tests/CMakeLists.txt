@@ -12,7 +12,7 @@ else()
   set(scope INTERFACE)
 endif()
 target_include_directories(papertrack_test_support ${scope} ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(papertrack_test_support ${scope} papertrack_all GTest::gtest)
+target_link_libraries(papertrack_test_support ${scope} papertrack_all GTest::gtest ${OpenCV_LIBS})
 
 # One executable per tests/unit/test_*.cpp, every test labelled "unit".
 file(GLOB unit_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/test_*.cpp)
