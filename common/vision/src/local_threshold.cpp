@@ -4,8 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
-#if defined(__SSE2__)
-#include <emmintrin.h>
+#if defined(__x86_64__)
+#include <immintrin.h>
 #endif
 
 #include "simd.hpp"
@@ -23,41 +23,59 @@ void subtract_row(std::uint16_t* sums, const std::uint8_t* row, int width) {
   for (int x = 0; x < width; ++x) sums[x] = static_cast<std::uint16_t>(sums[x] - row[x]);
 }
 
-// prefix[x] = sum of sums[0..x). Four independent chains over the quarters of the row keep the
-// adder busy; the quarter offsets are added afterwards.
-void prefix_sum(const std::uint16_t* sums, int width, std::uint32_t* prefix) {
-  const int q = width / 4;
-  std::uint32_t a = 0, b = 0, c = 0, d = 0;
+// prefix[x] = sum of sums[0..x), the row's running sum.
+void prefix_sum_scalar(const std::uint16_t* sums, int begin, int width, std::uint32_t* prefix) {
+  std::uint32_t total = prefix[begin];
+  for (int i = begin; i < width; ++i) prefix[i + 1] = total += sums[i];
+}
+
+#if defined(__x86_64__) && defined(__GNUC__)
+// Eight lanes at a time: an in-register scan of each block, then the running total of the
+// blocks before it. The total's dependency chain is one add per block, not one per pixel.
+__attribute__((target("avx2"))) void prefix_sum_avx2(const std::uint16_t* sums, int width,
+                                                     std::uint32_t* prefix) {
   prefix[0] = 0;
-  for (int i = 0; i < q; ++i) {
-    a += sums[i];
-    b += sums[i + q];
-    c += sums[i + 2 * q];
-    d += sums[i + 3 * q];
-    prefix[i + 1] = a;
-    prefix[i + q + 1] = b;
-    prefix[i + 2 * q + 1] = c;
-    prefix[i + 3 * q + 1] = d;
+  __m256i carry = _mm256_setzero_si256();
+  const __m256i last = _mm256_set1_epi32(7);
+  int i = 0;
+  for (; i + 8 <= width; i += 8) {
+    __m256i x = _mm256_cvtepu16_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(sums + i)));
+    x = _mm256_add_epi32(x, _mm256_slli_si256(x, 4));
+    x = _mm256_add_epi32(x, _mm256_slli_si256(x, 8));
+    // The upper 128-bit lane still lacks the lower lane's total.
+    const __m256i low_total = _mm256_shuffle_epi32(_mm256_permute2x128_si256(x, x, 0x08), 0xff);
+    x = _mm256_add_epi32(x, low_total);
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(prefix + i + 1), _mm256_add_epi32(x, carry));
+    carry = _mm256_add_epi32(carry, _mm256_permutevar8x32_epi32(x, last));
   }
-  std::uint32_t tail = d;
-  for (int i = 4 * q; i < width; ++i) prefix[i + 1] = tail += sums[i];
-  // Quarters 1..3 (and the tail) still lack the sums of the quarters before them.
-  const std::uint32_t offset1 = a, offset2 = a + b, offset3 = a + b + c;
-  for (int i = q + 1; i <= 2 * q; ++i) prefix[i] += offset1;
-  for (int i = 2 * q + 1; i <= 3 * q; ++i) prefix[i] += offset2;
-  for (int i = 3 * q + 1; i <= width; ++i) prefix[i] += offset3;
+  prefix_sum_scalar(sums, i, width, prefix);
+}
+#endif
+
+void prefix_sum(const std::uint16_t* sums, int width, std::uint32_t* prefix) {
+#if defined(__x86_64__) && defined(__GNUC__)
+  static const bool has_avx2 = __builtin_cpu_supports("avx2");
+  if (has_avx2) return prefix_sum_avx2(sums, width, prefix);
+#endif
+  prefix[0] = 0;
+  prefix_sum_scalar(sums, 0, width, prefix);
 }
 
 // Integer threshold level per pixel: light iff I > level. For integer I, I > m + offset holds
-// exactly when I > floor(m + offset). Truncation after a +256 shift is floor for values > -256.
+// exactly when I > floor(m + offset). Truncation after a +256 shift is floor for values above
+// -256, and every level fits 16 bits because |offset| <= 255 (checked in apply()).
+inline std::int16_t level_of(std::int32_t box, float inverse_count, float offset) {
+  const float v = static_cast<float>(box) * inverse_count + (offset + 256.0f);
+  return static_cast<std::int16_t>(static_cast<std::int32_t>(v) - 256);
+}
+
 PAPERTRACK_HOT_LOOP
 void levels_interior(const std::uint32_t* prefix, int x_begin, int x_end, int r, float inverse_count,
                      float offset, std::int16_t* level) {
-  for (int x = x_begin; x < x_end; ++x) {
-    const float mean = static_cast<float>(prefix[x + r + 1] - prefix[x - r]) * inverse_count;
-    const float v = std::min(std::max(mean + offset + 256.0f, 255.0f), 511.0f);
-    level[x] = static_cast<std::int16_t>(static_cast<int>(v) - 256);
-  }
+  // Signed: box sums stay below 2^24, and int -> float converts in one instruction.
+  for (int x = x_begin; x < x_end; ++x)
+    level[x] = level_of(static_cast<std::int32_t>(prefix[x + r + 1] - prefix[x - r]),
+                        inverse_count, offset);
 }
 
 void levels_border(const std::uint32_t* prefix, int x_begin, int x_end, int r, int width,
@@ -65,10 +83,8 @@ void levels_border(const std::uint32_t* prefix, int x_begin, int x_end, int r, i
                    std::int16_t* level) {
   for (int x = x_begin; x < x_end; ++x) {
     const int lo = std::max(0, x - r), hi = std::min(width, x + r + 1);
-    const float mean =
-        static_cast<float>(prefix[hi] - prefix[lo]) * inverse_count_x[x] * inverse_count_y;
-    const float v = std::min(std::max(mean + offset + 256.0f, 255.0f), 511.0f);
-    level[x] = static_cast<std::int16_t>(static_cast<int>(v) - 256);
+    level[x] = level_of(static_cast<std::int32_t>(prefix[hi] - prefix[lo]),
+                        inverse_count_x[x] * inverse_count_y, offset);
   }
 }
 
@@ -112,6 +128,8 @@ void LocalThreshold::apply(const GreyImageView& image, int r, double offset, Bit
   if (r < 1 || r > kMaxThresholdRadius)
     throw std::invalid_argument("LocalThreshold: radius must be in 1.." +
                                 std::to_string(kMaxThresholdRadius));
+  if (!(std::abs(offset) <= 255.0))
+    throw std::invalid_argument("LocalThreshold: offset must be within +-255 grey levels");
   const int w = image.width, h = image.height;
   out.resize(w, h);
   column_sums_.assign(w, 0);

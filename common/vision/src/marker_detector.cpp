@@ -110,17 +110,23 @@ Vec2 weighted_dot_center(const Region& dot, const GreyImageView& image, double b
   if (std::abs(span) < 1.0) return fallback;
   const int x0 = std::max(0, dot.min_x - 1), x1 = std::min(image.width - 1, dot.max_x + 1);
   const int y0 = std::max(0, dot.min_y - 1), y1 = std::min(image.height - 1, dot.max_y + 1);
-  constexpr double kDeadZone = 0.15;
+  constexpr float kDeadZone = 0.15f;
+  // w = clamp((t - dead zone) / (1 - dead zone), 0, 1) with t = (I - background) / span.
+  const float scale = static_cast<float>(1.0 / (span * (1 - kDeadZone)));
+  const float shift = static_cast<float>(-background / (span * (1 - kDeadZone))) -
+                      kDeadZone / (1 - kDeadZone);
   double sw = 0, sx = 0, sy = 0;
   for (int y = y0; y <= y1; ++y) {
     const std::uint8_t* row = image.row(y);
+    float row_w = 0, row_wx = 0;
     for (int x = x0; x <= x1; ++x) {
-      const double t = (row[x] - background) / span;
-      const double w = std::clamp((t - kDeadZone) / (1 - kDeadZone), 0.0, 1.0);
-      sw += w;
-      sx += w * x;
-      sy += w * y;
+      const float w = std::min(std::max(row[x] * scale + shift, 0.0f), 1.0f);
+      row_w += w;
+      row_wx += w * static_cast<float>(x - x0);
     }
+    sw += row_w;
+    sx += row_wx + static_cast<double>(row_w) * x0;
+    sy += static_cast<double>(row_w) * y;
   }
   return sw > 0 ? Vec2{sx / sw, sy / sw} : fallback;
 }
