@@ -1,0 +1,1 @@
+papertrack_library(cli SOURCES src/args.cpp)

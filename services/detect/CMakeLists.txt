@@ -1,0 +1,3 @@
+papertrack_executable(papertrack-detect
+  SOURCES main.cpp detection_json.cpp
+  DEPS papertrack::cli papertrack::vision nlohmann_json::nlohmann_json opencv_imgcodecs)
