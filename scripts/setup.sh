@@ -14,6 +14,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libapriltag-dev
   nlohmann-json3-dev
+  poppler-utils qpdf  # tests check sheet.pdf with pdftoppm and qpdf --check
   iproute2
 )
 

@@ -42,7 +42,9 @@ PlacedMarker place(const MarkerCode& code, int col, int row, Point2 origin_mm, d
 
 }  // namespace
 
-std::string_view to_string(Face face) { return face == Face::kFront ? "front" : "back"; }
+std::string_view to_string(Face face) {
+  return face == Face::kFront ? "front" : "back";
+}
 
 std::optional<SheetSpec> paper_from_name(std::string_view name, SheetSpec base) {
   if (name == "a4") {
@@ -64,6 +66,9 @@ std::optional<SheetSpec> grid_from_name(std::string_view name, SheetSpec base) {
   const auto cr = parse_pair(name);
   if (!cr || cr->first != std::floor(cr->first) || cr->second != std::floor(cr->second))
     return std::nullopt;
+  // Anything beyond int is malformed; SheetLayout::make rejects grids above the code count.
+  constexpr double kMaxCount = 1e6;
+  if (cr->first > kMaxCount || cr->second > kMaxCount) return std::nullopt;
   base.cols = static_cast<int>(cr->first);
   base.rows = static_cast<int>(cr->second);
   return base;
@@ -77,12 +82,14 @@ Point2 PlacedMarker::to_paper_mm(Point2 local_units) const {
 SheetLayout SheetLayout::make(const SheetSpec& spec) {
   if (spec.cols < 1 || spec.rows < 1)
     throw std::invalid_argument("sheet grid must have at least one column and one row");
-  const int cells = spec.cols * spec.rows;
+  const long long cells = static_cast<long long>(spec.cols) * spec.rows;  // no int overflow
   if (cells > kValidCodeCount)
     throw std::invalid_argument("a sheet holds at most " + std::to_string(kValidCodeCount) +
                                 " distinct markers, the grid asks for " + std::to_string(cells));
-  const double fit_x = spec.width_mm / (kMarkerWidthUnits * spec.cols + kMinGapUnits * (spec.cols + 1));
-  const double fit_y = spec.height_mm / (kMarkerHeightUnits * spec.rows + kMinGapUnits * (spec.rows + 1));
+  const double fit_x =
+      spec.width_mm / (kMarkerWidthUnits * spec.cols + kMinGapUnits * (spec.cols + 1));
+  const double fit_y =
+      spec.height_mm / (kMarkerHeightUnits * spec.rows + kMinGapUnits * (spec.rows + 1));
   const double unit = std::floor(std::min(fit_x, fit_y) * 10.0) / 10.0;
   if (unit < 0.5)
     throw std::invalid_argument("paper too small for the grid: marker units below 0.5 mm");
@@ -115,7 +122,8 @@ bool SheetLayout::is_dark(Face face, Point2 p) const {
   const double fc = std::floor((p.x - first_origin_mm_.x) / pitch_mm_.x);
   const double fr = std::floor((p.y - first_origin_mm_.y) / pitch_mm_.y);
   if (fc >= 0 && fr >= 0 && fc < spec_.cols && fr < spec_.rows) {
-    const auto& m = markers_[static_cast<std::size_t>(fr) * spec_.cols + static_cast<std::size_t>(fc)];
+    const auto& m =
+        markers_[static_cast<std::size_t>(fr) * spec_.cols + static_cast<std::size_t>(fc)];
     const double lx = (p.x - m.origin_mm.x) / unit_mm_, ly = (p.y - m.origin_mm.y) / unit_mm_;
     if (lx >= 0 && ly >= 0 && lx < kMarkerWidthUnits && ly < kMarkerHeightUnits) {
       ink = true;  // inside A
@@ -142,7 +150,8 @@ std::string SheetLayout::to_json() const {
   for (const auto& m : markers_) {
     json dots = json::array();
     for (const auto& d : m.dots)
-      dots.push_back({{"bar", d.bar}, {"index", d.index}, {"center_mm", {d.center_mm.x, d.center_mm.y}}});
+      dots.push_back(
+          {{"bar", d.bar}, {"index", d.index}, {"center_mm", {d.center_mm.x, d.center_mm.y}}});
     markers.push_back({{"id", m.id},
                        {"code", m.code.counts},
                        {"center_mm", {m.center_mm.x, m.center_mm.y}},
@@ -171,14 +180,19 @@ SheetLayout SheetLayout::from_json(std::string_view text) {
     const auto& markers = doc.at("markers");
     if (!markers.is_array() || markers.empty())
       throw std::runtime_error("layout.json has no markers");
+    if (spec.cols < 1 || spec.rows < 1 || spec.cols > kValidCodeCount ||
+        spec.rows > kValidCodeCount)
+      throw std::runtime_error("layout.json: bad grid");
     if (static_cast<int>(markers.size()) != spec.cols * spec.rows)
       throw std::runtime_error("layout.json: grid and marker count disagree");
     for (std::size_t k = 0; k < markers.size(); ++k) {
       const auto& jm = markers[k];
       MarkerCode code;
-      for (int i = 0; i < kBarCount; ++i) code.counts[i] = jm.at("code").at(i).get<int>();
+      for (int i = 0; i < kBarCount; ++i)
+        code.counts[i] = jm.at("code").at(i).get<int>();
       if (!is_valid_code(code) || marker_id(code) != jm.at("id").get<int>())
-        throw std::runtime_error("layout.json: marker " + std::to_string(k) + " has an invalid code");
+        throw std::runtime_error("layout.json: marker " + std::to_string(k) +
+                                 " has an invalid code");
       const double w = jm.at("size_mm").at(0).get<double>();
       const double cx = jm.at("center_mm").at(0).get<double>();
       const double cy = jm.at("center_mm").at(1).get<double>();
@@ -191,9 +205,9 @@ SheetLayout SheetLayout::from_json(std::string_view text) {
     const auto& m0 = layout.markers_.front();
     layout.unit_mm_ = m0.width_mm / kMarkerWidthUnits;
     layout.first_origin_mm_ = m0.origin_mm;
-    layout.pitch_mm_ = {spec.cols > 1 ? layout.markers_[1].origin_mm.x - m0.origin_mm.x : spec.width_mm,
-                        spec.rows > 1 ? layout.markers_[spec.cols].origin_mm.y - m0.origin_mm.y
-                                      : spec.height_mm};
+    layout.pitch_mm_ = {
+        spec.cols > 1 ? layout.markers_[1].origin_mm.x - m0.origin_mm.x : spec.width_mm,
+        spec.rows > 1 ? layout.markers_[spec.cols].origin_mm.y - m0.origin_mm.y : spec.height_mm};
     return layout;
   } catch (const json::exception& e) {
     throw std::runtime_error(std::string("layout.json: ") + e.what());
