@@ -1,3 +1,3 @@
 papertrack_executable(papertrack-sheet
   SOURCES main.cpp
-  DEPS papertrack::markers)
+  DEPS papertrack::cli papertrack::markers)

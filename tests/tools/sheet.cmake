@@ -27,8 +27,11 @@ sheet_tool_test(a3_6x10 RC 0 FILES ${sheet_out}/a3 ARGS --out ${sheet_out}/a3 --
                 --dpi 50)
 sheet_tool_test(help RC 0 STDOUT "Usage: papertrack-sheet --out DIR" ARGS --help)
 
-sheet_tool_test(no_arguments RC 2 STDERR "--out DIR is required")
-sheet_tool_test(unknown_flag RC 2 STDERR "unknown argument '--colour'" ARGS --out ${sheet_out}/x
+sheet_tool_test(no_arguments RC 2 STDERR "--out is required")
+sheet_tool_test(positional RC 2 STDERR "unexpected argument 'extra'" ARGS --out ${sheet_out}/x extra)
+sheet_tool_test(dpi_inline_value RC 0 FILES ${sheet_out}/inline ARGS --out=${sheet_out}/inline
+                --dpi=40)
+sheet_tool_test(unknown_flag RC 2 STDERR "unknown option --colour" ARGS --out ${sheet_out}/x
                 --colour red)
 sheet_tool_test(missing_value RC 2 STDERR "--dpi needs a value" ARGS --out ${sheet_out}/x --dpi)
 sheet_tool_test(dpi_zero RC 2 STDERR "--dpi must be in" ARGS --out ${sheet_out}/x --dpi 0)
@@ -36,6 +39,7 @@ sheet_tool_test(dpi_negative RC 2 STDERR "--dpi must be in" ARGS --out ${sheet_o
 sheet_tool_test(dpi_too_high RC 2 STDERR "--dpi must be in" ARGS --out ${sheet_out}/x --dpi 2401)
 sheet_tool_test(dpi_not_a_number RC 2 STDERR "--dpi expects a number" ARGS --out ${sheet_out}/x
                 --dpi 300dpi)
+sheet_tool_test(dpi_nan RC 2 STDERR "--dpi expects a number" ARGS --out ${sheet_out}/x --dpi nan)
 sheet_tool_test(paper_malformed RC 2 STDERR "--paper expects" ARGS --out ${sheet_out}/x
                 --paper a5)
 sheet_tool_test(paper_malformed_size RC 2 STDERR "--paper expects" ARGS --out ${sheet_out}/x
@@ -47,5 +51,5 @@ sheet_tool_test(paper_too_small RC 2 STDERR "paper too small" ARGS --out ${sheet
                 --paper 20x20_mm)
 sheet_tool_test(image_too_large RC 2 STDERR "outside 1..65535" ARGS --out ${sheet_out}/x
                 --paper 10000x10000_mm --dpi 2400)
-sheet_tool_test(unwritable_dir RC 1 STDERR "papertrack-sheet: error: " ARGS --out
+sheet_tool_test(unwritable_dir RC 1 STDERR "cannot create directories" ARGS --out
                 /proc/papertrack_sheet_cannot_exist)

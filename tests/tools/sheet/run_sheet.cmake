@@ -18,11 +18,11 @@ if(EXPECT_STDOUT AND NOT out MATCHES "${EXPECT_STDOUT}")
   message(FATAL_ERROR "stdout does not match '${EXPECT_STDOUT}':\n${out}")
 endif()
 if(NOT EXPECT_RC STREQUAL "0")
-  # An error is one line on stderr, prefixed with the program's name.
+  # An error is one line on stderr, prefixed with the program's name (papertrack::cli).
   string(REGEX MATCHALL "\n" newlines "${err}")
   list(LENGTH newlines lines)
-  if(NOT lines EQUAL 1 OR NOT err MATCHES "^papertrack-sheet: error: ")
-    message(FATAL_ERROR "expected one 'papertrack-sheet: error: ...' line, got:\n${err}")
+  if(NOT lines EQUAL 1 OR NOT err MATCHES "^papertrack-sheet: ")
+    message(FATAL_ERROR "expected one 'papertrack-sheet: ...' line, got:\n${err}")
   endif()
 endif()
 
