@@ -1,0 +1,179 @@
+#include "papertrack/sim/image_effects.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <opencv2/imgproc.hpp>
+#include <random>
+#include <stdexcept>
+
+#include "papertrack/sim/coverage_raster.hpp"
+
+namespace papertrack::sim {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+void check_type(const cv::Mat& image, const char* what) {
+  if (image.empty() || (image.type() != CV_8UC1 && image.type() != CV_32FC1))
+    throw std::invalid_argument(std::string(what) +
+                                ": image must be a non-empty CV_8UC1 or CV_32FC1");
+}
+
+// Calls f(value) -> new value for every pixel, in float, rounding back for 8-bit images.
+template <class F>
+void transform_pixels(cv::Mat& image, F&& f) {
+  for (int y = 0; y < image.rows; ++y) {
+    if (image.type() == CV_32FC1) {
+      float* p = image.ptr<float>(y);
+      for (int x = 0; x < image.cols; ++x)
+        p[x] = static_cast<float>(f(x, y, double(p[x])));
+    } else {
+      std::uint8_t* p = image.ptr<std::uint8_t>(y);
+      for (int x = 0; x < image.cols; ++x)
+        p[x] = cv::saturate_cast<std::uint8_t>(f(x, y, double(p[x])));
+    }
+  }
+}
+
+// Polygon of a stadium (a rectangle with semicircular ends) from a to b, radius r.
+std::vector<Point2> capsule(Point2 a, Point2 b, double r) {
+  const double angle = std::atan2(b.y - a.y, b.x - a.x);
+  constexpr int kArc = 16;
+  std::vector<Point2> poly;
+  for (int end = 0; end < 2; ++end) {
+    const Point2 c = end == 0 ? b : a;
+    const double start = angle - kPi / 2 + end * kPi;
+    for (int i = 0; i <= kArc; ++i) {
+      const double t = start + kPi * i / kArc;
+      poly.push_back({c.x + r * std::cos(t), c.y + r * std::sin(t)});
+    }
+  }
+  return poly;
+}
+
+std::vector<Point2> ellipse(Point2 c, Point2 axis_u, double ru, double rv, int n) {
+  const Point2 axis_v{-axis_u.y, axis_u.x};
+  std::vector<Point2> poly;
+  for (int i = 0; i < n; ++i) {
+    const double t = 2 * kPi * i / n;
+    const double u = ru * std::cos(t), v = rv * std::sin(t);
+    poly.push_back({c.x + u * axis_u.x + v * axis_v.x, c.y + u * axis_u.y + v * axis_v.y});
+  }
+  return poly;
+}
+
+}  // namespace
+
+cv::Mat to_grey8(const cv::Mat& image) {
+  check_type(image, "to_grey8");
+  if (image.type() == CV_8UC1) return image.clone();
+  cv::Mat out;
+  image.convertTo(out, CV_8U);  // saturate_cast: rounds to nearest and clamps to 0..255
+  return out;
+}
+
+void gaussian_blur(cv::Mat& image, double sigma_px) {
+  check_type(image, "gaussian_blur");
+  if (!(sigma_px > 0)) return;
+  cv::GaussianBlur(image, image, cv::Size(), sigma_px, sigma_px, cv::BORDER_REPLICATE);
+}
+
+void add_gaussian_noise(cv::Mat& image, double sigma_grey, std::uint32_t seed) {
+  check_type(image, "add_gaussian_noise");
+  if (!(sigma_grey > 0)) return;
+  std::mt19937 rng(seed);
+  constexpr double kTwoTo32 = 4294967296.0;
+  double spare = 0;
+  bool have_spare = false;
+  const auto normal = [&] {
+    if (have_spare) {
+      have_spare = false;
+      return spare;
+    }
+    const double u1 = (static_cast<double>(rng()) + 0.5) / kTwoTo32;  // in (0, 1): log is finite
+    const double u2 = static_cast<double>(rng()) / kTwoTo32;
+    const double r = std::sqrt(-2.0 * std::log(u1));
+    spare = r * std::sin(2 * kPi * u2);
+    have_spare = true;
+    return r * std::cos(2 * kPi * u2);
+  };
+  transform_pixels(image, [&](int, int, double v) { return v + sigma_grey * normal(); });
+}
+
+void apply_illumination(cv::Mat& image, const IlluminationGradient& g) {
+  check_type(image, "apply_illumination");
+  if (!(g.ratio >= 1.0) || !std::isfinite(g.ratio))
+    throw std::invalid_argument("apply_illumination: ratio must be a finite number >= 1");
+  if (g.ratio == 1.0) return;
+  const double a = g.direction_deg * kPi / 180.0;
+  const double dx = std::cos(a), dy = std::sin(a);
+  // Extent of the frame (pixel centres) along the direction.
+  double t_min = 0, t_max = 0;
+  for (const double cx : {0.0, image.cols - 1.0})
+    for (const double cy : {0.0, image.rows - 1.0}) {
+      t_min = std::min(t_min, cx * dx + cy * dy);
+      t_max = std::max(t_max, cx * dx + cy * dy);
+    }
+  if (!(t_max > t_min)) return;  // a single pixel
+  // gain = ratio^-(t - t_min) / (t_max - t_min) = exp(k (x dx + y dy - t_min)): separable.
+  const double k = -std::log(g.ratio) / (t_max - t_min);
+  std::vector<double> column_gain(image.cols), row_gain(image.rows);
+  for (int x = 0; x < image.cols; ++x)
+    column_gain[x] = std::exp(k * x * dx);
+  for (int y = 0; y < image.rows; ++y)
+    row_gain[y] = std::exp(k * (y * dy - t_min));
+  transform_pixels(image, [&](int x, int y, double v) { return v * column_gain[x] * row_gain[y]; });
+}
+
+Occluder disc_occluder(Point2 center_px, double radius_px, double grey) {
+  if (!(radius_px > 0)) throw std::invalid_argument("disc_occluder: radius must be > 0");
+  const int n = std::clamp(static_cast<int>(std::ceil(2 * kPi * radius_px)), 32, 4096);
+  // Vertices slightly outside the circle so that the polygon's area is the disc's.
+  const double r = radius_px * std::sqrt(2 * kPi / (n * std::sin(2 * kPi / n)));
+  return {{ellipse(center_px, {1, 0}, r, r, n)}, grey};
+}
+
+Occluder hand_occluder(Point2 c, double w, double pointing_deg, double grey) {
+  if (!(w > 0)) throw std::invalid_argument("hand_occluder: palm width must be > 0");
+  const double a = pointing_deg * kPi / 180.0;
+  const Point2 along{std::sin(a), -std::cos(a)};  // towards the finger tips
+  const Point2 across{std::cos(a), std::sin(a)};  // towards the thumb
+  const auto at = [&](double u_across, double v_along) {
+    return Point2{c.x + w * (u_across * across.x + v_along * along.x),
+                  c.y + w * (u_across * across.y + v_along * along.y)};
+  };
+  Occluder hand{{}, grey};
+  hand.polygons_px.push_back(ellipse(c, across, 0.5 * w, 0.6 * w, 96));
+  struct Finger {
+    double across, length;
+  };
+  for (const Finger f :
+       {Finger{-0.36, 0.62}, Finger{-0.12, 0.80}, Finger{0.12, 0.85}, Finger{0.36, 0.75}})
+    hand.polygons_px.push_back(capsule(at(f.across, 0.35), at(f.across, 0.35 + f.length), 0.1 * w));
+  hand.polygons_px.push_back(capsule(at(0.35, -0.1), at(0.8, 0.3), 0.12 * w));
+  return hand;
+}
+
+void draw_occluder(cv::Mat& image, const Occluder& occluder) {
+  check_type(image, "draw_occluder");
+  CoverageRaster raster(image.size());
+  for (const auto& polygon : occluder.polygons_px)
+    raster.add_polygon(polygon, 1.0);
+  cv::Mat coverage;
+  raster.resolve_union(coverage);
+  transform_pixels(image, [&](int x, int y, double v) {
+    const double c = coverage.at<float>(y, x);
+    return v + c * (occluder.grey - v);
+  });
+}
+
+void apply_effects(cv::Mat& image, const ImageEffects& effects) {
+  for (const Occluder& o : effects.occluders)
+    draw_occluder(image, o);
+  apply_illumination(image, effects.illumination);
+  gaussian_blur(image, effects.blur_sigma_px);
+  add_gaussian_noise(image, effects.noise_sigma_grey, effects.noise_seed);
+}
+
+}  // namespace papertrack::sim
