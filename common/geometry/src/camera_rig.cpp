@@ -1,0 +1,210 @@
+#include "papertrack/geometry/camera_rig.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <opencv2/core.hpp>
+#include <sstream>
+
+namespace papertrack::geometry {
+namespace {
+
+bool is_digit(char c) {
+  return c >= '0' && c <= '9';
+}
+
+bool is_camera_file(const std::filesystem::path& path) {
+  const std::string ext = path.extension().string();
+  return (ext == ".yaml" || ext == ".yml") && path.stem() != "rig";
+}
+
+std::string read_text(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (!in.good() && !in.eof()) throw CalibrationError(path.string() + ": cannot read");
+  return text.str();
+}
+
+// Reads rig.yaml: world_frame and an optional workspace.
+void read_rig_file(const std::filesystem::path& path, std::optional<Workspace>& workspace,
+                   std::string& world_frame) {
+  const std::string source = path.string();
+  std::string text = read_text(path);
+  if (text.rfind("%YAML", 0) != 0) text = "%YAML:1.0\n" + text;
+  cv::FileStorage storage;
+  try {
+    storage.open(text,
+                 cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
+  } catch (const cv::Exception& e) {
+    throw CalibrationError(source + ": not valid YAML (" + e.err + ")");
+  }
+  if (!storage.isOpened() || !storage.root().isMap()) {
+    throw CalibrationError(source + ": not a YAML map of rig fields");
+  }
+  const cv::FileNode frame = storage["world_frame"];
+  if (frame.type() != cv::FileNode::NONE) {
+    if (!frame.isString()) throw CalibrationError(source + ": world_frame: expected a string");
+    world_frame = static_cast<std::string>(frame);
+  }
+  auto range = [&](const char* field) -> std::optional<std::pair<double, double>> {
+    const cv::FileNode n = storage[field];
+    if (n.type() == cv::FileNode::NONE) return std::nullopt;
+    const std::string where = source + ": " + field + ": ";
+    if (!n.isSeq() || n.size() != 2) throw CalibrationError(where + "expected [min, max]");
+    for (const cv::FileNode& e : n) {
+      if (!e.isInt() && !e.isReal()) throw CalibrationError(where + "expected [min, max]");
+    }
+    const double lo = static_cast<double>(n[0]), hi = static_cast<double>(n[1]);
+    if (!std::isfinite(lo) || !std::isfinite(hi)) throw CalibrationError(where + "not finite");
+    if (!(lo < hi)) throw CalibrationError(where + "min must be < max");
+    return std::make_pair(lo, hi);
+  };
+  const auto x = range("workspace_x_m");
+  const auto y = range("workspace_y_m");
+  if (x.has_value() != y.has_value()) {
+    throw CalibrationError(source + ": " + (x ? "workspace_y_m" : "workspace_x_m") +
+                           ": missing (give both workspace_x_m and workspace_y_m or neither)");
+  }
+  if (x) workspace = Workspace{x->first, x->second, y->first, y->second};
+}
+
+std::string rig_to_yaml(const CameraRig& rig) {
+  cv::FileStorage out(
+      ".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
+  out.writeComment("papertrack camera rig (docs/rig.md): one <camera_id>.yaml per camera.");
+  out << "world_frame" << rig.world_frame();
+  if (const auto& w = rig.workspace()) {
+    out << "workspace_x_m"
+        << "[" << w->x_min_m << w->x_max_m << "]";
+    out << "workspace_y_m"
+        << "[" << w->y_min_m << w->y_max_m << "]";
+  }
+  return out.releaseAndGetString();
+}
+
+}  // namespace
+
+bool natural_less(std::string_view a, std::string_view b) {
+  std::size_t i = 0, j = 0;
+  while (i < a.size() && j < b.size()) {
+    if (is_digit(a[i]) && is_digit(b[j])) {
+      std::size_t i_end = i, j_end = j;
+      while (i_end < a.size() && is_digit(a[i_end]))
+        ++i_end;
+      while (j_end < b.size() && is_digit(b[j_end]))
+        ++j_end;
+      // Compare the numbers without leading zeros: longer is larger, then digit by digit.
+      std::string_view x = a.substr(i, i_end - i), y = b.substr(j, j_end - j);
+      const auto strip = [](std::string_view s) {
+        while (s.size() > 1 && s.front() == '0')
+          s.remove_prefix(1);
+        return s;
+      };
+      const std::string_view xs = strip(x), ys = strip(y);
+      if (xs.size() != ys.size()) return xs.size() < ys.size();
+      if (xs != ys) return xs < ys;
+      if (x.size() != y.size()) return x.size() < y.size();  // "01" after "1": fewer zeros first
+      i = i_end;
+      j = j_end;
+    } else {
+      if (a[i] != b[j]) return static_cast<unsigned char>(a[i]) < static_cast<unsigned char>(b[j]);
+      ++i;
+      ++j;
+    }
+  }
+  return a.size() - i < b.size() - j;
+}
+
+CameraRig::CameraRig(std::vector<PinholeCamera> cameras, std::optional<Workspace> workspace,
+                     std::string world_frame)
+    : cameras_(std::move(cameras)),
+      workspace_(std::move(workspace)),
+      world_frame_(std::move(world_frame)) {
+  if (cameras_.empty()) throw CalibrationError("camera rig: no cameras");
+  std::stable_sort(
+      cameras_.begin(), cameras_.end(),
+      [](const PinholeCamera& a, const PinholeCamera& b) { return natural_less(a.id(), b.id()); });
+  for (std::size_t i = 1; i < cameras_.size(); ++i) {
+    if (cameras_[i].id() == cameras_[i - 1].id()) {
+      throw CalibrationError("camera rig: duplicate camera id '" + cameras_[i].id() + "'");
+    }
+  }
+  if (workspace_) {
+    const Workspace& w = *workspace_;
+    const bool finite = std::isfinite(w.x_min_m) && std::isfinite(w.x_max_m) &&
+                        std::isfinite(w.y_min_m) && std::isfinite(w.y_max_m);
+    if (!finite || !(w.x_min_m < w.x_max_m) || !(w.y_min_m < w.y_max_m)) {
+      throw CalibrationError("camera rig: workspace is empty or not finite");
+    }
+  }
+}
+
+const PinholeCamera* CameraRig::find(std::string_view id) const {
+  for (const PinholeCamera& camera : cameras_) {
+    if (camera.id() == id) return &camera;
+  }
+  return nullptr;
+}
+
+CameraRig load_rig(const std::filesystem::path& folder) {
+  std::error_code ec;
+  if (!std::filesystem::is_directory(folder, ec)) {
+    throw CalibrationError(folder.string() + ": not a folder");
+  }
+  std::vector<std::filesystem::path> files;
+  for (const auto& entry : std::filesystem::directory_iterator(folder, ec)) {
+    if (is_camera_file(entry.path())) files.push_back(entry.path());
+  }
+  if (ec) throw CalibrationError(folder.string() + ": cannot list: " + ec.message());
+  if (files.empty()) throw CalibrationError(folder.string() + ": no camera files (*.yaml, *.yml)");
+  std::sort(files.begin(), files.end());
+
+  std::vector<PinholeCamera> cameras;
+  std::map<std::string, std::filesystem::path> file_of_id;
+  for (const auto& file : files) {
+    PinholeCamera camera = read_camera_file(file);
+    const auto [it, inserted] = file_of_id.emplace(camera.id(), file);
+    if (!inserted) {
+      throw CalibrationError(file.string() + ": camera_id: '" + camera.id() +
+                             "' is also the id in " + it->second.string());
+    }
+    cameras.push_back(std::move(camera));
+  }
+
+  std::optional<Workspace> workspace;
+  std::string world_frame(kDefaultWorldFrame);
+  const std::filesystem::path rig_file = folder / kRigFileName;
+  if (std::filesystem::exists(rig_file, ec)) read_rig_file(rig_file, workspace, world_frame);
+  return CameraRig(std::move(cameras), workspace, world_frame);
+}
+
+void save_rig(const CameraRig& rig, const std::filesystem::path& folder,
+              RotationFormat rotation_format) {
+  std::error_code ec;
+  std::filesystem::create_directories(folder, ec);
+  if (!std::filesystem::is_directory(folder, ec)) {
+    throw CalibrationError(folder.string() + ": cannot create folder");
+  }
+  for (const auto& entry : std::filesystem::directory_iterator(folder, ec)) {
+    const auto& path = entry.path();
+    if (!is_camera_file(path)) continue;
+    const std::string stem = path.stem().string();
+    if (path.extension() != ".yaml" || rig.find(stem) == nullptr) {
+      throw CalibrationError(path.string() +
+                             ": holds a camera that is not in the rig being saved; remove it "
+                             "or save into another folder");
+    }
+  }
+  for (const PinholeCamera& camera : rig.cameras()) {
+    write_camera_file(folder / (camera.id() + ".yaml"), camera, rotation_format);
+  }
+  const std::filesystem::path rig_file = folder / kRigFileName;
+  std::ofstream out(rig_file, std::ios::binary | std::ios::trunc);
+  out << rig_to_yaml(rig);
+  out.close();
+  if (!out) throw CalibrationError(rig_file.string() + ": cannot write");
+}
+
+}  // namespace papertrack::geometry
