@@ -35,15 +35,42 @@ BitImage random_bits(int w, int h, unsigned seed, double p_light) {
   return b;
 }
 
-// Region mean from an integral image, window clipped at the borders: the paper's definition.
-bool reference_light(const cv::Mat& integral, const cv::Mat& image, int x, int y, int r,
-                     double offset, double& margin) {
-  const int x0 = std::max(0, x - r), x1 = std::min(image.cols, x + r + 1);
-  const int y0 = std::max(0, y - r), y1 = std::min(image.rows, y + r + 1);
+double box_mean(const cv::Mat& integral, int x0, int y0, int x1, int y1) {
   const double sum = integral.at<double>(y1, x1) - integral.at<double>(y0, x1) -
                      integral.at<double>(y1, x0) + integral.at<double>(y0, x0);
-  const double mean = sum / ((x1 - x0) * (y1 - y0));
-  margin = image.at<std::uint8_t>(y, x) - (mean + offset);
+  return sum / ((x1 - x0) * (y1 - y0));
+}
+
+// Region mean from an integral image, window clipped at the borders: the paper's definition,
+// plus the flat-window fallback of local_threshold.hpp, written out pixel by pixel. `margin` is
+// the distance to the deciding threshold.
+bool reference_light(const cv::Mat& integral, const cv::Mat& image, int x, int y, int r,
+                     double offset, double& margin) {
+  const int v = image.at<std::uint8_t>(y, x);
+  const int bw = (image.cols + 7) / 8, bh = (image.rows + 7) / 8, bx = x / 8, by = y / 8;
+  auto block_mean = [&](int i, int j) {
+    const int x1 = std::min(image.cols, i * 8 + 8), y1 = std::min(image.rows, j * 8 + 8);
+    return std::floor(box_mean(integral, i * 8, j * 8, x1, y1) + 1e-9);
+  };
+  const int k = (r - 7) / 8;
+  double hi = 0, lo = 255;
+  for (int j = std::max(0, by - k); j <= std::min(bh - 1, by + k); ++j)
+    for (int i = std::max(0, bx - k); i <= std::min(bw - 1, bx + k); ++i) {
+      hi = std::max(hi, block_mean(i, j));
+      lo = std::min(lo, block_mean(i, j));
+    }
+  double mean;
+  if (k < 1 || hi - lo >= kFlatRange) {
+    const int x0 = std::max(0, x - r), x1 = std::min(image.cols, x + r + 1);
+    const int y0 = std::max(0, y - r), y1 = std::min(image.rows, y + r + 1);
+    mean = box_mean(integral, x0, y0, x1, y1);
+  } else {
+    const int wk = std::max(1, (kWideFactor * r + 4) / 8);
+    const int x0 = std::max(0, bx - wk) * 8, x1 = std::min(image.cols, std::min(bw, bx + wk + 1) * 8);
+    const int y0 = std::max(0, by - wk) * 8, y1 = std::min(image.rows, std::min(bh, by + wk + 1) * 8);
+    mean = box_mean(integral, x0, y0, x1, y1);
+  }
+  margin = v - (mean + offset);
   return margin > 0;
 }
 
@@ -90,6 +117,20 @@ TEST(LocalThreshold, RejectsBadRadius) {
   EXPECT_THROW(threshold.apply(view(image), 0, 0, out), std::invalid_argument);
   EXPECT_THROW(threshold.apply(view(image), kMaxThresholdRadius + 1, 0, out),
                std::invalid_argument);
+}
+
+// A bar far wider than the window: its middle is flat for the local window, yet comes out light
+// because the wide window sees the dark frame around it.
+TEST(LocalThreshold, FlatMiddleOfALargeBarStaysLight) {
+  cv::Mat image(200, 300, CV_8U, cv::Scalar(30));
+  image(cv::Rect(40, 70, 220, 60)).setTo(220);  // 60 px tall: flat for a 31 px window
+  LocalThreshold threshold;
+  BitImage out;
+  threshold.apply(view(image), 15, 8.0, out);
+  for (int y = 72; y < 128; ++y)
+    for (int x = 42; x < 258; ++x) ASSERT_TRUE(out.get(x, y)) << x << "," << y;
+  EXPECT_FALSE(out.get(10, 10));
+  EXPECT_FALSE(out.get(150, 180));
 }
 
 TEST(LocalThreshold, FlatAreasTurnDarkWithPositiveOffset) {

@@ -13,6 +13,8 @@
 namespace papertrack::vision {
 namespace {
 
+constexpr std::int16_t kNoWideLevel = 0x7fff;
+
 // Column sums of the window rows, moved one row down: add the row entering, drop the one leaving.
 PAPERTRACK_HOT_LOOP
 void add_row(std::uint16_t* sums, const std::uint8_t* row, int width) {
@@ -88,21 +90,28 @@ void levels_border(const std::uint32_t* prefix, int x_begin, int x_end, int r, i
   }
 }
 
-// Packs (I > level) into bits, 64 pixels per word.
-void compare_and_pack(const std::uint8_t* pixels, const std::int16_t* level, int width,
-                      std::uint64_t* bits) {
+// Packs the decision I > level into bits, 64 pixels per word. Where `wide` holds a level (not
+// kNoWideLevel) the pixel sits in a flat window and that level decides instead.
+void compare_and_pack(const std::uint8_t* pixels, const std::int16_t* level,
+                      const std::int16_t* wide, int width, std::uint64_t* bits) {
   int x = 0;
   int word = 0;
 #if defined(__SSE2__)
   const __m128i zero = _mm_setzero_si128();
+  const __m128i none = _mm_set1_epi16(kNoWideLevel);
+  auto decide = [&](__m128i p16, int at) {
+    const __m128i local = _mm_loadu_si128(reinterpret_cast<const __m128i*>(level + at));
+    const __m128i w = _mm_loadu_si128(reinterpret_cast<const __m128i*>(wide + at));
+    const __m128i use_local = _mm_cmpeq_epi16(w, none);
+    const __m128i chosen = _mm_or_si128(_mm_and_si128(use_local, local), _mm_andnot_si128(use_local, w));
+    return _mm_cmpgt_epi16(p16, chosen);
+  };
   for (; x + 64 <= width; x += 64, ++word) {
     std::uint64_t w = 0;
     for (int k = 0; k < 64; k += 16) {
       const __m128i p = _mm_loadu_si128(reinterpret_cast<const __m128i*>(pixels + x + k));
-      const __m128i lo = _mm_unpacklo_epi8(p, zero), hi = _mm_unpackhi_epi8(p, zero);
-      const __m128i llo = _mm_loadu_si128(reinterpret_cast<const __m128i*>(level + x + k));
-      const __m128i lhi = _mm_loadu_si128(reinterpret_cast<const __m128i*>(level + x + k + 8));
-      const __m128i m = _mm_packs_epi16(_mm_cmpgt_epi16(lo, llo), _mm_cmpgt_epi16(hi, lhi));
+      const __m128i m = _mm_packs_epi16(decide(_mm_unpacklo_epi8(p, zero), x + k),
+                                        decide(_mm_unpackhi_epi8(p, zero), x + k + 8));
       w |= static_cast<std::uint64_t>(static_cast<std::uint16_t>(_mm_movemask_epi8(m))) << k;
     }
     bits[word] = w;
@@ -111,8 +120,11 @@ void compare_and_pack(const std::uint8_t* pixels, const std::int16_t* level, int
   for (; x < width; x += 64, ++word) {
     std::uint64_t w = 0;
     const int n = std::min(64, width - x);
-    for (int k = 0; k < n; ++k)
-      w |= static_cast<std::uint64_t>(pixels[x + k] > level[x + k]) << k;
+    for (int k = 0; k < n; ++k) {
+      const int i = x + k;
+      const int chosen = wide[i] == kNoWideLevel ? level[i] : wide[i];
+      w |= static_cast<std::uint64_t>(pixels[i] > chosen) << k;
+    }
     bits[word] = w;
   }
 }
@@ -120,7 +132,80 @@ void compare_and_pack(const std::uint8_t* pixels, const std::int16_t* level, int
 }  // namespace
 
 int auto_threshold_radius(int width, int height) {
-  return std::clamp(std::max(width, height) / 40, 8, kMaxThresholdRadius);
+  return std::clamp(std::max(width, height) / 40, 16, kMaxThresholdRadius);
+}
+
+// The flat-window fallback, on 8 x 8 blocks: block means, their range over the blocks that lie
+// inside the local window of every pixel of the centre block (flat when below kFlatRange grey
+// levels: block means average the noise away), and the mean over a window kWideFactor times
+// wider. Because those blocks lie inside the local window, a pixel is only ever sent to the wide
+// window from a flat neighbourhood, and a non-flat one always has contrast in its local window.
+// Costs do not depend on the window.
+void LocalThreshold::wide_levels(const GreyImageView& image, int r, double offset) {
+  const int w = image.width, h = image.height;
+  const int bw = blocks_x_ = (w + kBlock - 1) / kBlock;
+  const int bh = (h + kBlock - 1) / kBlock;
+  const std::size_t n = static_cast<std::size_t>(bw) * bh;
+  block_mean_.resize(n);
+  block_sums_.assign(static_cast<std::size_t>(bw + 1) * (bh + 1), 0);
+  // Integral image over blocks: entry (bx + 1, by + 1) sums all blocks up to (bx, by).
+  auto integral = [&](int bx, int by) -> std::uint64_t& {
+    return block_sums_[static_cast<std::size_t>(by) * (bw + 1) + bx];
+  };
+  for (int by = 0; by < bh; ++by) {
+    const int y_end = std::min(h, (by + 1) * kBlock);
+    for (int bx = 0; bx < bw; ++bx) {
+      const int x_end = std::min(w, (bx + 1) * kBlock);
+      std::uint32_t sum = 0;
+      for (int y = by * kBlock; y < y_end; ++y) {
+        const std::uint8_t* row = image.row(y);
+        for (int x = bx * kBlock; x < x_end; ++x) sum += row[x];
+      }
+      const int count = (x_end - bx * kBlock) * (y_end - by * kBlock);
+      block_mean_[static_cast<std::size_t>(by) * bw + bx] = static_cast<std::int16_t>(sum / count);
+      integral(bx + 1, by + 1) = sum + integral(bx, by + 1) + integral(bx + 1, by) - integral(bx, by);
+    }
+  }
+  // Range of block means over blocks [b - k, b + k], which lie inside [x - r, x + r] for every x
+  // of block b when 8 k <= r - 7: separable running max and min.
+  const int k = (r - (kBlock - 1)) / kBlock;
+  if (k < 1) {  // window too small for the fallback: the plain rule everywhere
+    wide_level_.assign(n, kNoWideLevel);
+    return;
+  }
+  range_max_.resize(n);
+  range_min_.resize(n);
+  for (int by = 0; by < bh; ++by)
+    for (int bx = 0; bx < bw; ++bx) {
+      std::int16_t hi = 0, lo = 255;
+      for (int x = std::max(0, bx - k); x <= std::min(bw - 1, bx + k); ++x) {
+        const std::int16_t m = block_mean_[static_cast<std::size_t>(by) * bw + x];
+        hi = std::max(hi, m);
+        lo = std::min(lo, m);
+      }
+      range_max_[static_cast<std::size_t>(by) * bw + bx] = hi;
+      range_min_[static_cast<std::size_t>(by) * bw + bx] = lo;
+    }
+  const int wide_k = std::max(1, (kWideFactor * r + kBlock / 2) / kBlock);
+  wide_level_.resize(n);
+  for (int by = 0; by < bh; ++by)
+    for (int bx = 0; bx < bw; ++bx) {
+      std::int16_t hi = 0, lo = 255;
+      for (int y = std::max(0, by - k); y <= std::min(bh - 1, by + k); ++y) {
+        hi = std::max(hi, range_max_[static_cast<std::size_t>(y) * bw + bx]);
+        lo = std::min(lo, range_min_[static_cast<std::size_t>(y) * bw + bx]);
+      }
+      std::int16_t& out = wide_level_[static_cast<std::size_t>(by) * bw + bx];
+      if (hi - lo >= kFlatRange) {
+        out = kNoWideLevel;
+        continue;
+      }
+      const int x0 = std::max(0, bx - wide_k), x1 = std::min(bw, bx + wide_k + 1);
+      const int y0 = std::max(0, by - wide_k), y1 = std::min(bh, by + wide_k + 1);
+      const std::uint64_t sum = integral(x1, y1) - integral(x0, y1) - integral(x1, y0) + integral(x0, y0);
+      const int px = (std::min(w, x1 * kBlock) - x0 * kBlock) * (std::min(h, y1 * kBlock) - y0 * kBlock);
+      out = level_of(0, 0.0f, static_cast<float>(static_cast<double>(sum) / px + offset));
+    }
 }
 
 void LocalThreshold::apply(const GreyImageView& image, int r, double offset, BitImage& out) {
@@ -139,6 +224,8 @@ void LocalThreshold::apply(const GreyImageView& image, int r, double offset, Bit
   for (int x = 0; x < w; ++x)
     inverse_count_x_[x] = 1.0f / static_cast<float>(std::min(w, x + r + 1) - std::max(0, x - r));
 
+  wide_row_.resize(w + 16);
+  wide_levels(image, r, offset);
   for (int y = 0; y <= std::min(h - 1, r); ++y) add_row(column_sums_.data(), image.row(y), w);
   const float off = static_cast<float>(offset);
   // Interior columns have a full-width window; the others use their clipped width.
@@ -157,14 +244,21 @@ void LocalThreshold::apply(const GreyImageView& image, int r, double offset, Bit
                     inverse_count_y / static_cast<float>(2 * r + 1), off, level_.data());
     levels_border(prefix_.data(), interior_end, w, r, w, inverse_count_x_.data(), inverse_count_y,
                   off, level_.data());
-    compare_and_pack(image.row(y), level_.data(), w, out.row(y));
+    if (y % kBlock == 0) {
+      const std::int16_t* blocks = wide_level_.data() + static_cast<std::size_t>(y / kBlock) * blocks_x_;
+      for (int x = 0; x < w; ++x) wide_row_[x] = blocks[x / kBlock];
+    }
+    compare_and_pack(image.row(y), level_.data(), wide_row_.data(), w, out.row(y));
   }
 }
 
 std::size_t LocalThreshold::capacity_bytes() const {
   return column_sums_.capacity() * sizeof(std::uint16_t) +
          prefix_.capacity() * sizeof(std::uint32_t) + inverse_count_x_.capacity() * sizeof(float) +
-         level_.capacity() * sizeof(std::int16_t);
+         level_.capacity() * sizeof(std::int16_t) +
+         block_sums_.capacity() * sizeof(std::uint64_t) +
+         (block_mean_.capacity() + range_max_.capacity() + range_min_.capacity() +
+          wide_level_.capacity() + wide_row_.capacity()) * sizeof(std::int16_t);
 }
 
 }  // namespace papertrack::vision

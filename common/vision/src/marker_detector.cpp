@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <chrono>
+#include <Eigen/Dense>
+#include <optional>
 #include <cmath>
 #include <stdexcept>
 
@@ -100,35 +102,50 @@ double region_mean_grey(const RegionGraph& graph, std::int32_t id, const GreyIma
   return count ? static_cast<double>(sum) / static_cast<double>(count) : 0.0;
 }
 
-// Centroid of a dot weighted by how much of the ink colour each pixel carries, over the dot's
-// bounding box grown by one pixel: sub-pixel where the binary centroid is pixel-quantised.
-// `background` is the surrounding bar's level, `ink` the marker body's. A small dead zone keeps
-// background noise from pulling the centre towards the middle of the box.
-Vec2 weighted_dot_center(const Region& dot, const GreyImageView& image, double background,
-                         double ink, Vec2 fallback) {
-  const double span = ink - background;
-  if (std::abs(span) < 1.0) return fallback;
-  const int x0 = std::max(0, dot.min_x - 1), x1 = std::min(image.width - 1, dot.max_x + 1);
-  const int y0 = std::max(0, dot.min_y - 1), y1 = std::min(image.height - 1, dot.max_y + 1);
-  constexpr float kDeadZone = 0.15f;
-  // w = clamp((t - dead zone) / (1 - dead zone), 0, 1) with t = (I - background) / span.
-  const float scale = static_cast<float>(1.0 / (span * (1 - kDeadZone)));
-  const float shift = static_cast<float>(-background / (span * (1 - kDeadZone))) -
-                      kDeadZone / (1 - kDeadZone);
-  double sw = 0, sx = 0, sy = 0;
-  for (int y = y0; y <= y1; ++y) {
-    const std::uint8_t* row = image.row(y);
-    float row_w = 0, row_wx = 0;
-    for (int x = x0; x <= x1; ++x) {
-      const float w = std::min(std::max(row[x] * scale + shift, 0.0f), 1.0f);
-      row_w += w;
-      row_wx += w * static_cast<float>(x - x0);
+// Sub-pixel centre of a dot: the centroid of its ink, (background - I) times the face's
+// polarity, under a window in the marker's own frame that is re-centred on the estimate until it
+// settles. The window is flat out to 0.75 units from the estimate along each marker axis and
+// falls to zero at 1.05, clear of the neighbouring dots and the bar's edge 1.5 units away,
+// however the marker is turned or sheared. Weights are linear in the grey level, so sensor noise
+// averages out, and an error in `background` adds a term symmetric about the estimate, which
+// moves the fixed point nowhere.
+Vec2 refined_dot_center(const GreyImageView& image, Vec2 start, Vec2 ex, Vec2 ey, double background,
+                        double polarity) {
+  constexpr double kFlat = 0.75, kEnd = 1.05;
+  const double det = ex.cross(ey);
+  // Rows of the inverse of [ex ey]: local (a, b) of an image offset d is (ia . d, ib . d).
+  const Vec2 ia{ey.y / det, -ey.x / det}, ib{-ex.y / det, ex.x / det};
+  const double reach_x = kEnd * (std::abs(ex.x) + std::abs(ey.x));
+  const double reach_y = kEnd * (std::abs(ex.y) + std::abs(ey.y));
+  auto taper = [](double t) { return std::clamp((kEnd - std::abs(t)) / (kEnd - kFlat), 0.0, 1.0); };
+  Vec2 c = start;
+  for (int iteration = 0; iteration < 4; ++iteration) {
+    const int x0 = static_cast<int>(std::floor(c.x - reach_x)), x1 = static_cast<int>(std::ceil(c.x + reach_x));
+    const int y0 = static_cast<int>(std::floor(c.y - reach_y)), y1 = static_cast<int>(std::ceil(c.y + reach_y));
+    if (x0 < 0 || y0 < 0 || x1 >= image.width || y1 >= image.height) return c;
+    double sw = 0, sx = 0, sy = 0;
+    for (int y = y0; y <= y1; ++y) {
+      const std::uint8_t* row = image.row(y);
+      const double dy = y - c.y;
+      for (int x = x0; x <= x1; ++x) {
+        const double dx = x - c.x;
+        const double window = taper(ia.x * dx + ia.y * dy) * taper(ib.x * dx + ib.y * dy);
+        if (window == 0) continue;
+        const double w = (background - row[x]) * polarity * window;
+        sw += w;
+        sx += w * x;
+        sy += w * y;
+      }
     }
-    sw += row_w;
-    sx += row_wx + static_cast<double>(row_w) * x0;
-    sy += static_cast<double>(row_w) * y;
+    if (!(sw > 0)) return start;
+    const Vec2 next{sx / sw, sy / sw};
+    const Vec2 moved = next - start;
+    if (std::abs(ia.dot(moved)) > 0.5 || std::abs(ib.dot(moved)) > 0.5) return start;  // ran off
+    const bool settled = (next - c).norm() < 1e-3;
+    c = next;
+    if (settled) break;
   }
-  return sw > 0 ? Vec2{sx / sw, sy / sw} : fallback;
+  return c;
 }
 
 // Position along the bar axis of the marker centre (local y = 8.5) from the four bar centres at
@@ -166,6 +183,40 @@ double projective_center_offset(const std::array<double, kBarCount>& s) {
   return (sol[0] * t_c + sol[1]) / denominator;
 }
 
+// The image of the marker's centre under the homography that maps the dots' marker-local
+// positions onto their refined image centres (least squares with h33 = 1, in coordinates centred
+// on `guess` and scaled by `unit` for conditioning). Nothing when the dots do not span the plane.
+std::optional<Vec2> dot_homography_center(const DetectedMarker& marker,
+                                          const std::array<int, kBarCount>& counts, Vec2 guess,
+                                          double unit) {
+  using Mat8 = Eigen::Matrix<double, 8, 8>;
+  using Vec8 = Eigen::Matrix<double, 8, 1>;
+  const markers::Point2 mc = markers::marker_center_units();
+  Mat8 normal = Mat8::Zero();
+  Vec8 rhs = Vec8::Zero();
+  double spread_x = 0;
+  for (const DetectedDot& d : marker.dots()) {
+    const markers::Point2 local = markers::dot_center_units(d.bar, counts[d.bar], d.index);
+    const double x = local.x - mc.x, y = local.y - mc.y;
+    const double u = (d.center_px.x - guess.x) / unit, v = (d.center_px.y - guess.y) / unit;
+    spread_x = std::max(spread_x, std::abs(x));
+    // u (h7 x + h8 y + 1) = h1 x + h2 y + h3, and likewise for v.
+    Vec8 a, b;
+    a << x, y, 1, 0, 0, 0, -u * x, -u * y;
+    b << 0, 0, 0, x, y, 1, -v * x, -v * y;
+    normal += a * a.transpose() + b * b.transpose();
+    rhs += a * u + b * v;
+  }
+  if (marker.dot_count < 5 || spread_x < 1.0) return std::nullopt;
+  const Eigen::FullPivLU<Mat8> lu(normal);
+  if (lu.rank() < 8) return std::nullopt;
+  const Vec8 h = lu.solve(rhs);
+  // The centre is the local origin: (h3, h6) / 1.
+  const Vec2 c{guess.x + h(2) * unit, guess.y + h(5) * unit};
+  if (!std::isfinite(c.x) || !std::isfinite(c.y) || (c - guess).norm() > unit) return std::nullopt;
+  return c;
+}
+
 }  // namespace
 
 struct MarkerDetector::Impl {
@@ -175,16 +226,21 @@ struct MarkerDetector::Impl {
   RegionGraph graph;
   std::vector<DetectedMarker> found;
   StageTimes times;
+  DetectionStats stats;
 
   void identify(const GreyImageView& image);
-  bool evaluate(const GreyImageView& image, std::int32_t root,
-                const std::array<std::int32_t, kBarCount>& bars, DetectedMarker& out) const;
+  /// The counter of the check that failed, or &DetectionStats::accepted.
+  int DetectionStats::*evaluate(const GreyImageView& image, std::int32_t root,
+                                const std::array<std::int32_t, kBarCount>& bars,
+                                DetectedMarker& out) const;
 };
 
 // Topology first (cheap, rejects almost everything), then geometry on the survivors.
 void MarkerDetector::Impl::identify(const GreyImageView& image) {
   found.clear();
   const auto& regions = graph.regions();
+  stats = {};
+  stats.regions = static_cast<int>(regions.size());
   for (std::int32_t id = 0; id < static_cast<std::int32_t>(regions.size()); ++id) {
     const Region& a = regions[id];
     if (a.child_count != kBarCount || a.touches_border) continue;
@@ -202,14 +258,18 @@ void MarkerDetector::Impl::identify(const GreyImageView& image) {
       if (!topology_ok) break;
     }
     if (!topology_ok || !markers::id_from_dot_counts(counts)) continue;
+    ++stats.candidates;
     DetectedMarker marker;
-    if (evaluate(image, id, bars, marker)) found.push_back(marker);
+    const auto verdict = evaluate(image, id, bars, marker);
+    ++(stats.*verdict);
+    if (verdict == &DetectionStats::accepted) found.push_back(marker);
   }
 }
 
-bool MarkerDetector::Impl::evaluate(const GreyImageView& image, std::int32_t root,
-                                    const std::array<std::int32_t, kBarCount>& bar_ids,
-                                    DetectedMarker& out) const {
+int DetectionStats::*MarkerDetector::Impl::evaluate(
+    const GreyImageView& image, std::int32_t root,
+    const std::array<std::int32_t, kBarCount>& bar_ids, DetectedMarker& out) const {
+  using S = DetectionStats;
   const Region& a = graph.region(root);
   const Face face = a.light ? Face::kBack : Face::kFront;
 
@@ -223,7 +283,7 @@ bool MarkerDetector::Impl::evaluate(const GreyImageView& image, std::int32_t roo
       bar_moments[i].add(region_moments(graph, c));
     filled.add(bar_moments[i]);
   }
-  if (filled.n < params.min_marker_area_px) return false;
+  if (filled.n < params.min_marker_area_px) return &S::too_small;
 
   // Geometric order: the two bars furthest apart are B0 and B3, B0 the one with fewer dots.
   std::array<Vec2, kBarCount> centers;
@@ -236,7 +296,7 @@ bool MarkerDetector::Impl::evaluate(const GreyImageView& image, std::int32_t roo
         widest = d, end0 = p, end3 = q;
       }
   auto dots_of = [&](int k) { return static_cast<int>(graph.region(bar_ids[k]).child_count); };
-  if (dots_of(end0) == dots_of(end3)) return false;
+  if (dots_of(end0) == dots_of(end3)) return &S::bar_order;
   if (dots_of(end0) > dots_of(end3)) std::swap(end0, end3);
   std::array<int, kBarCount> order{end0, -1, -1, end3};
   for (int k = 0; k < kBarCount; ++k)
@@ -245,7 +305,7 @@ bool MarkerDetector::Impl::evaluate(const GreyImageView& image, std::int32_t roo
     std::swap(order[1], order[2]);
   // Printed bars carry non-decreasing dot counts from top to bottom.
   for (int i = 1; i < kBarCount; ++i)
-    if (dots_of(order[i]) < dots_of(order[i - 1])) return false;
+    if (dots_of(order[i]) < dots_of(order[i - 1])) return &S::bar_order;
 
   std::array<Vec2, kBarCount> b;
   for (int i = 0; i < kBarCount; ++i) b[i] = centers[order[i]];
@@ -254,13 +314,13 @@ bool MarkerDetector::Impl::evaluate(const GreyImageView& image, std::int32_t roo
   // 11 x 3 unit rectangle whose covariance is (121/12) ex ex^T + (9/12) ey ey^T.
   const Vec2 ey = (b[3] - b[0]) * (1.0 / 12.0);
   const double unit_y = ey.norm();
-  if (unit_y < 0.5) return false;
+  if (unit_y < 0.5) return &S::bar_spacing;
   for (int i = 1; i <= 2; ++i)
-    if ((b[i] - (b[0] + ey * (4.0 * i))).norm() > 0.6 * unit_y) return false;
+    if ((b[i] - (b[0] + ey * (4.0 * i))).norm() > 0.6 * unit_y) return &S::bar_spacing;
   Sym2 mean_cov;
   for (const Moments& m : bar_moments) mean_cov = mean_cov + m.covariance() * 0.25;
   const Eigen2 residual = eigen(mean_cov - Sym2::outer(ey) * 0.75);
-  if (residual.max_value <= 0 || residual.min_value > 0.3 * residual.max_value) return false;
+  if (residual.max_value <= 0 || residual.min_value > 0.3 * residual.max_value) return &S::bar_shape;
   Vec2 ex = residual.max_vector * std::sqrt(residual.max_value * 12.0 / 121.0);
   const Vec2 v = b[0] - b[3];
   const Vec2 v_perp{-v.y, v.x};
@@ -269,19 +329,19 @@ bool MarkerDetector::Impl::evaluate(const GreyImageView& image, std::int32_t roo
   const double unit_area = std::abs(ex.cross(ey));
   const double unit = std::sqrt(unit_area);
   const double aspect = ex.norm() / unit_y;
-  if (aspect < 0.2 || aspect > 5.0) return false;
-  if (std::abs(ex.dot(ey)) > 0.9 * ex.norm() * unit_y) return false;
+  if (aspect < 0.2 || aspect > 5.0) return &S::bar_shape;
+  if (std::abs(ex.dot(ey)) > 0.9 * ex.norm() * unit_y) return &S::bar_shape;
 
   // Sizes and shapes against the model.
   constexpr double kMarkerArea = markers::kMarkerWidthUnits * markers::kMarkerHeightUnits;
   constexpr double kBarArea = markers::kBarWidthUnits * markers::kBarHeightUnits;
   const double marker_ratio = filled.n / (kMarkerArea * unit_area);
-  if (marker_ratio < 0.5 || marker_ratio > 1.6) return false;
+  if (marker_ratio < 0.5 || marker_ratio > 1.6) return &S::marker_size;
   const Sym2 bar_model = Sym2::outer(ex) * (121.0 / 12.0) + Sym2::outer(ey) * 0.75;
   for (const Moments& m : bar_moments) {
     const double ratio = m.n / (kBarArea * unit_area);
-    if (ratio < 0.4 || ratio > 1.8) return false;
-    if ((m.covariance() - bar_model).frobenius() > 0.5 * bar_model.frobenius()) return false;
+    if (ratio < 0.4 || ratio > 1.8) return &S::marker_size;
+    if ((m.covariance() - bar_model).frobenius() > 0.5 * bar_model.frobenius()) return &S::bar_shape;
   }
 
   // Centre: projective along the bar axis, mean offset across it.
@@ -293,13 +353,17 @@ bool MarkerDetector::Impl::evaluate(const GreyImageView& image, std::int32_t roo
     mean_across += 0.25 * (b[i] - b[0]).dot(across);
   }
   const Vec2 center = b[0] + axis * projective_center_offset(along) + across * mean_across;
-  if ((filled.centroid() - center).norm() > 0.6 * unit) return false;
+  // The filled marker's centroid lies near its centre; under strong perspective the centroid of
+  // the projected area drifts along the axis by up to about a unit.
+  const Vec2 drift = filled.centroid() - center;
+  if (std::abs(drift.dot(axis)) > 1.5 * unit_y || std::abs(drift.dot(across)) > 0.75 * unit)
+    return &S::off_center;
 
   // Contrast between the marker body and its bars, in the direction the face implies.
   const double body_grey = region_mean_grey(graph, root, image);
   double bar_grey = 0;
   for (int i = 0; i < kBarCount; ++i) bar_grey += 0.25 * region_mean_grey(graph, bar_ids[i], image);
-  if ((bar_grey - body_grey) * side < params.min_contrast) return false;
+  if ((bar_grey - body_grey) * side < params.min_contrast) return &S::low_contrast;
 
   // Dots: order each bar's dots along v_perp (front) or -v_perp (back), refine their centres and
   // check each against the place the marker's geometry predicts.
@@ -323,28 +387,35 @@ bool MarkerDetector::Impl::evaluate(const GreyImageView& image, std::int32_t roo
     for (int j = 0; j < n; ++j) {
       const Region& dot = graph.region(sorted[j].second);
       const double dot_ratio = dot.area_px / unit_area;
-      if (dot_ratio < 0.15 || dot_ratio > 3.0) return false;
+      if (dot_ratio < 0.15 || dot_ratio > 3.0) return &S::marker_size;
       const Vec2 binary_center{dot.centroid_x(), dot.centroid_y()};
-      const Vec2 c = weighted_dot_center(dot, image, bar_grey, body_grey, binary_center);
+      const Vec2 c = refined_dot_center(image, binary_center, ex, ey, bar_grey, side);
       const Vec2 predicted = b[i] + ex * (markers::dot_center_units(i, n, j).x - 6.5);
-      const double r = (c - predicted).norm() / unit;
-      if (r > 2 * params.max_dot_residual) return false;
+      // Residual in marker units along the marker's own axes, so that foreshortening does not
+      // shrink an error across the tilt: a merged or missing dot is off by a whole unit.
+      const Vec2 e = c - predicted;
+      const double r = Vec2{e.cross(ey), ex.cross(e)}.norm() / unit_area;
+      if (r > 1.6 * params.max_dot_residual) return &S::dot_place;
       squared_residuals += r * r;
       out.dot_storage[out.dot_count++] = {i, j, to_point(c)};
     }
   }
   const double rms = std::sqrt(squared_residuals / out.dot_count);
-  if (rms > params.max_dot_residual) return false;
+  if (rms > params.max_dot_residual) return &S::dot_place;
 
+  // The centre from the homography of the refined dots where they span the plane; the bar-based
+  // estimate otherwise (all dots on the axis).
   std::array<int, kBarCount> counts{};
   for (int i = 0; i < kBarCount; ++i) counts[i] = dots_of(order[i]);
+  const Vec2 refined_center = dot_homography_center(out, counts, center, unit).value_or(center);
+
   out.code = MarkerCode{counts};
   out.id = markers::marker_id(out.code);
   out.face = face;
-  out.center_px = to_point(center);
+  out.center_px = to_point(refined_center);
   for (int i = 0; i < kBarCount; ++i) out.bars_px[i] = to_point(b[i]);
   out.quality = std::clamp(1.0 - rms / params.max_dot_residual, 0.0, 1.0);
-  return true;
+  return &S::accepted;
 }
 
 MarkerDetector::MarkerDetector(DetectorParams params) : impl_(std::make_unique<Impl>()) {
@@ -381,6 +452,7 @@ std::span<const DetectedMarker> MarkerDetector::detect(const GreyImageView& imag
 }
 
 const StageTimes& MarkerDetector::last_times() const { return impl_->times; }
+const DetectionStats& MarkerDetector::last_stats() const { return impl_->stats; }
 const DetectorParams& MarkerDetector::params() const { return impl_->params; }
 
 std::size_t MarkerDetector::working_memory_bytes() const {

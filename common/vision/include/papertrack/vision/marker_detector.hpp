@@ -38,7 +38,9 @@ struct DetectorParams {
   bool median = true;             // 3x3 median on the binary image
   int min_marker_area_px = 150;   // A's area, filled, below which a candidate is ignored
   double min_contrast = 16.0;     // grey levels between the mean of A and of its bars
-  double max_dot_residual = 0.45;  // marker units: a dot further from its predicted place fails
+  /// RMS distance, in marker units along the marker's axes, of the dots from the places the bars
+  /// predict; a single dot may be off by 1.6 times this. A merged or missing dot is off by a unit.
+  double max_dot_residual = 0.4;
 };
 
 struct DetectedDot {
@@ -69,6 +71,22 @@ struct StageTimes {
   double threshold_ms = 0, median_ms = 0, regions_ms = 0, identify_ms = 0, total_ms = 0;
 };
 
+/// Why candidates of the last detect() call were turned down: regions with a valid code by
+/// topology that failed a geometric or photometric check. For people tuning a set-up.
+struct DetectionStats {
+  int regions = 0;     // connected regions in the binary image
+  int candidates = 0;  // regions whose children and grandchildren form a valid code
+  int accepted = 0;
+  int too_small = 0;     // filled area below min_marker_area_px
+  int bar_order = 0;     // dot counts do not grow from the top bar to the bottom one
+  int bar_spacing = 0;   // bar centres not on a line at equal steps
+  int bar_shape = 0;     // bars not the 11 x 3 rectangles the frame predicts
+  int marker_size = 0;   // marker or bar areas far from the model
+  int off_center = 0;    // marker's centroid away from its bars' centre
+  int low_contrast = 0;  // body and bars too alike, or of the wrong polarity
+  int dot_place = 0;     // dots away from their predicted places
+};
+
 class MarkerDetector {
  public:
   explicit MarkerDetector(DetectorParams params = {});
@@ -81,6 +99,7 @@ class MarkerDetector {
   std::span<const DetectedMarker> detect(const GreyImageView& image);
 
   const StageTimes& last_times() const;
+  const DetectionStats& last_stats() const;
   const DetectorParams& params() const;
   /// Bytes of working memory held (buffers sized by the largest frame seen).
   std::size_t working_memory_bytes() const;
