@@ -85,6 +85,15 @@ TEST(PlanarView, FrontoParallelViewIsAScaledTranslation) {
   EXPECT_NEAR(right.y - centre.y, 0, 1e-9);
   EXPECT_NEAR(below.y - centre.y, scale, 1e-9);
   EXPECT_NEAR(depth(H, {0, 0}), 550, 1e-9);
+
+  // Off the optical axis: the pivot lands on the requested pixel at the requested depth.
+  view.pivot_mm = Point2{20, 30};
+  view.pivot_image_px = Point2{100.25, 850.5};
+  view.tilt_deg = 35;
+  const auto off = homography_for_view(camera, view, a4_layout().spec());
+  EXPECT_NEAR(project(off, {20, 30}).x, 100.25, 1e-9);
+  EXPECT_NEAR(project(off, {20, 30}).y, 850.5, 1e-9);
+  EXPECT_NEAR(depth(off, {20, 30}), 550, 1e-9);
 }
 
 TEST(PlanarView, RotationTiltAndBackFaceMoveThePaperAsDocumented) {
@@ -204,6 +213,11 @@ TEST(CoverageRaster, AxisAlignedRectangleCoversExactAreas) {
           1.0 + 2.0 * overlap(x - 0.5, x + 0.5, x0, x1) * overlap(y - 0.5, y + 0.5, y0, y1);
       ASSERT_NEAR(cov.at<float>(y, x), expected, 1e-5) << x << "," << y;
     }
+  // Integrating in place gives the same image and empties the raster.
+  const cv::Mat taken = raster.take_resolved(1.0f);
+  EXPECT_EQ(cv::norm(taken, cov, cv::NORM_INF), 0.0);
+  const cv::Mat empty = raster.take_resolved(3.0f);
+  EXPECT_EQ(cv::norm(empty, cv::Mat(15, 20, CV_32FC1, cv::Scalar(3.0)), cv::NORM_INF), 0.0);
 }
 
 TEST(CoverageRaster, RotatedAndClippedPolygonsKeepTheirArea) {

@@ -9,12 +9,13 @@ namespace papertrack::sim {
 CoverageRaster::CoverageRaster(cv::Size size) : size_(size) {
   if (size.width <= 0 || size.height <= 0)
     throw std::invalid_argument("CoverageRaster: image size must be positive");
-  stride_ = size.width + 1;
-  cells_.assign(static_cast<std::size_t>(stride_) * size.height, 0.0f);
 }
 
-void CoverageRaster::clear() {
-  std::fill(cells_.begin(), cells_.end(), 0.0f);
+void CoverageRaster::clear() { cells_.release(); }
+
+float* CoverageRaster::row_cells(int row) {
+  if (cells_.empty()) cells_ = cv::Mat::zeros(size_, CV_32FC1);
+  return cells_.ptr<float>(row);
 }
 
 void CoverageRaster::add_polygon(std::span<const Point2> v, double weight) {
@@ -57,7 +58,7 @@ void CoverageRaster::add_row_piece(int row, double xa, double xb, double height)
   // cover all of it (they act as a vertical edge at x = 0), pieces right of it cover nothing.
   if (xa > xb) std::swap(xa, xb);
   const double width = size_.width;
-  float* cells = cells_.data() + static_cast<std::size_t>(row) * stride_;
+  float* cells = row_cells(row);
   if (xb <= 0.0) {
     cells[0] += static_cast<float>(height);
     return;
@@ -77,15 +78,15 @@ void CoverageRaster::add_row_piece(int row, double xa, double xb, double height)
 }
 
 void CoverageRaster::add_clipped_piece(int row, double xa, double xb, double height) {
-  float* cells = cells_.data() + static_cast<std::size_t>(row) * stride_;
+  float* cells = row_cells(row);
   const int last = size_.width - 1;
   const int i0 = std::min(static_cast<int>(xa), last);
   const int i1 = std::min(static_cast<int>(xb), last);
   // A piece of height h whose mean x sits at fraction f of cell i covers h (1 - f) of cell i and
   // all of every cell further right: deposit h (1 - f) in i and h f in i + 1.
-  const auto deposit = [cells](int i, double h, double f) {
+  const auto deposit = [cells, last](int i, double h, double f) {
     cells[i] += static_cast<float>(h * (1.0 - f));
-    cells[i + 1] += static_cast<float>(h * f);
+    if (i < last) cells[i + 1] += static_cast<float>(h * f);
   };
   if (i0 == i1) {
     deposit(i0, height, 0.5 * (xa + xb) - i0);
@@ -101,30 +102,39 @@ void CoverageRaster::add_clipped_piece(int row, double xa, double xb, double hei
   deposit(i1, height - used, 0.5 * (i1 + xb) - i1);
 }
 
-void CoverageRaster::resolve(cv::Mat& out, float base) const {
-  out.create(size_, CV_32FC1);
-  for (int y = 0; y < size_.height; ++y) {
-    const float* cells = cells_.data() + static_cast<std::size_t>(y) * stride_;
+namespace {
+// Running sum of each row of `cells` (zeros when empty), mapped through `finish`; `out` may be
+// `cells` itself (each cell is read before it is overwritten).
+template <class Finish>
+void integrate_rows(const cv::Mat& cells, cv::Mat& out, cv::Size size, Finish&& finish) {
+  const bool any = !cells.empty();  // before create(): `out` may be `cells`
+  out.create(size, CV_32FC1);
+  for (int y = 0; y < size.height; ++y) {
+    const float* row = any ? cells.ptr<float>(y) : nullptr;
     float* dst = out.ptr<float>(y);
     double sum = 0;
-    for (int x = 0; x < size_.width; ++x) {
-      sum += cells[x];
-      dst[x] = base + static_cast<float>(sum);
+    for (int x = 0; x < size.width; ++x) {
+      if (row) sum += row[x];
+      dst[x] = finish(sum);
     }
   }
 }
+}  // namespace
+
+void CoverageRaster::resolve(cv::Mat& out, float base) const {
+  integrate_rows(cells_, out, size_, [base](double sum) { return base + static_cast<float>(sum); });
+}
 
 void CoverageRaster::resolve_union(cv::Mat& out) const {
-  out.create(size_, CV_32FC1);
-  for (int y = 0; y < size_.height; ++y) {
-    const float* cells = cells_.data() + static_cast<std::size_t>(y) * stride_;
-    float* dst = out.ptr<float>(y);
-    double sum = 0;
-    for (int x = 0; x < size_.width; ++x) {
-      sum += cells[x];
-      dst[x] = static_cast<float>(std::clamp(sum, 0.0, 1.0));
-    }
-  }
+  integrate_rows(cells_, out, size_,
+                 [](double sum) { return static_cast<float>(std::clamp(sum, 0.0, 1.0)); });
+}
+
+cv::Mat CoverageRaster::take_resolved(float base) {
+  cv::Mat out = cells_.empty() ? cv::Mat(cv::Mat::zeros(size_, CV_32FC1)) : cells_;
+  cells_ = cv::Mat();
+  integrate_rows(out, out, size_, [base](double sum) { return base + static_cast<float>(sum); });
+  return out;
 }
 
 }  // namespace papertrack::sim

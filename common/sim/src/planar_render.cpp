@@ -118,9 +118,7 @@ cv::Mat render_planar_f32(const PaperPattern& pattern, Face face, const cv::Matx
            c.paper - options.table_grey);
   for (const InkRect& r : pattern.rects)
     add_rect(raster, clipper, H, r.rect_mm, r.ink * (c.ink - c.paper));
-  cv::Mat out;
-  raster.resolve(out, static_cast<float>(options.table_grey));
-  return out;
+  return raster.take_resolved(static_cast<float>(options.table_grey));
 }
 
 cv::Mat render_planar(const markers::SheetLayout& layout, Face face,

@@ -40,9 +40,12 @@ cv::Matx33d homography_for_view(const PinholeCamera& camera, const SheetView& vi
   const double axis = radians(view.tilt_axis_deg);
   const cv::Matx33d tilt = axis_angle({std::cos(axis), std::sin(axis), 0}, radians(view.tilt_deg));
   const cv::Matx33d camera_R_paper = tilt * in_plane * flip;
-  // camera point = R (p - pivot) + (0, 0, d) for the paper point p = (x, y, 0).
-  const cv::Vec3d t =
-      cv::Vec3d(0, 0, view.distance_mm) - camera_R_paper * cv::Vec3d(pivot.x, pivot.y, 0);
+  // camera point = R (p - pivot) + d K^-1 (u, v, 1) for the paper point p = (x, y, 0), where
+  // (u, v) is the pivot's image point.
+  const Point2 image = view.pivot_image_px.value_or(camera.principal_point_px);
+  const cv::Vec3d ray((image.x - camera.principal_point_px.x) / camera.focal_px,
+                      (image.y - camera.principal_point_px.y) / camera.focal_px, 1.0);
+  const cv::Vec3d t = view.distance_mm * ray - camera_R_paper * cv::Vec3d(pivot.x, pivot.y, 0);
   const cv::Matx33d camera_from_plane(camera_R_paper(0, 0), camera_R_paper(0, 1), t[0],
                                       camera_R_paper(1, 0), camera_R_paper(1, 1), t[1],
                                       camera_R_paper(2, 0), camera_R_paper(2, 1), t[2]);

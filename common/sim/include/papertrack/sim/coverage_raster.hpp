@@ -25,7 +25,7 @@ using markers::Point2;
 
 class CoverageRaster {
  public:
-  /// An empty raster for images of this size (the buffer is (width + 1) x height floats).
+  /// An empty raster for images of this size (one float per pixel).
   explicit CoverageRaster(cv::Size size);
 
   cv::Size size() const { return size_; }
@@ -40,6 +40,9 @@ class CoverageRaster {
   /// As resolve(), clamping the sum to [0, 1]: the coverage of the union of all polygons added
   /// with weight 1 (exact where their edges do not share a pixel).
   void resolve_union(cv::Mat& out) const;
+  /// As resolve(), but integrates in place and hands over the buffer (no second image-sized
+  /// allocation); the raster is empty afterwards.
+  cv::Mat take_resolved(float base);
 
   /// Forgets every polygon.
   void clear();
@@ -48,10 +51,12 @@ class CoverageRaster {
   void add_edge(Point2 a, Point2 b, double weight);
   void add_row_piece(int row, double xa, double xb, double height);
   void add_clipped_piece(int row, double xa, double xb, double height);
+  float* row_cells(int row);
 
   cv::Size size_;
-  int stride_ = 0;            // width + 1: an edge at the last column spills one cell right
-  std::vector<float> cells_;  // row-major, stride_ per row
+  // Row y holds the deposits of pixel row y: pixel x is the running sum of cells 0..x. Deposits
+  // beyond the last column affect no pixel and are dropped.
+  cv::Mat cells_;  // CV_32FC1, allocated on first use
 };
 
 }  // namespace papertrack::sim

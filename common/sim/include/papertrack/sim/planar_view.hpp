@@ -32,7 +32,8 @@ struct PinholeCamera {
 /// Where the sheet is, relative to the camera (camera frame: x right, y down, z forward).
 ///
 /// Starting from the fronto-parallel pose (paper x along image x, paper y along image y, the
-/// pivot on the optical axis at `distance_mm`), the sheet is, in this order: turned by 180
+/// pivot at depth `distance_mm` on the ray through `pivot_image_px`), the sheet is, in this
+/// order: turned by 180
 /// degrees about the vertical line through the pivot if `face` is the back (a long-edge flip, so
 /// the back faces the camera and looks like the mirror image of the front);
 /// rotated by `in_plane_deg` about the optical axis (positive turns image x towards image y,
@@ -44,9 +45,11 @@ struct SheetView {
   double in_plane_deg = 0.0;
   double tilt_deg = 0.0;
   double tilt_axis_deg = 0.0;
-  double distance_mm = 600.0;
-  /// Paper point placed on the optical axis; the sheet's centre when empty.
+  double distance_mm = 600.0;  // depth (camera z) of the pivot
+  /// Paper point the pose turns about; the sheet's centre when empty.
   std::optional<Point2> pivot_mm;
+  /// Where the pivot appears in the image; the principal point (on the optical axis) when empty.
+  std::optional<Point2> pivot_image_px;
 };
 
 /// image_H_paper of the sheet seen by the camera.
