@@ -6,3 +6,10 @@ foreach(src ${bench_sources})
   target_compile_options(${name} PRIVATE ${PAPERTRACK_WARNINGS})
   target_link_libraries(${name} PRIVATE papertrack_all benchmark::benchmark)
 endforeach()
+
+# The detector's anchors (docs/benchmarks.md): OpenCV ArUco (libopencv-contrib-dev) and AprilTag 3.
+if(TARGET detector_bench)
+  find_package(OpenCV 4 REQUIRED COMPONENTS aruco imgcodecs)
+  find_package(apriltag REQUIRED)
+  target_link_libraries(detector_bench PRIVATE opencv_aruco opencv_imgcodecs apriltag::apriltag)
+endif()
