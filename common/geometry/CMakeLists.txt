@@ -3,4 +3,5 @@
 find_package(OpenCV 4 REQUIRED COMPONENTS core calib3d)
 papertrack_library(geometry
   SOURCES src/camera.cpp src/calibration_io.cpp src/camera_rig.cpp src/rig_coverage.cpp
+          src/default_rig.cpp src/yaml_storage.cpp
   DEPS Eigen3::Eigen opencv_core opencv_calib3d)

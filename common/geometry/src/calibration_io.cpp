@@ -5,12 +5,16 @@
 #include <opencv2/core.hpp>
 #include <sstream>
 
+#include "yaml_storage.hpp"
+
 namespace papertrack::geometry {
 namespace {
 
 constexpr double kRotationTolerance = 1e-6;
 
 std::string format_double(double v) {
+  if (std::isnan(v)) return "NaN";
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
   std::ostringstream out;
   out.precision(17);
   out << v;
@@ -135,16 +139,6 @@ cv::Mat to_mat(const Eigen::MatrixXd& m) {
   return out;
 }
 
-std::string_view skip_space(std::string_view text) {
-  // A UTF-8 byte order mark, then whitespace.
-  if (text.substr(0, 3) == "\xEF\xBB\xBF") text.remove_prefix(3);
-  while (!text.empty() && (text.front() == ' ' || text.front() == '\t' || text.front() == '\r' ||
-                           text.front() == '\n')) {
-    text.remove_prefix(1);
-  }
-  return text;
-}
-
 }  // namespace
 
 bool is_valid_camera_id(std::string_view id) {
@@ -159,25 +153,7 @@ bool is_valid_camera_id(std::string_view id) {
 
 PinholeCamera camera_from_yaml(std::string_view text, std::string_view source_view) {
   const std::string source(source_view);
-  const std::string_view body = skip_space(text);
-  if (body.empty()) throw CalibrationError(source + ": file is empty");
-  if (body.front() == '{' || body.front() == '<') {
-    throw CalibrationError(source + ": not a YAML file (looks like JSON or XML)");
-  }
-  // OpenCV recognises YAML by its "%YAML" directive; plain YAML without one is accepted too.
-  std::string yaml(body);
-  if (body.substr(0, 5) != "%YAML") yaml = "%YAML:1.0\n" + yaml;
-
-  cv::FileStorage storage;
-  try {
-    storage.open(yaml,
-                 cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
-  } catch (const cv::Exception& e) {
-    throw CalibrationError(source + ": not valid YAML (" + e.err + ")");
-  }
-  if (!storage.isOpened() || !storage.root().isMap()) {
-    throw CalibrationError(source + ": not a YAML map of calibration fields");
-  }
+  const cv::FileStorage storage = internal::open_yaml_map(text, source, "calibration fields");
   const FieldReader in(storage, source);
 
   const std::string id = in.string("camera_id");
@@ -267,15 +243,7 @@ PinholeCamera camera_from_yaml(std::string_view text, std::string_view source_vi
 
 PinholeCamera read_camera_file(const std::filesystem::path& path) {
   const std::string source = path.string();
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) {
-    throw CalibrationError(source + ": cannot read: not a regular file");
-  }
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (!in.good() && !in.eof()) throw CalibrationError(source + ": cannot read");
-  return camera_from_yaml(text.str(), source);
+  return camera_from_yaml(internal::read_file_text(source), source);
 }
 
 std::string camera_to_yaml(const PinholeCamera& camera, RotationFormat rotation_format) {

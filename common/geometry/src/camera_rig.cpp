@@ -7,6 +7,8 @@
 #include <opencv2/core.hpp>
 #include <sstream>
 
+#include "yaml_storage.hpp"
+
 namespace papertrack::geometry {
 namespace {
 
@@ -19,30 +21,12 @@ bool is_camera_file(const std::filesystem::path& path) {
   return (ext == ".yaml" || ext == ".yml") && path.stem() != "rig";
 }
 
-std::string read_text(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (!in.good() && !in.eof()) throw CalibrationError(path.string() + ": cannot read");
-  return text.str();
-}
-
 // Reads rig.yaml: world_frame and an optional workspace.
 void read_rig_file(const std::filesystem::path& path, std::optional<Workspace>& workspace,
                    std::string& world_frame) {
   const std::string source = path.string();
-  std::string text = read_text(path);
-  if (text.rfind("%YAML", 0) != 0) text = "%YAML:1.0\n" + text;
-  cv::FileStorage storage;
-  try {
-    storage.open(text,
-                 cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
-  } catch (const cv::Exception& e) {
-    throw CalibrationError(source + ": not valid YAML (" + e.err + ")");
-  }
-  if (!storage.isOpened() || !storage.root().isMap()) {
-    throw CalibrationError(source + ": not a YAML map of rig fields");
-  }
+  const cv::FileStorage storage =
+      internal::open_yaml_map(internal::read_file_text(source), source, "rig fields");
   const cv::FileNode frame = storage["world_frame"];
   if (frame.type() != cv::FileNode::NONE) {
     if (!frame.isString()) throw CalibrationError(source + ": world_frame: expected a string");
@@ -76,10 +60,11 @@ std::string rig_to_yaml(const CameraRig& rig) {
   out.writeComment("papertrack camera rig (docs/rig.md): one <camera_id>.yaml per camera.");
   out << "world_frame" << rig.world_frame();
   if (const auto& w = rig.workspace()) {
+    // "[:" asks for a one-line (flow) sequence.
     out << "workspace_x_m"
-        << "[" << w->x_min_m << w->x_max_m << "]";
+        << "[:" << w->x_min_m << w->x_max_m << "]";
     out << "workspace_y_m"
-        << "[" << w->y_min_m << w->y_max_m << "]";
+        << "[:" << w->y_min_m << w->y_max_m << "]";
   }
   return out.releaseAndGetString();
 }
