@@ -118,6 +118,14 @@ TEST(CameraRig, LoadsWithoutRigYamlAndAcceptsYml) {
   EXPECT_EQ(rig[0].id(), "cam0");
   EXPECT_FALSE(rig.workspace().has_value());
   EXPECT_EQ(rig.world_frame(), kDefaultWorldFrame);
+  // rig.yml is the rig file too, not a camera.
+  std::ofstream(dir / "rig.yml") << "world_frame: lab bench\nworkspace_x_m: [0, 1]\n"
+                                    "workspace_y_m: [0, 0.5]\n";
+  const CameraRig with_rig_yml = load_rig(dir);
+  EXPECT_EQ(with_rig_yml.size(), 2u);
+  EXPECT_EQ(with_rig_yml.world_frame(), "lab bench");
+  ASSERT_TRUE(with_rig_yml.workspace().has_value());
+  EXPECT_EQ(with_rig_yml.workspace()->y_max_m, 0.5);
 }
 
 TEST(CameraRig, LoadErrorsNameTheFile) {

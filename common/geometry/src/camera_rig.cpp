@@ -160,8 +160,12 @@ CameraRig load_rig(const std::filesystem::path& folder) {
 
   std::optional<Workspace> workspace;
   std::string world_frame(kDefaultWorldFrame);
-  const std::filesystem::path rig_file = folder / kRigFileName;
-  if (std::filesystem::exists(rig_file, ec)) read_rig_file(rig_file, workspace, world_frame);
+  for (const char* name : {"rig.yaml", "rig.yml"}) {
+    if (std::filesystem::exists(folder / name, ec)) {
+      read_rig_file(folder / name, workspace, world_frame);
+      break;
+    }
+  }
   return CameraRig(std::move(cameras), workspace, world_frame);
 }
 

@@ -2,8 +2,8 @@
 // A camera rig: the calibrated cameras that watch one table, and the table's frame.
 //
 // On disk a rig is a folder: one camera file per camera (calibration_io.hpp; every *.yaml or *.yml
-// file except rig.yaml), plus an optional rig.yaml that describes the world frame and the
-// workspace rectangle:
+// file except rig.yaml / rig.yml), plus an optional rig.yaml (or rig.yml) that describes the world
+// frame and the workspace rectangle:
 //
 //   %YAML:1.0
 //   ---
@@ -67,8 +67,9 @@ class CameraRig {
 /// "cam2" < "cam10": digit runs compare as numbers, the rest byte by byte.
 bool natural_less(std::string_view a, std::string_view b);
 
-/// Loads every camera file of `folder` and its rig.yaml if present. Throws CalibrationError naming
-/// the file on a missing or empty folder, a bad file, or two files with the same camera id.
+/// Loads every camera file of `folder` and its rig.yaml (or rig.yml) if present. Throws
+/// CalibrationError naming the file on a missing or empty folder, a bad file, or two files with the
+/// same camera id.
 CameraRig load_rig(const std::filesystem::path& folder);
 
 /// Writes <camera id>.yaml for every camera and rig.yaml into `folder` (created if needed).
