@@ -52,7 +52,7 @@ bool reference_light(const cv::Mat& integral, const cv::Mat& image, int x, int y
     const int x1 = std::min(image.cols, i * 8 + 8), y1 = std::min(image.rows, j * 8 + 8);
     return std::floor(box_mean(integral, i * 8, j * 8, x1, y1) + 1e-9);
   };
-  const int k = (r - 7) / 8;
+  const int k = r >= 15 ? 1 : 0;
   double hi = 0, lo = 255;
   for (int j = std::max(0, by - k); j <= std::min(bh - 1, by + k); ++j)
     for (int i = std::max(0, bx - k); i <= std::min(bw - 1, bx + k); ++i) {

@@ -90,42 +90,73 @@ void levels_border(const std::uint32_t* prefix, int x_begin, int x_end, int r, i
   }
 }
 
-// Packs the decision I > level into bits, 64 pixels per word. Where `wide` holds a level (not
-// kNoWideLevel) the pixel sits in a flat window and that level decides instead.
+// sums[b] += pixels 8b .. 8b+7 of the row (fewer at the row's end).
+void add_block_sums(const std::uint8_t* pixels, int width, std::uint32_t* sums) {
+  int x = 0;
+#if defined(__SSE2__)
+  const __m128i zero = _mm_setzero_si128();
+  for (; x + 16 <= width; x += 16) {
+    const __m128i sad =
+        _mm_sad_epu8(_mm_loadu_si128(reinterpret_cast<const __m128i*>(pixels + x)), zero);
+    sums[x / 8] += static_cast<std::uint32_t>(_mm_cvtsi128_si32(sad));
+    sums[x / 8 + 1] += static_cast<std::uint32_t>(_mm_cvtsi128_si32(_mm_srli_si128(sad, 8)));
+  }
+#endif
+  for (; x < width; ++x) sums[x / 8] += pixels[x];
+}
+
+// Packs the decision I > level into bits, 64 pixels per word, and whether it was decisive
+// (|I - level| > margin). Where `wide` holds a level (not kNoWideLevel) the pixel sits in a flat
+// window and that level decides instead.
 void compare_and_pack(const std::uint8_t* pixels, const std::int16_t* level,
-                      const std::int16_t* wide, int width, std::uint64_t* bits) {
+                      const std::int16_t* wide, std::int16_t margin, int width,
+                      std::uint64_t* bits, std::uint64_t* decisive) {
   int x = 0;
   int word = 0;
 #if defined(__SSE2__)
   const __m128i zero = _mm_setzero_si128();
   const __m128i none = _mm_set1_epi16(kNoWideLevel);
+  const __m128i m16 = _mm_set1_epi16(margin);
+  struct Decision {
+    __m128i light, decisive;
+  };
   auto decide = [&](__m128i p16, int at) {
     const __m128i local = _mm_loadu_si128(reinterpret_cast<const __m128i*>(level + at));
     const __m128i w = _mm_loadu_si128(reinterpret_cast<const __m128i*>(wide + at));
     const __m128i use_local = _mm_cmpeq_epi16(w, none);
-    const __m128i chosen = _mm_or_si128(_mm_and_si128(use_local, local), _mm_andnot_si128(use_local, w));
-    return _mm_cmpgt_epi16(p16, chosen);
+    const __m128i chosen =
+        _mm_or_si128(_mm_and_si128(use_local, local), _mm_andnot_si128(use_local, w));
+    const __m128i strong = _mm_or_si128(_mm_cmpgt_epi16(p16, _mm_add_epi16(chosen, m16)),
+                                        _mm_cmplt_epi16(p16, _mm_sub_epi16(chosen, m16)));
+    return Decision{_mm_cmpgt_epi16(p16, chosen), strong};
   };
   for (; x + 64 <= width; x += 64, ++word) {
-    std::uint64_t w = 0;
+    std::uint64_t w = 0, d = 0;
     for (int k = 0; k < 64; k += 16) {
       const __m128i p = _mm_loadu_si128(reinterpret_cast<const __m128i*>(pixels + x + k));
-      const __m128i m = _mm_packs_epi16(decide(_mm_unpacklo_epi8(p, zero), x + k),
-                                        decide(_mm_unpackhi_epi8(p, zero), x + k + 8));
-      w |= static_cast<std::uint64_t>(static_cast<std::uint16_t>(_mm_movemask_epi8(m))) << k;
+      const Decision lo = decide(_mm_unpacklo_epi8(p, zero), x + k);
+      const Decision hi = decide(_mm_unpackhi_epi8(p, zero), x + k + 8);
+      const auto light = static_cast<std::uint16_t>(_mm_movemask_epi8(_mm_packs_epi16(lo.light, hi.light)));
+      const auto strong =
+          static_cast<std::uint16_t>(_mm_movemask_epi8(_mm_packs_epi16(lo.decisive, hi.decisive)));
+      w |= static_cast<std::uint64_t>(light) << k;
+      d |= static_cast<std::uint64_t>(strong) << k;
     }
     bits[word] = w;
+    decisive[word] = d;
   }
 #endif
   for (; x < width; x += 64, ++word) {
-    std::uint64_t w = 0;
+    std::uint64_t w = 0, d = 0;
     const int n = std::min(64, width - x);
     for (int k = 0; k < n; ++k) {
       const int i = x + k;
       const int chosen = wide[i] == kNoWideLevel ? level[i] : wide[i];
       w |= static_cast<std::uint64_t>(pixels[i] > chosen) << k;
+      d |= static_cast<std::uint64_t>(pixels[i] > chosen + margin || pixels[i] < chosen - margin) << k;
     }
     bits[word] = w;
+    decisive[word] = d;
   }
 }
 
@@ -135,12 +166,11 @@ int auto_threshold_radius(int width, int height) {
   return std::clamp(std::max(width, height) / 40, 16, kMaxThresholdRadius);
 }
 
-// The flat-window fallback, on 8 x 8 blocks: block means, their range over the blocks that lie
-// inside the local window of every pixel of the centre block (flat when below kFlatRange grey
-// levels: block means average the noise away), and the mean over a window kWideFactor times
-// wider. Because those blocks lie inside the local window, a pixel is only ever sent to the wide
-// window from a flat neighbourhood, and a non-flat one always has contrast in its local window.
-// Costs do not depend on the window.
+// The flat-window fallback, on 8 x 8 blocks: block means, their range over the 3 x 3 blocks
+// around (flat when below kFlatRange grey levels: block means average the noise away), and the
+// mean over a window kWideFactor times wider. Because those blocks lie inside the local window, a
+// pixel is only ever sent to the wide window from a flat neighbourhood, and a non-flat one has
+// contrast well inside its local window. Costs do not depend on the window.
 void LocalThreshold::wide_levels(const GreyImageView& image, int r, double offset) {
   const int w = image.width, h = image.height;
   const int bw = blocks_x_ = (w + kBlock - 1) / kBlock;
@@ -152,24 +182,25 @@ void LocalThreshold::wide_levels(const GreyImageView& image, int r, double offse
   auto integral = [&](int bx, int by) -> std::uint64_t& {
     return block_sums_[static_cast<std::size_t>(by) * (bw + 1) + bx];
   };
+  // Block sums, a row at a time: SAD against zero adds eight bytes in one instruction.
+  row_block_sums_.assign(bw, 0);
   for (int by = 0; by < bh; ++by) {
     const int y_end = std::min(h, (by + 1) * kBlock);
+    std::fill(row_block_sums_.begin(), row_block_sums_.end(), 0u);
+    for (int y = by * kBlock; y < y_end; ++y) add_block_sums(image.row(y), w, row_block_sums_.data());
     for (int bx = 0; bx < bw; ++bx) {
-      const int x_end = std::min(w, (bx + 1) * kBlock);
-      std::uint32_t sum = 0;
-      for (int y = by * kBlock; y < y_end; ++y) {
-        const std::uint8_t* row = image.row(y);
-        for (int x = bx * kBlock; x < x_end; ++x) sum += row[x];
-      }
-      const int count = (x_end - bx * kBlock) * (y_end - by * kBlock);
+      const std::uint32_t sum = row_block_sums_[bx];
+      const int count = (std::min(w, (bx + 1) * kBlock) - bx * kBlock) * (y_end - by * kBlock);
       block_mean_[static_cast<std::size_t>(by) * bw + bx] = static_cast<std::int16_t>(sum / count);
       integral(bx + 1, by + 1) = sum + integral(bx, by + 1) + integral(bx + 1, by) - integral(bx, by);
     }
   }
-  // Range of block means over blocks [b - k, b + k], which lie inside [x - r, x + r] for every x
-  // of block b when 8 k <= r - 7: separable running max and min.
-  const int k = (r - (kBlock - 1)) / kBlock;
-  if (k < 1) {  // window too small for the fallback: the plain rule everywhere
+  // Range of block means over the 3 x 3 blocks around block b, which lie inside [x - r, x + r]
+  // for every x of block b when r >= 15: separable running max and min. Keeping this
+  // neighbourhood at most half the local window matters: a pixel whose local window only grazes
+  // an edge sees too little of it to clear the offset, and must go to the wide window too.
+  const int k = 1;
+  if (r < 2 * kBlock - 1) {  // window too small for the fallback: the plain rule everywhere
     wide_level_.assign(n, kNoWideLevel);
     return;
   }
@@ -208,7 +239,8 @@ void LocalThreshold::wide_levels(const GreyImageView& image, int r, double offse
     }
 }
 
-void LocalThreshold::apply(const GreyImageView& image, int r, double offset, BitImage& out) {
+void LocalThreshold::apply(const GreyImageView& image, int r, double offset, BitImage& out,
+                           BitImage* decisive, int decisive_margin) {
   if (image.empty()) throw std::invalid_argument("LocalThreshold: empty image");
   if (r < 1 || r > kMaxThresholdRadius)
     throw std::invalid_argument("LocalThreshold: radius must be in 1.." +
@@ -217,6 +249,9 @@ void LocalThreshold::apply(const GreyImageView& image, int r, double offset, Bit
     throw std::invalid_argument("LocalThreshold: offset must be within +-255 grey levels");
   const int w = image.width, h = image.height;
   out.resize(w, h);
+  BitImage& strong = decisive ? *decisive : scratch_decisive_;
+  strong.resize(w, h);
+  const auto margin = static_cast<std::int16_t>(std::clamp(decisive_margin, 0, 255));
   column_sums_.assign(w, 0);
   prefix_.resize(w + 1);
   level_.resize(w + 16);  // SIMD reads past the row end stay inside the buffer
@@ -224,7 +259,7 @@ void LocalThreshold::apply(const GreyImageView& image, int r, double offset, Bit
   for (int x = 0; x < w; ++x)
     inverse_count_x_[x] = 1.0f / static_cast<float>(std::min(w, x + r + 1) - std::max(0, x - r));
 
-  wide_row_.resize(w + 16);
+  wide_row_.resize(static_cast<std::size_t>((w + kBlock - 1) / kBlock) * kBlock + 16);
   wide_levels(image, r, offset);
   for (int y = 0; y <= std::min(h - 1, r); ++y) add_row(column_sums_.data(), image.row(y), w);
   const float off = static_cast<float>(offset);
@@ -246,9 +281,10 @@ void LocalThreshold::apply(const GreyImageView& image, int r, double offset, Bit
                   off, level_.data());
     if (y % kBlock == 0) {
       const std::int16_t* blocks = wide_level_.data() + static_cast<std::size_t>(y / kBlock) * blocks_x_;
-      for (int x = 0; x < w; ++x) wide_row_[x] = blocks[x / kBlock];
+      for (int b = 0; b < blocks_x_; ++b) std::fill_n(wide_row_.data() + b * kBlock, kBlock, blocks[b]);
     }
-    compare_and_pack(image.row(y), level_.data(), wide_row_.data(), w, out.row(y));
+    compare_and_pack(image.row(y), level_.data(), wide_row_.data(), margin, w, out.row(y),
+                     strong.row(y));
   }
 }
 
@@ -257,7 +293,7 @@ std::size_t LocalThreshold::capacity_bytes() const {
          prefix_.capacity() * sizeof(std::uint32_t) + inverse_count_x_.capacity() * sizeof(float) +
          level_.capacity() * sizeof(std::int16_t) +
          block_sums_.capacity() * sizeof(std::uint64_t) +
-         (block_mean_.capacity() + range_max_.capacity() + range_min_.capacity() +
+         scratch_decisive_.capacity_bytes() + (block_mean_.capacity() + range_max_.capacity() + range_min_.capacity() +
           wide_level_.capacity() + wide_row_.capacity()) * sizeof(std::int16_t);
 }
 

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <Eigen/Dense>
 #include <optional>
+#include <tuple>
 #include <cmath>
 #include <stdexcept>
 
@@ -89,11 +90,14 @@ Moments region_moments(const RegionGraph& graph, std::int32_t id) {
   return m;
 }
 
-// Mean grey level over a region's own pixels.
+// Mean grey level over a region's own pixels, on at most about 16 of its rows: the contrast check
+// needs a level, not every pixel, and large markers must not cost more than small ones.
 double region_mean_grey(const RegionGraph& graph, std::int32_t id, const GreyImageView& image) {
+  const Region& region = graph.region(id);
+  const int stride = std::max(1, (region.max_y - region.min_y + 1) / 16);
   std::uint64_t sum = 0, count = 0;
-  for (std::uint32_t k = graph.region(id).first_run; k != RegionGraph::kEndOfRuns;
-       k = graph.next_run(k)) {
+  for (std::uint32_t k = region.first_run; k != RegionGraph::kEndOfRuns; k = graph.next_run(k)) {
+    if ((graph.run_row(k) - region.min_y) % stride != 0) continue;
     const Run run = graph.run(k);
     const std::uint8_t* row = image.row(graph.run_row(k));
     for (int x = run.x0; x < run.x1; ++x) sum += row[x];
@@ -102,46 +106,95 @@ double region_mean_grey(const RegionGraph& graph, std::int32_t id, const GreyIma
   return count ? static_cast<double>(sum) / static_cast<double>(count) : 0.0;
 }
 
-// Sub-pixel centre of a dot: the centroid of its ink, (background - I) times the face's
-// polarity, under a window in the marker's own frame that is re-centred on the estimate until it
-// settles. The window is flat out to 0.75 units from the estimate along each marker axis and
-// falls to zero at 1.05, clear of the neighbouring dots and the bar's edge 1.5 units away,
-// however the marker is turned or sheared. Weights are linear in the grey level, so sensor noise
-// averages out, and an error in `background` adds a term symmetric about the estimate, which
-// moves the fixed point nowhere.
-Vec2 refined_dot_center(const GreyImageView& image, Vec2 start, Vec2 ex, Vec2 ey, double background,
-                        double polarity) {
-  constexpr double kFlat = 0.75, kEnd = 1.05;
+// Pixel sums over x = x0 .. x1 of one row: count, sum of x, sum of I and of I x.
+struct RowSums {
+  double n = 0, sx = 0, si = 0, six = 0;
+};
+RowSums row_sums(const std::uint8_t* row, int x0, int x1) {
+  RowSums s;
+  if (x1 < x0) return s;
+  std::int32_t si = 0, six = 0;  // a row of a dot window is far below 2^31 / (255 * 65535)
+  for (int x = x0; x <= x1; ++x) {
+    si += row[x];
+    six += row[x] * (x - x0);
+  }
+  s.n = x1 - x0 + 1;
+  s.sx = 0.5 * (x0 + x1) * s.n;
+  s.si = si;
+  s.six = six + static_cast<double>(si) * x0;
+  return s;
+}
+
+// Sub-pixel centre of a dot: the centroid of its ink, (background - I) times the face's polarity,
+// over the pixels within about a unit of the estimate along both marker axes (a parallelogram in
+// the image, clear of the neighbouring dots and the bar's edge 1.5 units away however the marker
+// is turned or sheared), re-centred on the estimate until it settles. The background is measured
+// on the window's outer ring, whose pixels lie wholly beyond the dot's edge, so the weights there
+// are zero-mean noise and the window's own shape cannot pull the estimate. The ring is at least
+// a pixel thick, so that it holds pixel centres on small markers too. Every sum is over whole row
+// segments of integers, so it vectorises.
+Vec2 refined_dot_center(const GreyImageView& image, Vec2 start, Vec2 ex, Vec2 ey, double polarity,
+                        double fallback_background) {
+  // Limits in marker units along each axis, from that axis's pixels per unit: the inner edge a
+  // pixel and a margin beyond the dot, the outer one a pixel further, and both clear of the
+  // neighbours (1.5 units) by a pixel even when the estimate is still off by a few tenths.
+  auto limits = [](double px_per_unit) {
+    const double inner = std::max(0.75, 0.5 + 0.9 / px_per_unit);
+    return std::pair{inner, std::min(1.5 - 0.9 / px_per_unit, std::max(1.0, inner + 1.0 / px_per_unit))};
+  };
+  const auto [inner_a, outer_a] = limits(ex.norm());
+  const auto [inner_b, outer_b] = limits(ey.norm());
   const double det = ex.cross(ey);
   // Rows of the inverse of [ex ey]: local (a, b) of an image offset d is (ia . d, ib . d).
   const Vec2 ia{ey.y / det, -ey.x / det}, ib{-ex.y / det, ex.x / det};
-  const double reach_x = kEnd * (std::abs(ex.x) + std::abs(ey.x));
-  const double reach_y = kEnd * (std::abs(ex.y) + std::abs(ey.y));
-  auto taper = [](double t) { return std::clamp((kEnd - std::abs(t)) / (kEnd - kFlat), 0.0, 1.0); };
-  Vec2 c = start;
-  for (int iteration = 0; iteration < 4; ++iteration) {
-    const int x0 = static_cast<int>(std::floor(c.x - reach_x)), x1 = static_cast<int>(std::ceil(c.x + reach_x));
-    const int y0 = static_cast<int>(std::floor(c.y - reach_y)), y1 = static_cast<int>(std::ceil(c.y + reach_y));
-    if (x0 < 0 || y0 < 0 || x1 >= image.width || y1 >= image.height) return c;
-    double sw = 0, sx = 0, sy = 0;
-    for (int y = y0; y <= y1; ++y) {
-      const std::uint8_t* row = image.row(y);
-      const double dy = y - c.y;
-      for (int x = x0; x <= x1; ++x) {
-        const double dx = x - c.x;
-        const double window = taper(ia.x * dx + ia.y * dy) * taper(ib.x * dx + ib.y * dy);
-        if (window == 0) continue;
-        const double w = (background - row[x]) * polarity * window;
-        sw += w;
-        sx += w * x;
-        sy += w * y;
+  const double reach_y = outer_a * std::abs(ex.y) + outer_b * std::abs(ey.y);
+  // Along a row, a(x) = a0 + ia.x dx; the dx where |a| <= limit_a and |b| <= limit_b form one
+  // interval.
+  auto interval = [&](double a0, double b0, double limit_a, double limit_b, double& lo, double& hi) {
+    lo = -1e9, hi = 1e9;
+    for (const auto& [value0, per_x, limit] :
+         {std::tuple{a0, ia.x, limit_a}, std::tuple{b0, ib.x, limit_b}}) {
+      if (std::abs(per_x) < 1e-12) {
+        if (std::abs(value0) > limit) hi = lo - 1;
+        continue;
       }
+      const double x1 = (-limit - value0) / per_x, x2 = (limit - value0) / per_x;
+      lo = std::max(lo, std::min(x1, x2));
+      hi = std::min(hi, std::max(x1, x2));
     }
+  };
+  Vec2 c = start;
+  // The binary centroid starts within a few tenths of a pixel; two steps take it to hundredths.
+  for (int iteration = 0; iteration < 2; ++iteration) {
+    const int y0 = static_cast<int>(std::floor(c.y - reach_y)), y1 = static_cast<int>(std::ceil(c.y + reach_y));
+    if (y0 < 0 || y1 >= image.height) return c;
+    double n = 0, sx = 0, sy = 0, si = 0, six = 0, siy = 0, n_in = 0, si_in = 0;
+    for (int y = y0; y <= y1; ++y) {
+      const double dy = y - c.y, a0 = ia.y * dy, b0 = ib.y * dy;
+      double lo, hi;
+      interval(a0, b0, outer_a, outer_b, lo, hi);
+      const int x0 = static_cast<int>(std::ceil(c.x + lo)), x1 = static_cast<int>(std::floor(c.x + hi));
+      if (x1 < x0) continue;
+      if (x0 < 0 || x1 >= image.width) return c;
+      const std::uint8_t* row = image.row(y);
+      const RowSums all = row_sums(row, x0, x1);
+      n += all.n, sx += all.sx, sy += all.n * y;
+      si += all.si, six += all.six, siy += all.si * y;
+      interval(a0, b0, inner_a, inner_b, lo, hi);
+      const int i0 = static_cast<int>(std::ceil(c.x + lo)), i1 = static_cast<int>(std::floor(c.x + hi));
+      const RowSums inner = row_sums(row, std::max(i0, x0), std::min(i1, x1));
+      n_in += inner.n, si_in += inner.si;
+    }
+    // Markers too small for a clean ring (under ~4 px per unit) use the bar's mean level.
+    const bool ring_ok = outer_a - inner_a > 0.9 / ex.norm() && outer_b - inner_b > 0.9 / ey.norm() &&
+                         n - n_in >= 8;
+    const double background = ring_ok ? (si - si_in) / (n - n_in) : fallback_background;
+    const double sw = polarity * (background * n - si);
     if (!(sw > 0)) return start;
-    const Vec2 next{sx / sw, sy / sw};
+    const Vec2 next{polarity * (background * sx - six) / sw, polarity * (background * sy - siy) / sw};
     const Vec2 moved = next - start;
     if (std::abs(ia.dot(moved)) > 0.5 || std::abs(ib.dot(moved)) > 0.5) return start;  // ran off
-    const bool settled = (next - c).norm() < 1e-3;
+    const bool settled = (next - c).norm() < 0.01;
     c = next;
     if (settled) break;
   }
@@ -222,7 +275,7 @@ std::optional<Vec2> dot_homography_center(const DetectedMarker& marker,
 struct MarkerDetector::Impl {
   DetectorParams params;
   LocalThreshold threshold;
-  BitImage binary, filtered;
+  BitImage binary, decisive, filtered;
   RegionGraph graph;
   std::vector<DetectedMarker> found;
   StageTimes times;
@@ -389,7 +442,7 @@ int DetectionStats::*MarkerDetector::Impl::evaluate(
       const double dot_ratio = dot.area_px / unit_area;
       if (dot_ratio < 0.15 || dot_ratio > 3.0) return &S::marker_size;
       const Vec2 binary_center{dot.centroid_x(), dot.centroid_y()};
-      const Vec2 c = refined_dot_center(image, binary_center, ex, ey, bar_grey, side);
+      const Vec2 c = refined_dot_center(image, binary_center, ex, ey, side, bar_grey);
       const Vec2 predicted = b[i] + ex * (markers::dot_center_units(i, n, j).x - 6.5);
       // Residual in marker units along the marker's own axes, so that foreshortening does not
       // shrink an error across the tilt: a merged or missing dot is off by a whole unit.
@@ -432,12 +485,13 @@ std::span<const DetectedMarker> MarkerDetector::detect(const GreyImageView& imag
   const int radius = d.params.threshold.radius_px > 0
                          ? d.params.threshold.radius_px
                          : auto_threshold_radius(image.width, image.height);
-  d.threshold.apply(image, radius, d.params.threshold.offset, d.binary);
+  d.threshold.apply(image, radius, d.params.threshold.offset, d.binary, &d.decisive,
+                    d.params.median_keep_margin);
   const auto t1 = Clock::now();
   d.times.threshold_ms = std::chrono::duration<double, std::milli>(t1 - start).count();
   const BitImage* binary = &d.binary;
   if (d.params.median) {
-    median3x3(d.binary, d.filtered);
+    median3x3(d.binary, d.filtered, &d.decisive);
     binary = &d.filtered;
   }
   const auto t2 = Clock::now();
@@ -457,7 +511,8 @@ const DetectorParams& MarkerDetector::params() const { return impl_->params; }
 
 std::size_t MarkerDetector::working_memory_bytes() const {
   const Impl& d = *impl_;
-  return d.threshold.capacity_bytes() + d.binary.capacity_bytes() + d.filtered.capacity_bytes() +
+  return d.threshold.capacity_bytes() + d.binary.capacity_bytes() + d.decisive.capacity_bytes() +
+         d.filtered.capacity_bytes() +
          d.graph.capacity_bytes() + d.found.capacity() * sizeof(DetectedMarker);
 }
 

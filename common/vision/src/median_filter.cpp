@@ -65,7 +65,7 @@ void median_row(const RowReader& above, const RowReader& mid, const RowReader& b
 
 }  // namespace
 
-void median3x3(const BitImage& in, BitImage& out) {
+void median3x3(const BitImage& in, BitImage& out, const BitImage* keep) {
   const int w = in.width(), h = in.height();
   out.resize(w, h);
   if (w == 0 || h == 0) return;
@@ -74,8 +74,13 @@ void median3x3(const BitImage& in, BitImage& out) {
   const int last_bit = (w - 1) & 63;
   auto reader = [&](int y) { return RowReader{in.row(std::clamp(y, 0, h - 1)), n, mask, last_bit}; };
   for (int y = 0; y < h; ++y) {
-    median_row(reader(y - 1), reader(y), reader(y + 1), out.row(y));
-    out.row(y)[n - 1] &= mask;
+    Word* o = out.row(y);
+    median_row(reader(y - 1), reader(y), reader(y + 1), o);
+    if (keep) {
+      const Word *k = keep->row(y), *src = in.row(y);
+      for (int i = 0; i < n; ++i) o[i] = (src[i] & k[i]) | (o[i] & ~k[i]);
+    }
+    o[n - 1] &= mask;
   }
 }
 

@@ -7,7 +7,7 @@
 //
 // One extension: inside a flat area wider than the window (the middle of a large marker's bar,
 // a close-up) the local mean equals the pixel, and the rule above decides by noise. Where the
-// neighbourhood holds no contrast (the 8 x 8 block means inside its local window span less than
+// neighbourhood holds no contrast (the 3 x 3 block means of 8 x 8 pixels around it span less than
 // kFlatRange grey levels), the mean of a window kWideFactor times wider decides instead.
 // Everywhere else, which is every pixel near an edge, the plain rule applies unchanged. The
 // fallback needs r >= 15 (one block either side inside the window).
@@ -34,8 +34,11 @@ int auto_threshold_radius(int width, int height);
 /// Reusable buffers of the threshold stage.
 class LocalThreshold {
  public:
-  /// Binarises `image` into `out` (resized). radius_px in 1..kMaxThresholdRadius.
-  void apply(const GreyImageView& image, int radius_px, double offset, BitImage& out);
+  /// Binarises `image` into `out` (resized). radius_px in 1..kMaxThresholdRadius. When
+  /// `decisive` is given, it receives the pixels whose grey level is more than
+  /// `decisive_margin` away from their threshold: decisions no noise could have made.
+  void apply(const GreyImageView& image, int radius_px, double offset, BitImage& out,
+             BitImage* decisive = nullptr, int decisive_margin = 24);
   std::size_t capacity_bytes() const;
 
  private:
@@ -46,8 +49,10 @@ class LocalThreshold {
   std::vector<std::uint32_t> prefix_;
   std::vector<float> inverse_count_x_;
   std::vector<std::int16_t> level_;
+  BitImage scratch_decisive_;  // when the caller does not want them
   int blocks_x_ = 0;
   std::vector<std::uint64_t> block_sums_;  // integral image over 8 x 8 blocks
+  std::vector<std::uint32_t> row_block_sums_;
   std::vector<std::int16_t> block_mean_, range_max_, range_min_;
   std::vector<std::int16_t> wide_level_;  // per block: the wide window's level, or none
   std::vector<std::int16_t> wide_row_;    // the same, per pixel of the current row

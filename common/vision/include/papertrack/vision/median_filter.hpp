@@ -8,6 +8,8 @@
 namespace papertrack::vision {
 
 /// out = median3x3(in); `out` is resized, must not alias `in`. Padding bits of `out` are zero.
-void median3x3(const BitImage& in, BitImage& out);
+/// Where `keep` is given and set, `in` passes unchanged: the median is there to remove noise,
+/// which sits near the threshold, not a small dot whose pixels were decided by a wide margin.
+void median3x3(const BitImage& in, BitImage& out, const BitImage* keep = nullptr);
 
 }  // namespace papertrack::vision
