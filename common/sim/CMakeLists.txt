@@ -1,3 +1,4 @@
 papertrack_library(sim
   SOURCES src/coverage_raster.cpp src/planar_view.cpp src/planar_render.cpp src/image_effects.cpp
-  DEPS papertrack::markers opencv_core opencv_imgproc)
+          src/world_state.cpp
+  DEPS papertrack::markers papertrack::geometry opencv_core opencv_imgproc)
