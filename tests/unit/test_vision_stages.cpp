@@ -155,7 +155,8 @@ TEST(Median3x3, MatchesBruteForce) {
     for (const double p : {0.1, 0.5, 0.9}) {
       const BitImage in = random_bits(w, h, static_cast<unsigned>(w * 31 + h), p);
       BitImage out;
-      median3x3(in, out);
+      MedianFilter median;
+      median.apply(in, out);
       for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x)
           ASSERT_EQ(out.get(x, y), reference_median(in, x, y)) << w << "x" << h << " at " << x << "," << y;
@@ -236,7 +237,7 @@ TEST(RegionGraph, ContainmentTreeOfNestedShapes) {
   const std::int32_t bg = region_at(g, 0, 0), a = region_at(g, 10, 10), b1 = region_at(g, 16, 16),
                      b2 = region_at(g, 50, 20), c1 = region_at(g, 21, 21), c2 = region_at(g, 29, 31);
   EXPECT_EQ(g.region(bg).parent, kNoRegion);
-  EXPECT_TRUE(g.region(bg).touches_border);
+  EXPECT_TRUE(g.touches_border(bg));
   EXPECT_EQ(g.region(a).parent, bg);
   EXPECT_EQ(g.region(b1).parent, a);
   EXPECT_EQ(g.region(b2).parent, a);
@@ -245,12 +246,16 @@ TEST(RegionGraph, ContainmentTreeOfNestedShapes) {
   EXPECT_EQ(g.region(a).child_count, 2);
   EXPECT_EQ(g.region(b1).child_count, 2);
   EXPECT_EQ(g.region(b2).child_count, 0);
-  EXPECT_FALSE(g.region(a).touches_border);
+  EXPECT_FALSE(g.touches_border(a));
+  EXPECT_FALSE(g.shape(a).touches_border);
   EXPECT_EQ(g.region(a).area_px, 60u * 40u - 20u * 30u - 25u * 30u);
-  EXPECT_NEAR(g.region(c1).centroid_x(), 22.0, 1e-12);
-  EXPECT_NEAR(g.region(c1).centroid_y(), 22.0, 1e-12);
-  EXPECT_EQ(g.region(c1).min_x, 20);
-  EXPECT_EQ(g.region(c1).max_y, 24);
+  const RegionShape dot = g.shape(c1);
+  EXPECT_NEAR(dot.centroid_x, 22.0, 1e-12);
+  EXPECT_NEAR(dot.centroid_y, 22.0, 1e-12);
+  EXPECT_EQ(dot.min_x, 20);
+  EXPECT_EQ(dot.max_x, 24);
+  EXPECT_EQ(dot.min_y, 20);
+  EXPECT_EQ(dot.max_y, 24);
 }
 
 }  // namespace

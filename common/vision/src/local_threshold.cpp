@@ -57,7 +57,7 @@ __attribute__((target("avx2"))) void prefix_sum_avx2(const std::uint16_t* sums, 
 void prefix_sum(const std::uint16_t* sums, int width, std::uint32_t* prefix) {
 #if defined(__x86_64__) && defined(__GNUC__)
   static const bool has_avx2 = __builtin_cpu_supports("avx2");
-  if (has_avx2) return prefix_sum_avx2(sums, width, prefix);
+  if (has_avx2) return prefix_sum_avx2(sums, width, prefix);  // (before kHasAvx2 is declared)
 #endif
   prefix[0] = 0;
   prefix_sum_scalar(sums, 0, width, prefix);
@@ -71,46 +71,23 @@ inline std::int16_t level_of(std::int32_t box, float inverse_count, float offset
   return static_cast<std::int16_t>(static_cast<std::int32_t>(v) - 256);
 }
 
-PAPERTRACK_HOT_LOOP
-void levels_interior(const std::uint32_t* prefix, int x_begin, int x_end, int r, float inverse_count,
-                     float offset, std::int16_t* level) {
-  // Signed: box sums stay below 2^24, and int -> float converts in one instruction.
+// Levels of a row: the window of x spans prefix[x - r .. x + r + 1), which the caller pads
+// beyond both ends of the row (zeros before, the row total after) so that clipped windows need
+// no special case; inverse_count_x[x] is 1 / the clipped window width.
+void levels_portable(const std::uint32_t* prefix, int x_begin, int x_end, int r,
+                     const float* inverse_count_x, float inverse_count_y, float offset,
+                     std::int16_t* level) {
   for (int x = x_begin; x < x_end; ++x)
     level[x] = level_of(static_cast<std::int32_t>(prefix[x + r + 1] - prefix[x - r]),
-                        inverse_count, offset);
-}
-
-void levels_border(const std::uint32_t* prefix, int x_begin, int x_end, int r, int width,
-                   const float* inverse_count_x, float inverse_count_y, float offset,
-                   std::int16_t* level) {
-  for (int x = x_begin; x < x_end; ++x) {
-    const int lo = std::max(0, x - r), hi = std::min(width, x + r + 1);
-    level[x] = level_of(static_cast<std::int32_t>(prefix[hi] - prefix[lo]),
                         inverse_count_x[x] * inverse_count_y, offset);
-  }
-}
-
-// sums[b] += pixels 8b .. 8b+7 of the row (fewer at the row's end).
-void add_block_sums(const std::uint8_t* pixels, int width, std::uint32_t* sums) {
-  int x = 0;
-#if defined(__SSE2__)
-  const __m128i zero = _mm_setzero_si128();
-  for (; x + 16 <= width; x += 16) {
-    const __m128i sad =
-        _mm_sad_epu8(_mm_loadu_si128(reinterpret_cast<const __m128i*>(pixels + x)), zero);
-    sums[x / 8] += static_cast<std::uint32_t>(_mm_cvtsi128_si32(sad));
-    sums[x / 8 + 1] += static_cast<std::uint32_t>(_mm_cvtsi128_si32(_mm_srli_si128(sad, 8)));
-  }
-#endif
-  for (; x < width; ++x) sums[x / 8] += pixels[x];
 }
 
 // Packs the decision I > level into bits, 64 pixels per word, and whether it was decisive
 // (|I - level| > margin). Where `wide` holds a level (not kNoWideLevel) the pixel sits in a flat
 // window and that level decides instead.
-void compare_and_pack(const std::uint8_t* pixels, const std::int16_t* level,
-                      const std::int16_t* wide, std::int16_t margin, int width,
-                      std::uint64_t* bits, std::uint64_t* decisive) {
+void compare_and_pack_portable(const std::uint8_t* pixels, const std::int16_t* level,
+                               const std::int16_t* wide, std::int16_t margin, int width,
+                               std::uint64_t* bits, std::uint64_t* decisive) {
   int x = 0;
   int word = 0;
 #if defined(__SSE2__)
@@ -160,6 +137,97 @@ void compare_and_pack(const std::uint8_t* pixels, const std::int16_t* level,
   }
 }
 
+#if defined(__x86_64__) && defined(__GNUC__)
+// The same two loops on 256-bit registers: 16 levels and 32 decisions per step. (Helpers are
+// functions, not lambdas: a lambda does not inherit its enclosing function's target.)
+#define PAPERTRACK_AVX2 __attribute__((target("avx2,fma"), always_inline)) inline
+
+PAPERTRACK_AVX2 __m256i eight_levels(const std::uint32_t* prefix, const float* inverse_count_x,
+                                     int x, int r, __m256 inverse_count_y, __m256 shift) {
+  const __m256i hi = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(prefix + x + r + 1));
+  const __m256i lo = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(prefix + x - r));
+  const __m256 scale = _mm256_mul_ps(_mm256_loadu_ps(inverse_count_x + x), inverse_count_y);
+  return _mm256_cvttps_epi32(_mm256_fmadd_ps(_mm256_cvtepi32_ps(_mm256_sub_epi32(hi, lo)), scale, shift));
+}
+
+__attribute__((target("avx2,fma"))) void levels_avx2(const std::uint32_t* prefix, int x_begin,
+                                                      int x_end, int r, const float* inverse_count_x,
+                                                      float inverse_count_y, float offset,
+                                                      std::int16_t* level) {
+  const __m256 row_scale = _mm256_set1_ps(inverse_count_y), shift = _mm256_set1_ps(offset + 256.0f);
+  const __m256i bias = _mm256_set1_epi16(256);
+  int x = x_begin;
+  for (; x + 16 <= x_end; x += 16) {
+    // packs interleaves the 128-bit halves; the permute puts the 16 levels back in order.
+    const __m256i packed = _mm256_permute4x64_epi64(
+        _mm256_packs_epi32(eight_levels(prefix, inverse_count_x, x, r, row_scale, shift),
+                           eight_levels(prefix, inverse_count_x, x + 8, r, row_scale, shift)),
+        0xd8);
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(level + x), _mm256_sub_epi16(packed, bias));
+  }
+  levels_portable(prefix, x, x_end, r, inverse_count_x, inverse_count_y, offset, level);
+}
+
+// Light and decisive masks of 16 pixels, as 16-bit lanes.
+PAPERTRACK_AVX2 __m256i decide16(const std::uint8_t* pixels, const std::int16_t* level,
+                                 const std::int16_t* wide, int at, __m256i margin, __m256i& strong) {
+  const __m256i p = _mm256_cvtepu8_epi16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(pixels + at)));
+  const __m256i local = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(level + at));
+  const __m256i w = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(wide + at));
+  const __m256i chosen = _mm256_blendv_epi8(w, local, _mm256_cmpeq_epi16(w, _mm256_set1_epi16(kNoWideLevel)));
+  strong = _mm256_or_si256(_mm256_cmpgt_epi16(p, _mm256_add_epi16(chosen, margin)),
+                           _mm256_cmpgt_epi16(_mm256_sub_epi16(chosen, margin), p));
+  return _mm256_cmpgt_epi16(p, chosen);
+}
+
+PAPERTRACK_AVX2 std::uint64_t mask32(__m256i a, __m256i b) {
+  return static_cast<std::uint32_t>(
+      _mm256_movemask_epi8(_mm256_permute4x64_epi64(_mm256_packs_epi16(a, b), 0xd8)));
+}
+
+__attribute__((target("avx2,fma"))) void compare_and_pack_avx2(const std::uint8_t* pixels,
+                                                                const std::int16_t* level,
+                                                                const std::int16_t* wide,
+                                                                std::int16_t margin, int width,
+                                                                std::uint64_t* bits,
+                                                                std::uint64_t* decisive) {
+  const __m256i m16 = _mm256_set1_epi16(margin);
+  int x = 0, word = 0;
+  for (; x + 64 <= width; x += 64, ++word) {
+    __m256i s0, s1, s2, s3;
+    const __m256i l0 = decide16(pixels, level, wide, x, m16, s0);
+    const __m256i l1 = decide16(pixels, level, wide, x + 16, m16, s1);
+    const __m256i l2 = decide16(pixels, level, wide, x + 32, m16, s2);
+    const __m256i l3 = decide16(pixels, level, wide, x + 48, m16, s3);
+    bits[word] = mask32(l0, l1) | mask32(l2, l3) << 32;
+    decisive[word] = mask32(s0, s1) | mask32(s2, s3) << 32;
+  }
+  if (x < width)
+    compare_and_pack_portable(pixels + x, level + x, wide + x, margin, width - x, bits + word,
+                              decisive + word);
+}
+
+const bool kHasAvx2 = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+#endif
+
+void levels(const std::uint32_t* prefix, int x_begin, int x_end, int r, const float* inverse_count_x,
+            float inverse_count_y, float offset, std::int16_t* level) {
+#if defined(__x86_64__) && defined(__GNUC__)
+  if (kHasAvx2)
+    return levels_avx2(prefix, x_begin, x_end, r, inverse_count_x, inverse_count_y, offset, level);
+#endif
+  levels_portable(prefix, x_begin, x_end, r, inverse_count_x, inverse_count_y, offset, level);
+}
+
+void compare_and_pack(const std::uint8_t* pixels, const std::int16_t* level,
+                      const std::int16_t* wide, std::int16_t margin, int width, std::uint64_t* bits,
+                      std::uint64_t* decisive) {
+#if defined(__x86_64__) && defined(__GNUC__)
+  if (kHasAvx2) return compare_and_pack_avx2(pixels, level, wide, margin, width, bits, decisive);
+#endif
+  compare_and_pack_portable(pixels, level, wide, margin, width, bits, decisive);
+}
+
 }  // namespace
 
 int auto_threshold_radius(int width, int height) {
@@ -176,56 +244,68 @@ void LocalThreshold::wide_levels(const GreyImageView& image, int r, double offse
   const int bw = blocks_x_ = (w + kBlock - 1) / kBlock;
   const int bh = (h + kBlock - 1) / kBlock;
   const std::size_t n = static_cast<std::size_t>(bw) * bh;
-  block_mean_.resize(n);
-  block_sums_.assign(static_cast<std::size_t>(bw + 1) * (bh + 1), 0);
-  // Integral image over blocks: entry (bx + 1, by + 1) sums all blocks up to (bx, by).
-  auto integral = [&](int bx, int by) -> std::uint64_t& {
-    return block_sums_[static_cast<std::size_t>(by) * (bw + 1) + bx];
-  };
-  // Block sums, a row at a time: SAD against zero adds eight bytes in one instruction.
-  row_block_sums_.assign(bw, 0);
-  for (int by = 0; by < bh; ++by) {
-    const int y_end = std::min(h, (by + 1) * kBlock);
-    std::fill(row_block_sums_.begin(), row_block_sums_.end(), 0u);
-    for (int y = by * kBlock; y < y_end; ++y) add_block_sums(image.row(y), w, row_block_sums_.data());
-    for (int bx = 0; bx < bw; ++bx) {
-      const std::uint32_t sum = row_block_sums_[bx];
-      const int count = (std::min(w, (bx + 1) * kBlock) - bx * kBlock) * (y_end - by * kBlock);
-      block_mean_[static_cast<std::size_t>(by) * bw + bx] = static_cast<std::int16_t>(sum / count);
-      integral(bx + 1, by + 1) = sum + integral(bx, by + 1) + integral(bx + 1, by) - integral(bx, by);
-    }
-  }
-  // Range of block means over the 3 x 3 blocks around block b, which lie inside [x - r, x + r]
-  // for every x of block b when r >= 15: separable running max and min. Keeping this
-  // neighbourhood at most half the local window matters: a pixel whose local window only grazes
-  // an edge sees too little of it to clear the offset, and must go to the wide window too.
-  const int k = 1;
   if (r < 2 * kBlock - 1) {  // window too small for the fallback: the plain rule everywhere
     wide_level_.assign(n, kNoWideLevel);
     return;
   }
-  range_max_.resize(n);
-  range_min_.resize(n);
-  for (int by = 0; by < bh; ++by)
+  // Block means on a grid padded by one block on every side (edges replicated), and the
+  // integral image of block sums: entry (bx + 1, by + 1) sums all blocks up to (bx, by).
+  const int pw = bw + 2;
+  block_mean_.resize(static_cast<std::size_t>(pw) * (bh + 2));
+  block_sums_.resize(static_cast<std::size_t>(bw + 1) * (bh + 1));
+  std::fill_n(block_sums_.begin(), bw + 1, 0);
+  auto integral = [&](int bx, int by) -> std::uint64_t& {
+    return block_sums_[static_cast<std::size_t>(by) * (bw + 1) + bx];
+  };
+  auto mean_at = [&](int bx, int by) -> std::int16_t& {  // padded coordinates
+    return block_mean_[static_cast<std::size_t>(by) * pw + bx];
+  };
+  column_block_.resize(w);
+  for (int by = 0; by < bh; ++by) {
+    // Eight rows summed per column (16 bits suffice), then eight columns per block.
+    const int y_begin = by * kBlock, y_end = std::min(h, y_begin + kBlock);
+    std::fill(column_block_.begin(), column_block_.end(), 0);
+    for (int y = y_begin; y < y_end; ++y) add_row(column_block_.data(), image.row(y), w);
+    integral(0, by + 1) = 0;
+    std::uint64_t running = 0;
     for (int bx = 0; bx < bw; ++bx) {
-      std::int16_t hi = 0, lo = 255;
-      for (int x = std::max(0, bx - k); x <= std::min(bw - 1, bx + k); ++x) {
-        const std::int16_t m = block_mean_[static_cast<std::size_t>(by) * bw + x];
-        hi = std::max(hi, m);
-        lo = std::min(lo, m);
-      }
-      range_max_[static_cast<std::size_t>(by) * bw + bx] = hi;
-      range_min_[static_cast<std::size_t>(by) * bw + bx] = lo;
+      const int x_begin = bx * kBlock, x_end = std::min(w, x_begin + kBlock);
+      std::uint32_t sum = 0;
+      for (int x = x_begin; x < x_end; ++x) sum += column_block_[x];
+      running += sum;
+      integral(bx + 1, by + 1) = integral(bx + 1, by) + running;
+      mean_at(bx + 1, by + 1) =
+          static_cast<std::int16_t>(sum / static_cast<std::uint32_t>((x_end - x_begin) * (y_end - y_begin)));
     }
+    mean_at(0, by + 1) = mean_at(1, by + 1);
+    mean_at(bw + 1, by + 1) = mean_at(bw, by + 1);
+  }
+  std::copy_n(&mean_at(0, 1), pw, &mean_at(0, 0));
+  std::copy_n(&mean_at(0, bh), pw, &mean_at(0, bh + 1));
+
+  // Range of block means over the 3 x 3 blocks around each block, which lie inside the local
+  // window of every pixel of the centre block when r >= 15: separable max and min of three.
+  // Keeping this neighbourhood at most half the local window matters: a pixel whose local window
+  // only grazes an edge sees too little of it to clear the offset, and must go to the wide window.
+  range_max_.resize(block_mean_.size());
+  range_min_.resize(block_mean_.size());
+  for (int by = 0; by < bh + 2; ++by) {
+    const std::int16_t* m = &mean_at(0, by);
+    std::int16_t* hi = range_max_.data() + static_cast<std::size_t>(by) * pw;
+    std::int16_t* lo = range_min_.data() + static_cast<std::size_t>(by) * pw;
+    for (int bx = 1; bx <= bw; ++bx) {
+      hi[bx] = std::max(std::max(m[bx - 1], m[bx]), m[bx + 1]);
+      lo[bx] = std::min(std::min(m[bx - 1], m[bx]), m[bx + 1]);
+    }
+  }
   const int wide_k = std::max(1, (kWideFactor * r + kBlock / 2) / kBlock);
   wide_level_.resize(n);
-  for (int by = 0; by < bh; ++by)
+  for (int by = 0; by < bh; ++by) {
+    const std::size_t up = static_cast<std::size_t>(by) * pw, mid = up + pw, down = mid + pw;
     for (int bx = 0; bx < bw; ++bx) {
-      std::int16_t hi = 0, lo = 255;
-      for (int y = std::max(0, by - k); y <= std::min(bh - 1, by + k); ++y) {
-        hi = std::max(hi, range_max_[static_cast<std::size_t>(y) * bw + bx]);
-        lo = std::min(lo, range_min_[static_cast<std::size_t>(y) * bw + bx]);
-      }
+      const int c = bx + 1;
+      const int hi = std::max(std::max(range_max_[up + c], range_max_[mid + c]), range_max_[down + c]);
+      const int lo = std::min(std::min(range_min_[up + c], range_min_[mid + c]), range_min_[down + c]);
       std::int16_t& out = wide_level_[static_cast<std::size_t>(by) * bw + bx];
       if (hi - lo >= kFlatRange) {
         out = kNoWideLevel;
@@ -237,6 +317,7 @@ void LocalThreshold::wide_levels(const GreyImageView& image, int r, double offse
       const int px = (std::min(w, x1 * kBlock) - x0 * kBlock) * (std::min(h, y1 * kBlock) - y0 * kBlock);
       out = level_of(0, 0.0f, static_cast<float>(static_cast<double>(sum) / px + offset));
     }
+  }
 }
 
 void LocalThreshold::apply(const GreyImageView& image, int r, double offset, BitImage& out,
@@ -253,7 +334,9 @@ void LocalThreshold::apply(const GreyImageView& image, int r, double offset, Bit
   strong.resize(w, h);
   const auto margin = static_cast<std::int16_t>(std::clamp(decisive_margin, 0, 255));
   column_sums_.assign(w, 0);
-  prefix_.resize(w + 1);
+  // The row's running sum, padded by r + 1 entries before (zeros) and r after (the row total).
+  prefix_.assign(static_cast<std::size_t>(w) + 2 * r + 2 + 16, 0);
+  std::uint32_t* const prefix = prefix_.data() + r + 1;
   level_.resize(w + 16);  // SIMD reads past the row end stay inside the buffer
   inverse_count_x_.resize(w);
   for (int x = 0; x < w; ++x)
@@ -263,8 +346,6 @@ void LocalThreshold::apply(const GreyImageView& image, int r, double offset, Bit
   wide_levels(image, r, offset);
   for (int y = 0; y <= std::min(h - 1, r); ++y) add_row(column_sums_.data(), image.row(y), w);
   const float off = static_cast<float>(offset);
-  // Interior columns have a full-width window; the others use their clipped width.
-  const int interior_begin = std::min(r, w), interior_end = std::max(interior_begin, w - r);
   for (int y = 0; y < h; ++y) {
     if (y > 0) {
       if (y + r < h) add_row(column_sums_.data(), image.row(y + r), w);
@@ -272,13 +353,9 @@ void LocalThreshold::apply(const GreyImageView& image, int r, double offset, Bit
     }
     const int count_y = std::min(h - 1, y + r) - std::max(0, y - r) + 1;
     const float inverse_count_y = 1.0f / static_cast<float>(count_y);
-    prefix_sum(column_sums_.data(), w, prefix_.data());
-    levels_border(prefix_.data(), 0, interior_begin, r, w, inverse_count_x_.data(), inverse_count_y,
-                  off, level_.data());
-    levels_interior(prefix_.data(), interior_begin, interior_end, r,
-                    inverse_count_y / static_cast<float>(2 * r + 1), off, level_.data());
-    levels_border(prefix_.data(), interior_end, w, r, w, inverse_count_x_.data(), inverse_count_y,
-                  off, level_.data());
+    prefix_sum(column_sums_.data(), w, prefix);
+    std::fill_n(prefix + w + 1, r, prefix[w]);
+    levels(prefix, 0, w, r, inverse_count_x_.data(), inverse_count_y, off, level_.data());
     if (y % kBlock == 0) {
       const std::int16_t* blocks = wide_level_.data() + static_cast<std::size_t>(y / kBlock) * blocks_x_;
       for (int b = 0; b < blocks_x_; ++b) std::fill_n(wide_row_.data() + b * kBlock, kBlock, blocks[b]);

@@ -29,7 +29,7 @@ struct Vec2 {
   Vec2 operator*(double s) const { return {x * s, y * s}; }
   double dot(Vec2 o) const { return x * o.x + y * o.y; }
   double cross(Vec2 o) const { return x * o.y - y * o.x; }
-  double norm() const { return std::hypot(x, y); }
+  double norm() const { return std::sqrt(x * x + y * y); }
 };
 
 Point2 to_point(Vec2 v) { return {v.x, v.y}; }
@@ -90,11 +90,12 @@ Moments region_moments(const RegionGraph& graph, std::int32_t id) {
   return m;
 }
 
-// Mean grey level over a region's own pixels, on at most about 16 of its rows: the contrast check
+// Mean grey level over a region's own pixels, on about `rows` of its rows: the contrast check
 // needs a level, not every pixel, and large markers must not cost more than small ones.
-double region_mean_grey(const RegionGraph& graph, std::int32_t id, const GreyImageView& image) {
+double region_mean_grey(const RegionGraph& graph, std::int32_t id, const GreyImageView& image,
+                        int rows) {
   const Region& region = graph.region(id);
-  const int stride = std::max(1, (region.max_y - region.min_y + 1) / 16);
+  const int stride = std::max(1, (region.max_y - region.min_y + 1) / rows);
   std::uint64_t sum = 0, count = 0;
   for (std::uint32_t k = region.first_run; k != RegionGraph::kEndOfRuns; k = graph.next_run(k)) {
     if ((graph.run_row(k) - region.min_y) % stride != 0) continue;
@@ -105,6 +106,11 @@ double region_mean_grey(const RegionGraph& graph, std::int32_t id, const GreyIma
   }
   return count ? static_cast<double>(sum) / static_cast<double>(count) : 0.0;
 }
+
+// floor and ceil for window bounds well inside +-2^20 px: a cast after an integer shift, cheaper
+// than the library calls where SSE4.1's rounding is not assumed.
+inline int fast_floor(double v) { return static_cast<int>(v + 1048576.0) - 1048576; }
+inline int fast_ceil(double v) { return -fast_floor(-v); }
 
 // Pixel sums over x = x0 .. x1 of one row: count, sum of x, sum of I and of I x.
 struct RowSums {
@@ -164,16 +170,18 @@ Vec2 refined_dot_center(const GreyImageView& image, Vec2 start, Vec2 ex, Vec2 ey
     }
   };
   Vec2 c = start;
-  // The binary centroid starts within a few tenths of a pixel; two steps take it to hundredths.
-  for (int iteration = 0; iteration < 2; ++iteration) {
-    const int y0 = static_cast<int>(std::floor(c.y - reach_y)), y1 = static_cast<int>(std::ceil(c.y + reach_y));
+  // The binary centroid starts within a few tenths of a pixel; one step takes it to hundredths
+  // where the ring is clean. Small markers (under 4 px per unit) take a second step.
+  const int iterations = std::min(ex.norm(), ey.norm()) < 4.0 ? 2 : 1;
+  for (int iteration = 0; iteration < iterations; ++iteration) {
+    const int y0 = fast_floor(c.y - reach_y), y1 = fast_ceil(c.y + reach_y);
     if (y0 < 0 || y1 >= image.height) return c;
     double n = 0, sx = 0, sy = 0, si = 0, six = 0, siy = 0, n_in = 0, si_in = 0;
     for (int y = y0; y <= y1; ++y) {
       const double dy = y - c.y, a0 = ia.y * dy, b0 = ib.y * dy;
       double lo, hi;
       interval(a0, b0, outer_a, outer_b, lo, hi);
-      const int x0 = static_cast<int>(std::ceil(c.x + lo)), x1 = static_cast<int>(std::floor(c.x + hi));
+      const int x0 = fast_ceil(c.x + lo), x1 = fast_floor(c.x + hi);
       if (x1 < x0) continue;
       if (x0 < 0 || x1 >= image.width) return c;
       const std::uint8_t* row = image.row(y);
@@ -181,7 +189,7 @@ Vec2 refined_dot_center(const GreyImageView& image, Vec2 start, Vec2 ex, Vec2 ey
       n += all.n, sx += all.sx, sy += all.n * y;
       si += all.si, six += all.six, siy += all.si * y;
       interval(a0, b0, inner_a, inner_b, lo, hi);
-      const int i0 = static_cast<int>(std::ceil(c.x + lo)), i1 = static_cast<int>(std::floor(c.x + hi));
+      const int i0 = fast_ceil(c.x + lo), i1 = fast_floor(c.x + hi);
       const RowSums inner = row_sums(row, std::max(i0, x0), std::min(i1, x1));
       n_in += inner.n, si_in += inner.si;
     }
@@ -275,6 +283,7 @@ std::optional<Vec2> dot_homography_center(const DetectedMarker& marker,
 struct MarkerDetector::Impl {
   DetectorParams params;
   LocalThreshold threshold;
+  MedianFilter median;
   BitImage binary, decisive, filtered;
   RegionGraph graph;
   std::vector<DetectedMarker> found;
@@ -296,7 +305,7 @@ void MarkerDetector::Impl::identify(const GreyImageView& image) {
   stats.regions = static_cast<int>(regions.size());
   for (std::int32_t id = 0; id < static_cast<std::int32_t>(regions.size()); ++id) {
     const Region& a = regions[id];
-    if (a.child_count != kBarCount || a.touches_border) continue;
+    if (a.child_count != kBarCount) continue;
     std::array<std::int32_t, kBarCount> bars{};
     std::array<int, kBarCount> counts{};
     bool topology_ok = true;
@@ -310,7 +319,7 @@ void MarkerDetector::Impl::identify(const GreyImageView& image) {
         if (regions[c].child_count != 0) topology_ok = false;
       if (!topology_ok) break;
     }
-    if (!topology_ok || !markers::id_from_dot_counts(counts)) continue;
+    if (!topology_ok || !markers::id_from_dot_counts(counts) || graph.touches_border(id)) continue;
     ++stats.candidates;
     DetectedMarker marker;
     const auto verdict = evaluate(image, id, bars, marker);
@@ -413,9 +422,9 @@ int DetectionStats::*MarkerDetector::Impl::evaluate(
     return &S::off_center;
 
   // Contrast between the marker body and its bars, in the direction the face implies.
-  const double body_grey = region_mean_grey(graph, root, image);
+  const double body_grey = region_mean_grey(graph, root, image, 12);
   double bar_grey = 0;
-  for (int i = 0; i < kBarCount; ++i) bar_grey += 0.25 * region_mean_grey(graph, bar_ids[i], image);
+  for (int i = 0; i < kBarCount; ++i) bar_grey += 0.25 * region_mean_grey(graph, bar_ids[i], image, 4);
   if ((bar_grey - body_grey) * side < params.min_contrast) return &S::low_contrast;
 
   // Dots: order each bar's dots along v_perp (front) or -v_perp (back), refine their centres and
@@ -425,23 +434,26 @@ int DetectionStats::*MarkerDetector::Impl::evaluate(
   for (int i = 0; i < kBarCount; ++i) {
     const std::int32_t bar = bar_ids[order[i]];
     const int n = graph.region(bar).child_count;
-    std::array<std::pair<double, std::int32_t>, markers::kMaxDotsPerBar> sorted{};
+    std::array<std::pair<double, int>, markers::kMaxDotsPerBar> sorted{};
+    std::array<Vec2, markers::kMaxDotsPerBar> dot_centroids{};
+    std::array<std::int32_t, markers::kMaxDotsPerBar> dot_ids{};
     int k = 0;
     for (std::int32_t c = graph.region(bar).first_child; c != kNoRegion;
          c = graph.region(c).next_sibling, ++k) {
-      const Region& dot = graph.region(c);
-      const Vec2 dc{dot.centroid_x(), dot.centroid_y()};
-      sorted[k] = {dc.dot(v_perp) * side, c};
+      const RegionShape dot = graph.shape(c);
+      dot_centroids[k] = {dot.centroid_x, dot.centroid_y};
+      dot_ids[k] = c;
+      sorted[k] = {dot_centroids[k].dot(v_perp) * side, k};
     }
     // Insertion sort: at most five dots.
     for (int p = 1; p < n; ++p)
       for (int q = p; q > 0 && sorted[q].first < sorted[q - 1].first; --q)
         std::swap(sorted[q], sorted[q - 1]);
     for (int j = 0; j < n; ++j) {
-      const Region& dot = graph.region(sorted[j].second);
-      const double dot_ratio = dot.area_px / unit_area;
+      const int slot = sorted[j].second;
+      const double dot_ratio = graph.region(dot_ids[slot]).area_px / unit_area;
       if (dot_ratio < 0.15 || dot_ratio > 3.0) return &S::marker_size;
-      const Vec2 binary_center{dot.centroid_x(), dot.centroid_y()};
+      const Vec2 binary_center = dot_centroids[slot];
       const Vec2 c = refined_dot_center(image, binary_center, ex, ey, side, bar_grey);
       const Vec2 predicted = b[i] + ex * (markers::dot_center_units(i, n, j).x - 6.5);
       // Residual in marker units along the marker's own axes, so that foreshortening does not
@@ -491,7 +503,7 @@ std::span<const DetectedMarker> MarkerDetector::detect(const GreyImageView& imag
   d.times.threshold_ms = std::chrono::duration<double, std::milli>(t1 - start).count();
   const BitImage* binary = &d.binary;
   if (d.params.median) {
-    median3x3(d.binary, d.filtered, &d.decisive);
+    d.median.apply(d.binary, d.filtered, &d.decisive);
     binary = &d.filtered;
   }
   const auto t2 = Clock::now();
@@ -511,7 +523,8 @@ const DetectorParams& MarkerDetector::params() const { return impl_->params; }
 
 std::size_t MarkerDetector::working_memory_bytes() const {
   const Impl& d = *impl_;
-  return d.threshold.capacity_bytes() + d.binary.capacity_bytes() + d.decisive.capacity_bytes() +
+  return d.threshold.capacity_bytes() + d.median.capacity_bytes() + d.binary.capacity_bytes() +
+         d.decisive.capacity_bytes() +
          d.filtered.capacity_bytes() +
          d.graph.capacity_bytes() + d.found.capacity() * sizeof(DetectedMarker);
 }

@@ -52,7 +52,7 @@ class LocalThreshold {
   BitImage scratch_decisive_;  // when the caller does not want them
   int blocks_x_ = 0;
   std::vector<std::uint64_t> block_sums_;  // integral image over 8 x 8 blocks
-  std::vector<std::uint32_t> row_block_sums_;
+  std::vector<std::uint16_t> column_block_;  // one block row's column sums
   std::vector<std::int16_t> block_mean_, range_max_, range_min_;
   std::vector<std::int16_t> wide_level_;  // per block: the wide window's level, or none
   std::vector<std::int16_t> wide_row_;    // the same, per pixel of the current row

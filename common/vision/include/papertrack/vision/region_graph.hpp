@@ -6,8 +6,8 @@
 // root is always the earliest run, so regions are numbered in raster order of their first pixel.
 // The parent of a region is the region just left of its first pixel (or just above, at the left
 // image border): for a region's top-left pixel that neighbour cannot lie inside the region, so it
-// is the region that surrounds it. Regions touching the image border are flagged; they may be cut
-// off and are never complete markers.
+// is the region that surrounds it. Regions touching the image border may be cut off and are never
+// complete markers (touches_border()).
 
 #include <cstdint>
 #include <vector>
@@ -23,20 +23,24 @@ struct Run {
 
 inline constexpr std::int32_t kNoRegion = -1;
 
+/// What every region carries; the rest (extent, centroid, border contact) is computed on demand
+/// from its runs, for the few regions whose topology makes them candidates.
 struct Region {
   std::uint32_t area_px = 0;
   bool light = false;
-  bool touches_border = false;
   std::uint16_t child_count = 0;
   std::int32_t parent = kNoRegion;
   std::int32_t first_child = kNoRegion;
   std::int32_t next_sibling = kNoRegion;
   std::uint32_t first_run = 0;  // runs of a region chain through RegionGraph::next_run()
-  std::uint16_t min_x = 0, min_y = 0, max_x = 0, max_y = 0;  // inclusive bounding box
-  double sum_x = 0, sum_y = 0;  // pixel-centre coordinates summed over the region
+  std::uint16_t min_y = 0, max_y = 0;  // first and last row
+};
 
-  double centroid_x() const { return sum_x / area_px; }
-  double centroid_y() const { return sum_y / area_px; }
+/// Inclusive bounding box and pixel-centre centroid of a region.
+struct RegionShape {
+  int min_x = 0, min_y = 0, max_x = 0, max_y = 0;
+  double centroid_x = 0, centroid_y = 0;
+  bool touches_border = false;
 };
 
 class RegionGraph {
@@ -46,6 +50,10 @@ class RegionGraph {
 
   const std::vector<Region>& regions() const { return regions_; }
   const Region& region(std::int32_t id) const { return regions_[id]; }
+  /// Extent, centroid and border contact of a region, from its runs.
+  RegionShape shape(std::int32_t id) const;
+  /// True when the region reaches the image border (it may be cut off there).
+  bool touches_border(std::int32_t id) const;
 
   // Run access: run k, its row, and the next run of the same region (or kEndOfRuns).
   static constexpr std::uint32_t kEndOfRuns = 0xffffffffu;
@@ -59,7 +67,7 @@ class RegionGraph {
  private:
   void extract_runs(const BitImage& image);
   void join_rows();
-  void collect_regions(int width, int height);
+  void collect_regions();
 
   std::vector<Run> runs_;
   std::vector<std::uint16_t> run_row_;
@@ -69,6 +77,7 @@ class RegionGraph {
   std::vector<std::uint32_t> next_run_;
   std::vector<std::uint32_t> last_run_;  // per region, while chaining
   std::vector<Region> regions_;
+  int width_ = 0, height_ = 0;
 };
 
 }  // namespace papertrack::vision
