@@ -1,4 +1,7 @@
 papertrack_library(sim
   SOURCES src/coverage_raster.cpp src/planar_view.cpp src/planar_render.cpp src/image_effects.cpp
           src/world_state.cpp
-  DEPS papertrack::markers papertrack::geometry opencv_core opencv_imgproc)
+          src/sheet_shapes.cpp src/hands.cpp src/sheet_raycast.cpp src/scenario.cpp
+          src/ground_truth.cpp src/hiding.cpp
+  DEPS papertrack::markers papertrack::geometry opencv_core opencv_imgproc
+  PRIVATE_DEPS nlohmann_json::nlohmann_json)

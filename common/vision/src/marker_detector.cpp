@@ -4,7 +4,6 @@
 #include <chrono>
 #include <Eigen/Dense>
 #include <optional>
-#include <tuple>
 #include <cmath>
 #include <stdexcept>
 
@@ -155,24 +154,27 @@ Vec2 refined_dot_center(const GreyImageView& image, Vec2 start, Vec2 ex, Vec2 ey
   const Vec2 ia{ey.y / det, -ey.x / det}, ib{-ex.y / det, ex.x / det};
   const double reach_y = outer_a * std::abs(ex.y) + outer_b * std::abs(ey.y);
   // Along a row, a(x) = a0 + ia.x dx; the dx where |a| <= limit_a and |b| <= limit_b form one
-  // interval.
+  // interval. The reciprocals are taken once: this runs for every row of every dot.
+  const double inv_ax = std::abs(ia.x) < 1e-12 ? 0.0 : 1.0 / ia.x;
+  const double inv_bx = std::abs(ib.x) < 1e-12 ? 0.0 : 1.0 / ib.x;
+  auto clip = [](double value0, double inv, double limit, double& lo, double& hi) {
+    if (inv == 0.0) {
+      if (std::abs(value0) > limit) hi = lo - 1;
+      return;
+    }
+    const double x1 = (-limit - value0) * inv, x2 = (limit - value0) * inv;
+    lo = std::max(lo, std::min(x1, x2));
+    hi = std::min(hi, std::max(x1, x2));
+  };
   auto interval = [&](double a0, double b0, double limit_a, double limit_b, double& lo, double& hi) {
     lo = -1e9, hi = 1e9;
-    for (const auto& [value0, per_x, limit] :
-         {std::tuple{a0, ia.x, limit_a}, std::tuple{b0, ib.x, limit_b}}) {
-      if (std::abs(per_x) < 1e-12) {
-        if (std::abs(value0) > limit) hi = lo - 1;
-        continue;
-      }
-      const double x1 = (-limit - value0) / per_x, x2 = (limit - value0) / per_x;
-      lo = std::max(lo, std::min(x1, x2));
-      hi = std::min(hi, std::max(x1, x2));
-    }
+    clip(a0, inv_ax, limit_a, lo, hi);
+    clip(b0, inv_bx, limit_b, lo, hi);
   };
   Vec2 c = start;
   // The binary centroid starts within a few tenths of a pixel; one step takes it to hundredths
-  // where the ring is clean. Small markers (under 4 px per unit) take a second step.
-  const int iterations = std::min(ex.norm(), ey.norm()) < 4.0 ? 2 : 1;
+  // where the ring is clean. Small markers (under 3 px per unit) take a second step.
+  const int iterations = std::min(ex.norm(), ey.norm()) < 3.0 ? 2 : 1;
   for (int iteration = 0; iteration < iterations; ++iteration) {
     const int y0 = fast_floor(c.y - reach_y), y1 = fast_ceil(c.y + reach_y);
     if (y0 < 0 || y1 >= image.height) return c;
@@ -335,17 +337,17 @@ int DetectionStats::*MarkerDetector::Impl::evaluate(
   const Region& a = graph.region(root);
   const Face face = a.light ? Face::kBack : Face::kFront;
 
-  // Filled moments of each bar (the bar with its dots) and of the whole marker.
+  // Filled moments of each bar (the bar with its dots), and the whole marker's filled area.
   std::array<Moments, kBarCount> bar_moments;
-  Moments filled = region_moments(graph, root);
+  double filled_area = a.area_px;
   for (int i = 0; i < kBarCount; ++i) {
     bar_moments[i] = region_moments(graph, bar_ids[i]);
     for (std::int32_t c = graph.region(bar_ids[i]).first_child; c != kNoRegion;
          c = graph.region(c).next_sibling)
       bar_moments[i].add(region_moments(graph, c));
-    filled.add(bar_moments[i]);
+    filled_area += bar_moments[i].n;
   }
-  if (filled.n < params.min_marker_area_px) return &S::too_small;
+  if (filled_area < params.min_marker_area_px) return &S::too_small;
 
   // Geometric order: the two bars furthest apart are B0 and B3, B0 the one with fewer dots.
   std::array<Vec2, kBarCount> centers;
@@ -397,7 +399,7 @@ int DetectionStats::*MarkerDetector::Impl::evaluate(
   // Sizes and shapes against the model.
   constexpr double kMarkerArea = markers::kMarkerWidthUnits * markers::kMarkerHeightUnits;
   constexpr double kBarArea = markers::kBarWidthUnits * markers::kBarHeightUnits;
-  const double marker_ratio = filled.n / (kMarkerArea * unit_area);
+  const double marker_ratio = filled_area / (kMarkerArea * unit_area);
   if (marker_ratio < 0.5 || marker_ratio > 1.6) return &S::marker_size;
   const Sym2 bar_model = Sym2::outer(ex) * (121.0 / 12.0) + Sym2::outer(ey) * 0.75;
   for (const Moments& m : bar_moments) {
@@ -415,11 +417,6 @@ int DetectionStats::*MarkerDetector::Impl::evaluate(
     mean_across += 0.25 * (b[i] - b[0]).dot(across);
   }
   const Vec2 center = b[0] + axis * projective_center_offset(along) + across * mean_across;
-  // The filled marker's centroid lies near its centre; under strong perspective the centroid of
-  // the projected area drifts along the axis by up to about a unit.
-  const Vec2 drift = filled.centroid() - center;
-  if (std::abs(drift.dot(axis)) > 1.5 * unit_y || std::abs(drift.dot(across)) > 0.75 * unit)
-    return &S::off_center;
 
   // Contrast between the marker body and its bars, in the direction the face implies.
   const double body_grey = region_mean_grey(graph, root, image, 12);

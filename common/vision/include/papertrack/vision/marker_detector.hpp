@@ -85,7 +85,6 @@ struct DetectionStats {
   int bar_spacing = 0;   // bar centres not on a line at equal steps
   int bar_shape = 0;     // bars not the 11 x 3 rectangles the frame predicts
   int marker_size = 0;   // marker or bar areas far from the model
-  int off_center = 0;    // marker's centroid away from its bars' centre
   int low_contrast = 0;  // body and bars too alike, or of the wrong polarity
   int dot_place = 0;     // dots away from their predicted places
 };
