@@ -35,7 +35,7 @@ cv::Mat draw_detections(const cv::Mat& grey, std::span<const DetectedMarker> mar
                   font, cv::Scalar(0, 0, 255), 1, cv::LINE_AA);
     }
     const std::string label = std::to_string(m.id) + (m.face == Face::kFront ? " F" : " B");
-    const double font = std::clamp(bar_spacing / 30.0, 0.5, 1.5);
+    const double font = std::clamp(bar_spacing / 50.0, 0.35, 1.2);
     cv::putText(out, label, cv_point(m.center_px) + cv::Point2d(radius * 2, radius * 2),
                 cv::FONT_HERSHEY_SIMPLEX, font, cv::Scalar(0, 0, 0), 3, cv::LINE_AA);
     cv::putText(out, label, cv_point(m.center_px) + cv::Point2d(radius * 2, radius * 2),
