@@ -31,3 +31,16 @@ file(GLOB tool_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tools/*.cmake
 foreach(script ${tool_tests})
   include(${script})
 endforeach()
+
+# Tests that drive whole programs from C++ (spawn, read JSON), label "tool".
+file(GLOB tool_cpp_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_*.cpp)
+foreach(src ${tool_cpp_tests})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_compile_options(${name} PRIVATE ${PAPERTRACK_WARNINGS})
+  target_link_libraries(${name} PRIVATE papertrack_test_support GTest::gtest_main
+                        nlohmann_json::nlohmann_json)
+  target_compile_definitions(${name} PRIVATE
+    PAPERTRACK_BINARY_DIR="${PROJECT_BINARY_DIR}" PAPERTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST PROPERTIES LABELS tool)
+endforeach()
