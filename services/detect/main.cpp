@@ -26,7 +26,8 @@ Detects the paper's hierarchical markers in grey (or colour, or 16-bit) images.
                     OUT with -K inserted before the extension for the K-th image (0-based)
   --repeat N        detect N times per image and report the median stage times (default 1)
   --radius R        threshold window half size in pixels, 0 = automatic (default 0)
-  --offset G        threshold offset in grey levels, light when I > mean + G (default 8)
+  --offset G        threshold offset, light when I > local mean + G (default 2)
+  --flat-offset F   offset where the local window is flat, against a wide mean (default 8)
   --min-contrast C  grey levels between a marker's body and its bars (default 16)
   --no-median       skip the 3x3 median filter
 )";
@@ -56,7 +57,7 @@ std::string overlay_path(const std::string& out, std::size_t index, std::size_t 
 }
 
 int run(int argc, char** argv) {
-  const cli::Args args(argc, argv, {"--overlay", "--repeat", "--radius", "--offset", "--min-contrast"},
+  const cli::Args args(argc, argv, {"--overlay", "--repeat", "--radius", "--offset", "--flat-offset", "--min-contrast"},
                        {"--json", "--no-median"});
   if (args.help()) {
     std::cout << kUsage;
@@ -66,6 +67,7 @@ int run(int argc, char** argv) {
   vision::DetectorParams params;
   params.threshold.radius_px = args.integer("--radius", 0, 0, vision::kMaxThresholdRadius);
   params.threshold.offset = args.number("--offset", params.threshold.offset, -255, 255);
+  params.threshold.flat_offset = args.number("--flat-offset", params.threshold.flat_offset, -255, 255);
   params.min_contrast = args.number("--min-contrast", params.min_contrast, 0, 255);
   params.median = !args.has("--no-median");
   const int repeat = args.integer("--repeat", 1, 1, 100000);

@@ -27,17 +27,23 @@ inline std::filesystem::path scratch_dir(const std::string& name) {
 
 inline std::string shell_quote(const std::string& s) {
   std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
+  for (char c : s) {
+    if (c == '\'')
+      q.append("'\\''");
+    else
+      q.push_back(c);
+  }
+  q.push_back('\'');
+  return q;
 }
 
 /// Runs `program args...` through /bin/sh with stdout and stderr captured.
 inline ProgramResult run_program(const std::string& program, const std::vector<std::string>& args,
                                  const std::filesystem::path& scratch) {
   std::string command = shell_quote(program);
-  for (const auto& a : args) command += " " + shell_quote(a);
+  for (const auto& a : args) command.append(" ").append(shell_quote(a));
   const auto err_file = scratch / "stderr.txt";
-  command += " 2>" + shell_quote(err_file.string());
+  command.append(" 2>").append(shell_quote(err_file.string()));
   ProgramResult result;
   FILE* pipe = ::popen(command.c_str(), "r");
   if (!pipe) return result;

@@ -128,7 +128,7 @@ TEST_F(DetectCli, BadImagesAreReportedAndTheOthersStillProcessed) {
     } else {
       EXPECT_TRUE(im.at("error").is_string()) << files[k];
       EXPECT_TRUE(im.at("markers").empty()) << files[k];
-      EXPECT_NE(r.err.find(path(files[k]) + ": "), std::string::npos) << files[k];
+      EXPECT_NE(r.err.find(std::string(path(files[k])).append(": ")), std::string::npos) << files[k];
     }
   }
 }

@@ -5,6 +5,7 @@
 #include <opencv2/imgproc.hpp>
 #include <random>
 #include <set>
+#include <tuple>
 
 #include "papertrack/markers/sheet_layout.hpp"
 #include "papertrack/sim/image_effects.hpp"
@@ -381,6 +382,105 @@ TEST(MarkerDetector, TopologyRules) {
     EXPECT_TRUE(detector.detect(view_of(m)).empty());
   }
 }
+
+// Sheets drawn by someone else: markers straight from markers.md at the minimum gap of one unit,
+// round dots, non-square units, either face (the back drawn as seen from behind: mirrored and
+// inverted), anti-aliased by area and blurred. Every marker must be read, with its dots in place.
+struct DrawnCase {
+  double unit_x_px, unit_y_px;
+  bool round_dots, back;
+};
+class IndependentlyDrawnSheet : public ::testing::TestWithParam<DrawnCase> {};
+TEST_P(IndependentlyDrawnSheet, EveryMarkerAtTheMinimumGap) {
+  const DrawnCase c = GetParam();
+  constexpr int kSuper = 4, kWidth = 1280, kHeight = 960;
+  const int ink = c.back ? 230 : 25, paper = c.back ? 25 : 230;
+  cv::Mat big(kHeight * kSuper, kWidth * kSuper, CV_8U, cv::Scalar(paper));
+  struct Truth {
+    int id;
+    markers::Point2 center_px;
+    std::vector<std::tuple<int, int, markers::Point2>> dots;  // bar, index, centre px
+  };
+  std::vector<Truth> truth;
+  const auto codes = markers::valid_codes();
+  const double gap_units = 1.0;
+  for (int row = 0;; ++row) {
+    const double oy = 12 + row * (17 + gap_units) * c.unit_y_px;
+    if (oy + 17 * c.unit_y_px > kHeight - 12) break;
+    for (int col = 0;; ++col) {
+      const double ox = 12 + col * (13 + gap_units) * c.unit_x_px;
+      if (ox + 13 * c.unit_x_px > kWidth - 12) break;
+      const markers::MarkerCode code = codes[(truth.size() * 7) % codes.size()];
+      Truth t{markers::marker_id(code), {}, {}};
+      // A box [x0, x1) x [y0, y1) in marker units, drawn on the supersampled canvas; returns the
+      // centre of what was drawn in the final image's pixel coordinates.
+      auto box = [&](double x0, double y0, double x1, double y1, int grey, bool round) {
+        const cv::Point p0(cvRound((ox + x0 * c.unit_x_px) * kSuper), cvRound((oy + y0 * c.unit_y_px) * kSuper));
+        const cv::Point p1(cvRound((ox + x1 * c.unit_x_px) * kSuper) - 1, cvRound((oy + y1 * c.unit_y_px) * kSuper) - 1);
+        if (round)
+          cv::ellipse(big, (p0 + p1) / 2, cv::Size((p1.x - p0.x) / 2, (p1.y - p0.y) / 2), 0, 0, 360,
+                      cv::Scalar(grey), cv::FILLED);
+        else
+          cv::rectangle(big, p0, p1, cv::Scalar(grey), cv::FILLED);
+        const double cx = (round ? (p0.x + p1.x) / 2 + 0.5 : (p0.x + p1.x + 1) / 2.0) / kSuper - 0.5;
+        const double cy = (round ? (p0.y + p1.y) / 2 + 0.5 : (p0.y + p1.y + 1) / 2.0) / kSuper - 0.5;
+        return markers::Point2{c.back ? kWidth - 1 - cx : cx, cy};
+      };
+      box(0, 0, 13, 17, ink, false);
+      for (int i = 0; i < 4; ++i) {
+        box(1, 4 * i + 1, 12, 4 * i + 4, paper, false);
+        const int n = code.counts[i];
+        for (int j = 0; j < n; ++j) {
+          const double x = markers::dot_left_units(n, j);
+          t.dots.emplace_back(i, j, box(x, 4 * i + 2, x + 1, 4 * i + 3, ink, c.round_dots));
+        }
+      }
+      const double cx = ox + 6.5 * c.unit_x_px - 0.5;
+      t.center_px = {c.back ? kWidth - 1 - cx : cx, oy + 8.5 * c.unit_y_px - 0.5};
+      truth.push_back(t);
+    }
+  }
+  cv::Mat image;
+  cv::resize(big, image, cv::Size(kWidth, kHeight), 0, 0, cv::INTER_AREA);
+  cv::GaussianBlur(image, image, cv::Size(), 0.8);
+  if (c.back) cv::flip(image, image, 1);
+  vision::MarkerDetector detector;
+  const auto found = detector.detect(view_of(image));
+  ASSERT_GE(truth.size(), 6u);
+  EXPECT_EQ(found.size(), truth.size());
+  for (const auto& t : truth) {
+    const bool seen = std::any_of(found.begin(), found.end(), [&](const auto& m) {
+      return std::hypot(t.center_px.x - m.center_px.x, t.center_px.y - m.center_px.y) < 1.0;
+    });
+    EXPECT_TRUE(seen) << "marker " << t.id << " at (" << t.center_px.x << ", " << t.center_px.y
+                      << ") not found";
+  }
+  for (const auto& m : found) {
+    // Ids repeat on a sheet this dense: the drawn marker is the nearest one.
+    const auto t = std::min_element(truth.begin(), truth.end(), [&](const Truth& a, const Truth& b) {
+      return std::hypot(a.center_px.x - m.center_px.x, a.center_px.y - m.center_px.y) <
+             std::hypot(b.center_px.x - m.center_px.x, b.center_px.y - m.center_px.y);
+    });
+    ASSERT_LT(std::hypot(t->center_px.x - m.center_px.x, t->center_px.y - m.center_px.y), 1.0);
+    ASSERT_EQ(t->id, m.id) << "misread";
+    EXPECT_EQ(m.face, c.back ? Face::kBack : Face::kFront);
+    ASSERT_EQ(m.dot_count, static_cast<int>(t->dots.size()));
+    for (const auto& d : m.dots()) {
+      const auto& [bar, index, centre] = t->dots[&d - m.dots().data()];
+      EXPECT_EQ(d.bar, bar);
+      EXPECT_EQ(d.index, index);
+      // Round dots are drawn on a whole-pixel grid of the supersampled canvas.
+      EXPECT_NEAR(d.center_px.x, centre.x, 0.3) << m.id << " " << bar << "." << index;
+      EXPECT_NEAR(d.center_px.y, centre.y, 0.3) << m.id << " " << bar << "." << index;
+    }
+  }
+}
+INSTANTIATE_TEST_SUITE_P(
+    Drawn, IndependentlyDrawnSheet,
+    ::testing::Values(DrawnCase{3, 3, false, false}, DrawnCase{3, 3, true, false},
+                      DrawnCase{3, 3, true, true}, DrawnCase{4, 5, true, false},
+                      DrawnCase{7, 9, true, false}, DrawnCase{10, 8, true, true},
+                      DrawnCase{15, 15, false, false}, DrawnCase{25, 25, true, true}));
 
 TEST(MarkerDetector, RejectsEmptyImages) {
   vision::MarkerDetector detector;

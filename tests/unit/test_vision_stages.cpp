@@ -45,38 +45,43 @@ double box_mean(const cv::Mat& integral, int x0, int y0, int x1, int y1) {
 // plus the flat-window fallback of local_threshold.hpp, written out pixel by pixel. `margin` is
 // the distance to the deciding threshold.
 bool reference_light(const cv::Mat& integral, const cv::Mat& image, int x, int y, int r,
-                     double offset, double& margin) {
+                     double offset, double flat_offset, double& margin) {
   const int v = image.at<std::uint8_t>(y, x);
-  const int bw = (image.cols + 7) / 8, bh = (image.rows + 7) / 8, bx = x / 8, by = y / 8;
+  constexpr int B = kFlatBlockPx;
+  const int bw = (image.cols + B - 1) / B, bh = (image.rows + B - 1) / B, bx = x / B, by = y / B;
   auto block_mean = [&](int i, int j) {
-    const int x1 = std::min(image.cols, i * 8 + 8), y1 = std::min(image.rows, j * 8 + 8);
-    return std::floor(box_mean(integral, i * 8, j * 8, x1, y1) + 1e-9);
+    const int x1 = std::min(image.cols, i * B + B), y1 = std::min(image.rows, j * B + B);
+    return std::floor(box_mean(integral, i * B, j * B, x1, y1) + 1e-9);
   };
-  const int k = r >= 15 ? 1 : 0;
+  const int k = r >= 14 ? 1 : 0;
   double hi = 0, lo = 255;
   for (int j = std::max(0, by - k); j <= std::min(bh - 1, by + k); ++j)
     for (int i = std::max(0, bx - k); i <= std::min(bw - 1, bx + k); ++i) {
       hi = std::max(hi, block_mean(i, j));
       lo = std::min(lo, block_mean(i, j));
     }
-  double mean;
+  double mean, used_offset = offset;
   if (k < 1 || hi - lo >= kFlatRange) {
     const int x0 = std::max(0, x - r), x1 = std::min(image.cols, x + r + 1);
     const int y0 = std::max(0, y - r), y1 = std::min(image.rows, y + r + 1);
     mean = box_mean(integral, x0, y0, x1, y1);
   } else {
-    const int wk = std::max(1, (kWideFactor * r + 4) / 8);
-    const int x0 = std::max(0, bx - wk) * 8, x1 = std::min(image.cols, std::min(bw, bx + wk + 1) * 8);
-    const int y0 = std::max(0, by - wk) * 8, y1 = std::min(image.rows, std::min(bh, by + wk + 1) * 8);
+    // The wide window is laid out on cells of 4 x 4 blocks, centred on the pixel's cell.
+    constexpr int C = 4 * B;
+    const int cw = (bw + 3) / 4, chh = (bh + 3) / 4, cx = x / C, cy = y / C;
+    const int wk = std::max(1, (wide_threshold_radius(r, image.cols, image.rows) + C / 2) / C);
+    const int x0 = std::max(0, cx - wk) * C, x1 = std::min(image.cols, std::min(cw, cx + wk + 1) * C);
+    const int y0 = std::max(0, cy - wk) * C, y1 = std::min(image.rows, std::min(chh, cy + wk + 1) * C);
     mean = box_mean(integral, x0, y0, x1, y1);
+    used_offset = flat_offset;
   }
-  margin = v - (mean + offset);
+  margin = v - (mean + used_offset);
   return margin > 0;
 }
 
 struct ThresholdCase {
   int width, height, radius;
-  double offset;
+  double offset, flat_offset;
 };
 
 class ThresholdMatchesIntegralImage : public ::testing::TestWithParam<ThresholdCase> {};
@@ -88,14 +93,14 @@ TEST_P(ThresholdMatchesIntegralImage, EveryPixel) {
   cv::integral(image, integral, CV_64F);
   LocalThreshold threshold;
   BitImage out;
-  threshold.apply(view(image), p.radius, p.offset, out);
+  threshold.apply(view(image), p.radius, p.offset, p.flat_offset, out);
   ASSERT_EQ(out.width(), p.width);
   ASSERT_EQ(out.height(), p.height);
   int mismatches = 0;
   for (int y = 0; y < p.height; ++y)
     for (int x = 0; x < p.width; ++x) {
       double margin = 0;
-      const bool expected = reference_light(integral, image, x, y, p.radius, p.offset, margin);
+      const bool expected = reference_light(integral, image, x, y, p.radius, p.offset, p.flat_offset, margin);
       // Float rounding may only flip pixels that sit on the threshold to within 1e-3.
       if (out.get(x, y) != expected && std::abs(margin) > 1e-3) ++mismatches;
     }
@@ -103,30 +108,59 @@ TEST_P(ThresholdMatchesIntegralImage, EveryPixel) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Sizes, ThresholdMatchesIntegralImage,
-                         ::testing::Values(ThresholdCase{64, 48, 10, 0.0},
-                                           ThresholdCase{130, 77, 5, 4.8},
-                                           ThresholdCase{200, 150, 32, 8.0},
-                                           ThresholdCase{31, 200, 40, -10.0},  // window > image
-                                           ThresholdCase{1, 1, 3, 0.0},
-                                           ThresholdCase{129, 3, 1, 2.5}));
+                         ::testing::Values(ThresholdCase{64, 48, 10, 0.0, 8.0},
+                                           ThresholdCase{130, 77, 5, 4.8, 8.0},
+                                           ThresholdCase{200, 150, 32, 8.0, 8.0},
+                                           ThresholdCase{31, 200, 40, -10.0, -10.0},  // window > image
+                                           ThresholdCase{1, 1, 3, 0.0, 8.0},
+                                           ThresholdCase{129, 3, 1, 2.5, 8.0},
+                                           ThresholdCase{333, 251, 16, 2.0, 8.0}));
+
+// Large flat patches, so that the flat-window rule decides many pixels, with mild noise.
+TEST(LocalThreshold, FlatWindowRuleMatchesTheReference) {
+  cv::Mat image(240, 320, CV_8U, cv::Scalar(200));
+  image(cv::Rect(20, 30, 150, 90)).setTo(40);
+  image(cv::Rect(200, 20, 100, 200)).setTo(120);
+  image(cv::Rect(40, 150, 60, 60)).setTo(235);
+  cv::Mat noise(image.size(), CV_8U);
+  cv::RNG(3).fill(noise, cv::RNG::UNIFORM, 0, 5);
+  image += noise;
+  cv::Mat integral;
+  cv::integral(image, integral, CV_64F);
+  for (const int r : {14, 16, 24}) {
+    LocalThreshold threshold;
+    BitImage out;
+    threshold.apply(view(image), r, 2.0, 8.0, out);
+    int mismatches = 0;
+    for (int y = 0; y < image.rows; ++y)
+      for (int x = 0; x < image.cols; ++x) {
+        double margin = 0;
+        const bool expected = reference_light(integral, image, x, y, r, 2.0, 8.0, margin);
+        if (out.get(x, y) != expected && std::abs(margin) > 1e-3) ++mismatches;
+      }
+    EXPECT_EQ(mismatches, 0) << "r = " << r;
+  }
+}
 
 TEST(LocalThreshold, RejectsBadRadius) {
   const cv::Mat image = random_grey(16, 16, 1);
   LocalThreshold threshold;
   BitImage out;
-  EXPECT_THROW(threshold.apply(view(image), 0, 0, out), std::invalid_argument);
-  EXPECT_THROW(threshold.apply(view(image), kMaxThresholdRadius + 1, 0, out),
+  EXPECT_THROW(threshold.apply(view(image), 0, 0, 0, out), std::invalid_argument);
+  EXPECT_THROW(threshold.apply(view(image), kMaxThresholdRadius + 1, 0, 0, out),
                std::invalid_argument);
+  EXPECT_THROW(threshold.apply(view(image), 8, 0, 300, out), std::invalid_argument);
 }
 
 // A bar far wider than the window: its middle is flat for the local window, yet comes out light
-// because the wide window sees the dark frame around it.
+// because the wide window sees the dark frame around it; so does the band where the local window
+// only grazes the bar's edge.
 TEST(LocalThreshold, FlatMiddleOfALargeBarStaysLight) {
   cv::Mat image(200, 300, CV_8U, cv::Scalar(30));
   image(cv::Rect(40, 70, 220, 60)).setTo(220);  // 60 px tall: flat for a 31 px window
   LocalThreshold threshold;
   BitImage out;
-  threshold.apply(view(image), 15, 8.0, out);
+  threshold.apply(view(image), 14, 2.0, 8.0, out);
   for (int y = 72; y < 128; ++y)
     for (int x = 42; x < 258; ++x) ASSERT_TRUE(out.get(x, y)) << x << "," << y;
   EXPECT_FALSE(out.get(10, 10));
@@ -137,7 +171,7 @@ TEST(LocalThreshold, FlatAreasTurnDarkWithPositiveOffset) {
   cv::Mat image(60, 60, CV_8U, cv::Scalar(200));
   LocalThreshold threshold;
   BitImage out;
-  threshold.apply(view(image), 8, 4.0, out);
+  threshold.apply(view(image), 20, 2.0, 4.0, out);
   for (int y = 0; y < 60; ++y)
     for (int x = 0; x < 60; ++x) ASSERT_FALSE(out.get(x, y));
 }

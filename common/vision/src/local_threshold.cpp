@@ -230,8 +230,12 @@ void compare_and_pack(const std::uint8_t* pixels, const std::int16_t* level,
 
 }  // namespace
 
+int wide_threshold_radius(int radius_px, int width, int height) {
+  return std::max(kWideFactor * radius_px, std::max(width, height) / 10);
+}
+
 int auto_threshold_radius(int width, int height) {
-  return std::clamp(std::max(width, height) / 40, 16, kMaxThresholdRadius);
+  return std::clamp(std::max(width, height) / 80, 16, kMaxThresholdRadius);
 }
 
 // The flat-window fallback, on 8 x 8 blocks: block means, their range over the 3 x 3 blocks
@@ -239,54 +243,117 @@ int auto_threshold_radius(int width, int height) {
 // mean over a window kWideFactor times wider. Because those blocks lie inside the local window, a
 // pixel is only ever sent to the wide window from a flat neighbourhood, and a non-flat one has
 // contrast well inside its local window. Costs do not depend on the window.
+// out[b] = the cell's level where the 3 x 3 range of block means is below kFlatRange, else none.
+PAPERTRACK_HOT_LOOP
+void flat_select(const std::int16_t* __restrict up_hi, const std::int16_t* __restrict mid_hi,
+                 const std::int16_t* __restrict down_hi, const std::int16_t* __restrict up_lo,
+                 const std::int16_t* __restrict mid_lo, const std::int16_t* __restrict down_lo,
+                 const std::int16_t* __restrict cell, int blocks, std::int16_t* __restrict out) {
+  for (int bx = 0; bx < blocks; ++bx) {
+    const std::int16_t hi = std::max(std::max(up_hi[bx], mid_hi[bx]), down_hi[bx]);
+    const std::int16_t lo = std::min(std::min(up_lo[bx], mid_lo[bx]), down_lo[bx]);
+    const auto range = static_cast<std::int16_t>(hi - lo);
+    out[bx] = range >= kFlatRange ? kNoWideLevel : cell[bx];
+  }
+}
+
+// Sums of the 4 x 4 blocks of one block row (four image rows).
+void block_row_sums_portable(const GreyImageView& image, int y_begin, int y_end, int bx_begin,
+                             int blocks, std::uint32_t* sums) {
+  const int w = image.width;
+  for (int bx = bx_begin; bx < blocks; ++bx) {
+    std::uint32_t sum = 0;
+    for (int y = y_begin; y < y_end; ++y)
+      for (int x = bx * 4; x < std::min(w, bx * 4 + 4); ++x) sum += image.row(y)[x];
+    sums[bx] = sum;
+  }
+}
+
+#if defined(__x86_64__) && defined(__GNUC__)
+// Eight blocks per step: bytes pairwise to 16 bits, pairs to 32 bits, rows added.
+__attribute__((target("avx2"))) void block_row_sums_avx2(const GreyImageView& image, int y_begin,
+                                                          int y_end, int blocks,
+                                                          std::uint32_t* sums) {
+  const __m256i ones8 = _mm256_set1_epi8(1), ones16 = _mm256_set1_epi16(1);
+  int bx = 0;
+  for (; (bx + 8) * 4 <= image.width; bx += 8) {
+    __m256i acc = _mm256_setzero_si256();
+    for (int y = y_begin; y < y_end; ++y) {
+      const __m256i px = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(image.row(y) + bx * 4));
+      acc = _mm256_add_epi32(acc, _mm256_madd_epi16(_mm256_maddubs_epi16(px, ones8), ones16));
+    }
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(sums + bx), acc);
+  }
+  block_row_sums_portable(image, y_begin, y_end, bx, blocks, sums);
+}
+#endif
+
+void block_row_sums(const GreyImageView& image, int y_begin, int y_end, int blocks,
+                    std::uint32_t* sums) {
+#if defined(__x86_64__) && defined(__GNUC__)
+  if (kHasAvx2) return block_row_sums_avx2(image, y_begin, y_end, blocks, sums);
+#endif
+  block_row_sums_portable(image, y_begin, y_end, 0, blocks, sums);
+}
+
 void LocalThreshold::wide_levels(const GreyImageView& image, int r, double offset) {
+  static_assert(kBlock == 4, "block_row_sums works on 4 x 4 blocks");
   const int w = image.width, h = image.height;
   const int bw = blocks_x_ = (w + kBlock - 1) / kBlock;
   const int bh = (h + kBlock - 1) / kBlock;
   const std::size_t n = static_cast<std::size_t>(bw) * bh;
-  if (r < 2 * kBlock - 1) {  // window too small for the fallback: the plain rule everywhere
+  if (r < 2 * (2 * kBlock - 1)) {  // window too small for the fallback: the plain rule everywhere
     wide_level_.assign(n, kNoWideLevel);
     return;
   }
-  // Block means on a grid padded by one block on every side (edges replicated), and the
-  // integral image of block sums: entry (bx + 1, by + 1) sums all blocks up to (bx, by).
+  // The wide window works on cells of kCell x kCell blocks (16 x 16 px): it varies slowly.
+  constexpr int kCell = 4;
+  const int cw = (bw + kCell - 1) / kCell, ch = (bh + kCell - 1) / kCell;
+  cell_integral_.assign(static_cast<std::size_t>(cw + 1) * (ch + 1), 0);
+  auto integral = [&](int cx, int cy) -> std::uint64_t& {
+    return cell_integral_[static_cast<std::size_t>(cy) * (cw + 1) + cx];
+  };
+  // Block means on a grid padded by one block on every side (edges replicated).
   const int pw = bw + 2;
   block_mean_.resize(static_cast<std::size_t>(pw) * (bh + 2));
-  block_sums_.resize(static_cast<std::size_t>(bw + 1) * (bh + 1));
-  std::fill_n(block_sums_.begin(), bw + 1, 0);
-  auto integral = [&](int bx, int by) -> std::uint64_t& {
-    return block_sums_[static_cast<std::size_t>(by) * (bw + 1) + bx];
-  };
   auto mean_at = [&](int bx, int by) -> std::int16_t& {  // padded coordinates
     return block_mean_[static_cast<std::size_t>(by) * pw + bx];
   };
-  column_block_.resize(w);
+  row_block_sums_.resize(static_cast<std::size_t>(cw) * kCell + 8);
+  cell_sums_.assign(cw, 0);
   for (int by = 0; by < bh; ++by) {
-    // Eight rows summed per column (16 bits suffice), then eight columns per block.
     const int y_begin = by * kBlock, y_end = std::min(h, y_begin + kBlock);
-    std::fill(column_block_.begin(), column_block_.end(), 0);
-    for (int y = y_begin; y < y_end; ++y) add_row(column_block_.data(), image.row(y), w);
-    integral(0, by + 1) = 0;
-    std::uint64_t running = 0;
-    for (int bx = 0; bx < bw; ++bx) {
-      const int x_begin = bx * kBlock, x_end = std::min(w, x_begin + kBlock);
-      std::uint32_t sum = 0;
-      for (int x = x_begin; x < x_end; ++x) sum += column_block_[x];
-      running += sum;
-      integral(bx + 1, by + 1) = integral(bx + 1, by) + running;
-      mean_at(bx + 1, by + 1) =
-          static_cast<std::int16_t>(sum / static_cast<std::uint32_t>((x_end - x_begin) * (y_end - y_begin)));
+    block_row_sums(image, y_begin, y_end, bw, row_block_sums_.data());
+    std::int16_t* means = &mean_at(1, by + 1);
+    const std::uint32_t* sums = row_block_sums_.data();
+    if (y_end - y_begin == kBlock && w % kBlock == 0) {
+      for (int bx = 0; bx < bw; ++bx) means[bx] = static_cast<std::int16_t>(sums[bx] >> 4);
+    } else {  // the image's last, partial blocks
+      for (int bx = 0; bx < bw; ++bx) {
+        const int count = (std::min(w, bx * kBlock + kBlock) - bx * kBlock) * (y_end - y_begin);
+        means[bx] = static_cast<std::int16_t>(sums[bx] / static_cast<std::uint32_t>(count));
+      }
     }
-    mean_at(0, by + 1) = mean_at(1, by + 1);
-    mean_at(bw + 1, by + 1) = mean_at(bw, by + 1);
+    means[-1] = means[0];
+    means[bw] = means[bw - 1];
+    for (int bx = 0; bx < bw; ++bx) cell_sums_[bx / kCell] += sums[bx];
+    if ((by + 1) % kCell == 0 || by == bh - 1) {  // a row of cells is complete
+      const int cy = by / kCell;
+      std::uint64_t running = 0;
+      for (int cx = 0; cx < cw; ++cx) {
+        running += cell_sums_[cx];
+        integral(cx + 1, cy + 1) = integral(cx + 1, cy) + running;
+      }
+      std::fill(cell_sums_.begin(), cell_sums_.end(), 0u);
+    }
   }
   std::copy_n(&mean_at(0, 1), pw, &mean_at(0, 0));
   std::copy_n(&mean_at(0, bh), pw, &mean_at(0, bh + 1));
 
-  // Range of block means over the 3 x 3 blocks around each block, which lie inside the local
-  // window of every pixel of the centre block when r >= 15: separable max and min of three.
-  // Keeping this neighbourhood at most half the local window matters: a pixel whose local window
-  // only grazes an edge sees too little of it to clear the offset, and must go to the wide window.
+  // Range of block means over the 3 x 3 blocks around each block, which lie within half the local
+  // window of every pixel of the centre block when r >= 14: separable max and min of three. This
+  // matters: a pixel whose local window only grazes an edge sees too little of it to clear the
+  // offset, and must go to the wide window.
   range_max_.resize(block_mean_.size());
   range_min_.resize(block_mean_.size());
   for (int by = 0; by < bh + 2; ++by) {
@@ -298,36 +365,44 @@ void LocalThreshold::wide_levels(const GreyImageView& image, int r, double offse
       lo[bx] = std::min(std::min(m[bx - 1], m[bx]), m[bx + 1]);
     }
   }
-  const int wide_k = std::max(1, (kWideFactor * r + kBlock / 2) / kBlock);
-  wide_level_.resize(n);
-  for (int by = 0; by < bh; ++by) {
-    const std::size_t up = static_cast<std::size_t>(by) * pw, mid = up + pw, down = mid + pw;
-    for (int bx = 0; bx < bw; ++bx) {
-      const int c = bx + 1;
-      const int hi = std::max(std::max(range_max_[up + c], range_max_[mid + c]), range_max_[down + c]);
-      const int lo = std::min(std::min(range_min_[up + c], range_min_[mid + c]), range_min_[down + c]);
-      std::int16_t& out = wide_level_[static_cast<std::size_t>(by) * bw + bx];
-      if (hi - lo >= kFlatRange) {
-        out = kNoWideLevel;
-        continue;
-      }
-      const int x0 = std::max(0, bx - wide_k), x1 = std::min(bw, bx + wide_k + 1);
-      const int y0 = std::max(0, by - wide_k), y1 = std::min(bh, by + wide_k + 1);
+  // The wide window's level per cell, centred on the cell.
+  const int wide_k = std::max(1, (wide_threshold_radius(r, w, h) + kCell * kBlock / 2) / (kCell * kBlock));
+  wide_cell_level_.resize(static_cast<std::size_t>(cw) * ch);
+  for (int cy = 0; cy < ch; ++cy)
+    for (int cx = 0; cx < cw; ++cx) {
+      const int x0 = std::max(0, cx - wide_k), x1 = std::min(cw, cx + wide_k + 1);
+      const int y0 = std::max(0, cy - wide_k), y1 = std::min(ch, cy + wide_k + 1);
       const std::uint64_t sum = integral(x1, y1) - integral(x0, y1) - integral(x1, y0) + integral(x0, y0);
-      const int px = (std::min(w, x1 * kBlock) - x0 * kBlock) * (std::min(h, y1 * kBlock) - y0 * kBlock);
-      out = level_of(0, 0.0f, static_cast<float>(static_cast<double>(sum) / px + offset));
+      const int cell_px = kCell * kBlock;
+      const int px = (std::min(w, x1 * cell_px) - x0 * cell_px) * (std::min(h, y1 * cell_px) - y0 * cell_px);
+      wide_cell_level_[static_cast<std::size_t>(cy) * cw + cx] =
+          level_of(0, 0.0f, static_cast<float>(static_cast<double>(sum) / px + offset));
     }
+  // Per block: the wide level where its neighbourhood is flat, none elsewhere.
+  wide_level_.resize(n);
+  cell_row_.resize(static_cast<std::size_t>(cw) * kCell);
+  for (int by = 0; by < bh; ++by) {
+    if (by % kCell == 0) {
+      const std::int16_t* cells = wide_cell_level_.data() + static_cast<std::size_t>(by / kCell) * cw;
+      for (int cx = 0; cx < cw; ++cx) std::fill_n(cell_row_.data() + cx * kCell, kCell, cells[cx]);
+    }
+    const std::int16_t *up_hi = range_max_.data() + static_cast<std::size_t>(by) * pw + 1,
+                       *up_lo = range_min_.data() + static_cast<std::size_t>(by) * pw + 1;
+    const std::int16_t *mid_hi = up_hi + pw, *mid_lo = up_lo + pw, *down_hi = mid_hi + pw,
+                       *down_lo = mid_lo + pw;
+    flat_select(up_hi, mid_hi, down_hi, up_lo, mid_lo, down_lo, cell_row_.data(), bw,
+                wide_level_.data() + static_cast<std::size_t>(by) * bw);
   }
 }
 
-void LocalThreshold::apply(const GreyImageView& image, int r, double offset, BitImage& out,
-                           BitImage* decisive, int decisive_margin) {
+void LocalThreshold::apply(const GreyImageView& image, int r, double offset, double flat_offset,
+                           BitImage& out, BitImage* decisive, int decisive_margin) {
   if (image.empty()) throw std::invalid_argument("LocalThreshold: empty image");
   if (r < 1 || r > kMaxThresholdRadius)
     throw std::invalid_argument("LocalThreshold: radius must be in 1.." +
                                 std::to_string(kMaxThresholdRadius));
-  if (!(std::abs(offset) <= 255.0))
-    throw std::invalid_argument("LocalThreshold: offset must be within +-255 grey levels");
+  if (!(std::abs(offset) <= 255.0) || !(std::abs(flat_offset) <= 255.0))
+    throw std::invalid_argument("LocalThreshold: offsets must be within +-255 grey levels");
   const int w = image.width, h = image.height;
   out.resize(w, h);
   BitImage& strong = decisive ? *decisive : scratch_decisive_;
@@ -343,7 +418,7 @@ void LocalThreshold::apply(const GreyImageView& image, int r, double offset, Bit
     inverse_count_x_[x] = 1.0f / static_cast<float>(std::min(w, x + r + 1) - std::max(0, x - r));
 
   wide_row_.resize(static_cast<std::size_t>((w + kBlock - 1) / kBlock) * kBlock + 16);
-  wide_levels(image, r, offset);
+  wide_levels(image, r, flat_offset);
   for (int y = 0; y <= std::min(h - 1, r); ++y) add_row(column_sums_.data(), image.row(y), w);
   const float off = static_cast<float>(offset);
   for (int y = 0; y < h; ++y) {
@@ -369,9 +444,12 @@ std::size_t LocalThreshold::capacity_bytes() const {
   return column_sums_.capacity() * sizeof(std::uint16_t) +
          prefix_.capacity() * sizeof(std::uint32_t) + inverse_count_x_.capacity() * sizeof(float) +
          level_.capacity() * sizeof(std::int16_t) +
-         block_sums_.capacity() * sizeof(std::uint64_t) +
+
          scratch_decisive_.capacity_bytes() + (block_mean_.capacity() + range_max_.capacity() + range_min_.capacity() +
-          wide_level_.capacity() + wide_row_.capacity()) * sizeof(std::int16_t);
+          wide_level_.capacity() + wide_row_.capacity() + wide_cell_level_.capacity()) *
+             sizeof(std::int16_t) +
+         (row_block_sums_.capacity() + cell_sums_.capacity()) * sizeof(std::uint32_t) +
+         cell_integral_.capacity() * sizeof(std::uint64_t) + cell_row_.capacity() * sizeof(std::int16_t);
 }
 
 }  // namespace papertrack::vision

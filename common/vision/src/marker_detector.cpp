@@ -108,7 +108,9 @@ double region_mean_grey(const RegionGraph& graph, std::int32_t id, const GreyIma
 
 // floor and ceil for window bounds well inside +-2^20 px: a cast after an integer shift, cheaper
 // than the library calls where SSE4.1's rounding is not assumed.
-inline int fast_floor(double v) { return static_cast<int>(v + 1048576.0) - 1048576; }
+inline int fast_floor(double v) {
+  return static_cast<int>(std::clamp(v, -1e6, 1e6) + 1048576.0) - 1048576;
+}
 inline int fast_ceil(double v) { return -fast_floor(-v); }
 
 // Pixel sums over x = x0 .. x1 of one row: count, sum of x, sum of I and of I x.
@@ -150,13 +152,17 @@ Vec2 refined_dot_center(const GreyImageView& image, Vec2 start, Vec2 ex, Vec2 ey
   const auto [inner_a, outer_a] = limits(ex.norm());
   const auto [inner_b, outer_b] = limits(ey.norm());
   const double det = ex.cross(ey);
+  if (!(std::abs(det) > 1e-9) || !std::isfinite(start.x) || !std::isfinite(start.y)) return start;
   // Rows of the inverse of [ex ey]: local (a, b) of an image offset d is (ia . d, ib . d).
   const Vec2 ia{ey.y / det, -ey.x / det}, ib{-ex.y / det, ex.x / det};
   const double reach_y = outer_a * std::abs(ex.y) + outer_b * std::abs(ey.y);
   // Along a row, a(x) = a0 + ia.x dx; the dx where |a| <= limit_a and |b| <= limit_b form one
   // interval. The reciprocals are taken once: this runs for every row of every dot.
-  const double inv_ax = std::abs(ia.x) < 1e-12 ? 0.0 : 1.0 / ia.x;
-  const double inv_bx = std::abs(ib.x) < 1e-12 ? 0.0 : 1.0 / ib.x;
+  // A bound whose line runs (nearly) along the row is no bound on x; the window's own extent
+  // in x caps the interval either way.
+  const double reach_x = outer_a * std::abs(ex.x) + outer_b * std::abs(ey.x) + 1.0;
+  const double inv_ax = std::abs(ia.x) * reach_x < 1e-6 ? 0.0 : 1.0 / ia.x;
+  const double inv_bx = std::abs(ib.x) * reach_x < 1e-6 ? 0.0 : 1.0 / ib.x;
   auto clip = [](double value0, double inv, double limit, double& lo, double& hi) {
     if (inv == 0.0) {
       if (std::abs(value0) > limit) hi = lo - 1;
@@ -167,7 +173,7 @@ Vec2 refined_dot_center(const GreyImageView& image, Vec2 start, Vec2 ex, Vec2 ey
     hi = std::min(hi, std::max(x1, x2));
   };
   auto interval = [&](double a0, double b0, double limit_a, double limit_b, double& lo, double& hi) {
-    lo = -1e9, hi = 1e9;
+    lo = -reach_x, hi = reach_x;
     clip(a0, inv_ax, limit_a, lo, hi);
     clip(b0, inv_bx, limit_b, lo, hi);
   };
@@ -449,7 +455,7 @@ int DetectionStats::*MarkerDetector::Impl::evaluate(
     for (int j = 0; j < n; ++j) {
       const int slot = sorted[j].second;
       const double dot_ratio = graph.region(dot_ids[slot]).area_px / unit_area;
-      if (dot_ratio < 0.15 || dot_ratio > 3.0) return &S::marker_size;
+      if (dot_ratio < 0.05 || dot_ratio > 3.0) return &S::marker_size;
       const Vec2 binary_center = dot_centroids[slot];
       const Vec2 c = refined_dot_center(image, binary_center, ex, ey, side, bar_grey);
       const Vec2 predicted = b[i] + ex * (markers::dot_center_units(i, n, j).x - 6.5);
@@ -494,8 +500,8 @@ std::span<const DetectedMarker> MarkerDetector::detect(const GreyImageView& imag
   const int radius = d.params.threshold.radius_px > 0
                          ? d.params.threshold.radius_px
                          : auto_threshold_radius(image.width, image.height);
-  d.threshold.apply(image, radius, d.params.threshold.offset, d.binary, &d.decisive,
-                    d.params.median_keep_margin);
+  d.threshold.apply(image, radius, d.params.threshold.offset, d.params.threshold.flat_offset,
+                    d.binary, &d.decisive, d.params.median_keep_margin);
   const auto t1 = Clock::now();
   d.times.threshold_ms = std::chrono::duration<double, std::milli>(t1 - start).count();
   const BitImage* binary = &d.binary;

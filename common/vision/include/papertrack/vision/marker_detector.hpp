@@ -28,9 +28,11 @@ struct ThresholdParams {
   /// (at least 8): the window must span about two marker units of the largest marker so that the
   /// inside of a bar still sees its dark border.
   int radius_px = 0;
-  /// A pixel is light when I > mean + offset (grey levels). A positive offset turns flat areas,
-  /// whatever their level, dark instead of into noise.
-  double offset = 8.0;
+  /// A pixel is light when I > mean + offset (grey levels), the mean of the local window...
+  double offset = 2.0;
+  /// ...or, where that window is flat, I > mean of a wide window + flat_offset. Positive, so that
+  /// flat areas with no contrast anywhere come out dark instead of as noise.
+  double flat_offset = 8.0;
 };
 
 struct DetectorParams {
