@@ -371,7 +371,9 @@ TEST(GroundTruth, FastEnoughForEveryFrame) {
   }
 }
 
-TEST(GroundTruthJson, RoundTripsExactly) {
+// gt.json keeps everything to its documented rounding (world 0.1 um, pixels 1e-4 px, angles 1e-3
+// degree) and flags exactly; writing what was read gives the same bytes.
+TEST(GroundTruthJson, RoundTripsToItsRounding) {
   ScenarioOptions o;
   o.with_hands = true;
   const auto s = make_scenario("pickup", 8, o);
@@ -387,29 +389,43 @@ TEST(GroundTruthJson, RoundTripsExactly) {
   header.seed = 8;
   header.rig = "rig";
   header.layout = "layout.json";
-  const GroundTruthFile back = ground_truth_from_json(ground_truth_to_json(header, frames));
+  const std::string text = ground_truth_to_json(header, frames);
+  const GroundTruthFile back = ground_truth_from_json(text);
+  EXPECT_EQ(ground_truth_to_json(back.header, back.frames), text);
   EXPECT_EQ(back.header.scenario, "pickup");
   EXPECT_EQ(back.header.seed, 8u);
   EXPECT_EQ(back.header.rig, "rig");
+  EXPECT_EQ(back.header.layout, "layout.json");
+  const double world = 0.5e-7 + 1e-15, pixel = 0.5e-4 + 1e-12;
+  auto near3 = [](const Eigen::Vector3d& a, const Eigen::Vector3d& b, double tol) {
+    return (a - b).cwiseAbs().maxCoeff() <= tol;
+  };
   ASSERT_EQ(back.frames.size(), 2u);
   for (std::size_t f = 0; f < 2; ++f) {
     const TruthFrame &a = frames[f], &b = back.frames[f];
     EXPECT_EQ(a.state.time_s, b.state.time_s);
-    EXPECT_EQ(a.state.sheet.nodes_m, b.state.sheet.nodes_m);
     EXPECT_EQ(a.state.sheet.cols, b.state.sheet.cols);
+    EXPECT_EQ(a.state.sheet.rows, b.state.sheet.rows);
+    ASSERT_EQ(a.state.sheet.nodes_m.size(), b.state.sheet.nodes_m.size());
+    for (std::size_t k = 0; k < a.state.sheet.nodes_m.size(); ++k) {
+      ASSERT_TRUE(near3(a.state.sheet.nodes_m[k], b.state.sheet.nodes_m[k], world));
+    }
     ASSERT_EQ(a.state.hands.size(), b.state.hands.size());
     for (std::size_t h = 0; h < a.state.hands.size(); ++h) {
       ASSERT_EQ(a.state.hands[h].parts.size(), b.state.hands[h].parts.size());
-      EXPECT_EQ(a.state.hands[h].parts[3].b_m, b.state.hands[h].parts[3].b_m);
-      EXPECT_EQ(a.state.hands[h].parts[3].radius_m, b.state.hands[h].parts[3].radius_m);
+      EXPECT_EQ(a.state.hands[h].grey, b.state.hands[h].grey);
+      EXPECT_TRUE(near3(a.state.hands[h].parts[3].b_m, b.state.hands[h].parts[3].b_m, world));
+      EXPECT_NEAR(a.state.hands[h].parts[3].radius_m, b.state.hands[h].parts[3].radius_m, world);
     }
     ASSERT_EQ(a.truth.points.size(), b.truth.points.size());
     for (std::size_t k = 0; k < a.truth.points.size(); ++k) {
       EXPECT_EQ(a.truth.points[k].kind, b.truth.points[k].kind);
+      EXPECT_EQ(a.truth.points[k].marker_id, b.truth.points[k].marker_id);
       EXPECT_EQ(a.truth.points[k].bar, b.truth.points[k].bar);
       EXPECT_EQ(a.truth.points[k].index, b.truth.points[k].index);
-      EXPECT_EQ(a.truth.points[k].world_m, b.truth.points[k].world_m);
-      EXPECT_EQ(a.truth.points[k].front_normal, b.truth.points[k].front_normal);
+      EXPECT_NEAR(a.truth.points[k].paper_mm.x, b.truth.points[k].paper_mm.x, 1e-6);
+      EXPECT_TRUE(near3(a.truth.points[k].world_m, b.truth.points[k].world_m, world));
+      EXPECT_TRUE(near3(a.truth.points[k].front_normal, b.truth.points[k].front_normal, world));
     }
     ASSERT_EQ(a.truth.cameras.size(), b.truth.cameras.size());
     for (std::size_t c = 0; c < a.truth.cameras.size(); ++c) {
@@ -419,17 +435,22 @@ TEST(GroundTruthJson, RoundTripsExactly) {
         EXPECT_EQ(va.flags, vb.flags);
         EXPECT_EQ(va.face, vb.face);
         if (!(va.flags & kBehind)) {
-          EXPECT_EQ(va.pixel_px, vb.pixel_px);
+          EXPECT_LE((va.pixel_px - vb.pixel_px).cwiseAbs().maxCoeff(), pixel);
         }
-        EXPECT_NEAR(va.view_angle_rad, vb.view_angle_rad, 1e-12);
+        EXPECT_NEAR(va.view_angle_rad, vb.view_angle_rad, 0.5e-3 * M_PI / 180 + 1e-12);
       }
       for (std::size_t m = 0; m < a.truth.markers.size(); ++m) {
-        EXPECT_EQ(a.truth.cameras[c].markers[m].fully_visible,
-                  b.truth.cameras[c].markers[m].fully_visible);
-        EXPECT_EQ(a.truth.cameras[c].markers[m].height_px, b.truth.cameras[c].markers[m].height_px);
+        const MarkerView &ma = a.truth.cameras[c].markers[m], &mb = b.truth.cameras[c].markers[m];
+        EXPECT_EQ(ma.marker_id, mb.marker_id);
+        EXPECT_EQ(ma.fully_visible, mb.fully_visible);
+        EXPECT_EQ(ma.visible_points, mb.visible_points);
+        EXPECT_EQ(ma.face, mb.face);
+        EXPECT_NEAR(ma.height_px, mb.height_px, pixel);
       }
     }
   }
+  std::cout << "gt.json: " << text.size() / 2 << " bytes per frame (pickup, 5 cameras, "
+            << frames[0].state.sheet.nodes_m.size() << " nodes)\n";
 }
 
 TEST(GroundTruthJson, BadFilesGiveReasons) {

@@ -142,6 +142,7 @@ std::vector<int> markers_unseen(const FrameTruth& truth) {
 namespace {
 
 using nlohmann::json;
+using out_json = nlohmann::ordered_json;  // written in a readable order
 constexpr double kPi = 3.14159265358979323846;
 constexpr std::string_view kFormat = "papertrack-gt/1";
 
@@ -155,32 +156,42 @@ constexpr FlagName kFlagNames[] = {{kBehind, "behind"},
                                    {kHiddenByHand, "hand"},
                                    {kHiddenBySheet, "sheet"}};
 
-json vec(const Eigen::Vector3d& v) {
-  return json::array({v.x(), v.y(), v.z()});
+// Written values are rounded to decimal steps far below anything measured (world 0.1 um, pixels
+// 1e-4 px, angles 1e-3 degree), which halves the file: doubles print shortest-round-trip, and
+// n / 10^k is the double nearest to that decimal.
+double q(double v, double per_unit) {
+  return std::round(v * per_unit) / per_unit;
 }
-json vec(const markers::Point2& p) {
-  return json::array({p.x, p.y});
+constexpr double kWorld = 1e7, kPaper = 1e6, kNormal = 1e7, kPixel = 1e4, kAngle = 1e3;
+
+out_json vec(const Eigen::Vector3d& v, double per_unit) {
+  return out_json::array({q(v.x(), per_unit), q(v.y(), per_unit), q(v.z(), per_unit)});
+}
+out_json vec(const markers::Point2& p) {
+  return out_json::array({q(p.x, kPaper), q(p.y, kPaper)});
 }
 
-json point_json(const TruthPoint& p) {
-  json j;
+out_json point_json(const TruthPoint& p) {
+  out_json j;
   if (p.kind == TruthPointKind::kDot) {
     j["bar"] = p.bar;
     j["index"] = p.index;
   }
   j["paper_mm"] = vec(p.paper_mm);
-  j["world_m"] = vec(p.world_m);
-  j["normal"] = vec(p.front_normal);
+  j["world_m"] = vec(p.world_m, kWorld);
+  j["normal"] = vec(p.front_normal, kNormal);
   return j;
 }
 
-json view_json(const PointView& v) {
-  json j;
-  j["px"] = (v.flags & kBehind) ? json(nullptr) : json::array({v.pixel_px.x(), v.pixel_px.y()});
+out_json view_json(const PointView& v) {
+  out_json j;
+  j["px"] = (v.flags & kBehind)
+                ? out_json(nullptr)
+                : out_json::array({q(v.pixel_px.x(), kPixel), q(v.pixel_px.y(), kPixel)});
   j["visible"] = v.visible();
   j["face"] = markers::to_string(v.face);
-  j["angle_deg"] = v.view_angle_rad * 180.0 / kPi;
-  json flags = json::array();
+  j["angle_deg"] = q(v.view_angle_rad * 180.0 / kPi, kAngle);
+  out_json flags = out_json::array();
   for (const FlagName& f : kFlagNames) {
     if (v.flags & f.bit) flags.push_back(f.name);
   }
@@ -188,33 +199,35 @@ json view_json(const PointView& v) {
   return j;
 }
 
-json frame_json(const TruthFrame& frame) {
+out_json frame_json(const TruthFrame& frame) {
   const WorldState& s = frame.state;
   const FrameTruth& t = frame.truth;
-  json j;
+  out_json j;
   j["time_s"] = s.time_s;
-  json nodes = json::array();
+  out_json nodes = out_json::array();
   for (const Eigen::Vector3d& p : s.sheet.nodes_m)
-    nodes.push_back(vec(p));
+    nodes.push_back(vec(p, kWorld));
   j["sheet"] = {{"paper_mm", {s.sheet.width_mm, s.sheet.height_mm}},
                 {"grid", {s.sheet.cols, s.sheet.rows}},
                 {"nodes_m", nodes}};
-  json hands = json::array();
+  out_json hands = out_json::array();
   for (const HandShape& h : s.hands) {
-    json caps = json::array();
+    out_json caps = out_json::array();
     for (const Capsule& c : h.parts) {
-      caps.push_back({{"a_m", vec(c.a_m)}, {"b_m", vec(c.b_m)}, {"radius_m", c.radius_m}});
+      caps.push_back({{"a_m", vec(c.a_m, kWorld)},
+                      {"b_m", vec(c.b_m, kWorld)},
+                      {"radius_m", q(c.radius_m, kWorld)}});
     }
     hands.push_back({{"grey", h.grey}, {"capsules", caps}});
   }
   j["hands"] = hands;
   j["table_grey"] = s.table_grey;
-  json marks = json::array();
+  out_json marks = out_json::array();
   for (const MarkerTruth& m : t.markers) {
-    json mj;
+    out_json mj;
     mj["id"] = m.marker_id;
     mj["center"] = point_json(t.points[m.first_point]);
-    json corners = json::array(), dots = json::array();
+    out_json corners = out_json::array(), dots = out_json::array();
     for (std::size_t k = 1; k < m.point_count; ++k) {
       const TruthPoint& p = t.points[m.first_point + k];
       (p.kind == TruthPointKind::kCorner ? corners : dots).push_back(point_json(p));
@@ -224,20 +237,20 @@ json frame_json(const TruthFrame& frame) {
     marks.push_back(mj);
   }
   j["markers"] = marks;
-  json cams = json::array();
+  out_json cams = out_json::array();
   for (const CameraTruth& c : t.cameras) {
-    json cm = json::array();
+    out_json cm = out_json::array();
     for (std::size_t mi = 0; mi < t.markers.size(); ++mi) {
       const MarkerTruth& m = t.markers[mi];
       const MarkerView& v = c.markers[mi];
-      json mj;
+      out_json mj;
       mj["id"] = v.marker_id;
       mj["fully_visible"] = v.fully_visible;
       mj["face"] = markers::to_string(v.face);
       mj["visible_points"] = v.visible_points;
-      mj["height_px"] = v.height_px;
+      mj["height_px"] = q(v.height_px, kPixel);
       mj["center"] = view_json(c.points[m.first_point]);
-      json corners = json::array(), dots = json::array();
+      out_json corners = out_json::array(), dots = out_json::array();
       for (std::size_t k = 1; k < m.point_count; ++k) {
         const std::size_t at = m.first_point + k;
         (t.points[at].kind == TruthPointKind::kCorner ? corners : dots)
@@ -292,8 +305,9 @@ markers::Point2 vec2(const json& j, const std::string& where) {
 }
 
 markers::Face face_of(const json& j, const std::string& where) {
-  if (j == "front") return markers::Face::kFront;
-  if (j == "back") return markers::Face::kBack;
+  const std::string name = j.is_string() ? j.get<std::string>() : std::string();
+  if (name == "front") return markers::Face::kFront;
+  if (name == "back") return markers::Face::kBack;
   fail(where, "expected \"front\" or \"back\"");
 }
 
@@ -324,13 +338,14 @@ PointView view_from(const json& j, const std::string& where) {
   v.view_angle_rad = number(field(j, "angle_deg", where), where + ".angle_deg") * kPi / 180.0;
   for (const json& f : array(field(j, "flags", where), where + ".flags")) {
     bool known = false;
+    const std::string name = f.is_string() ? f.get<std::string>() : f.dump();
     for (const FlagName& n : kFlagNames) {
-      if (f == n.name) {
+      if (name == n.name) {
         v.flags |= n.bit;
         known = true;
       }
     }
-    if (!known) fail(where + ".flags", "unknown flag " + f.dump());
+    if (!known) fail(where + ".flags", "unknown flag " + name);
   }
   if (px.is_null() != bool(v.flags & kBehind)) fail(where, "px is null exactly when \"behind\"");
   return v;
@@ -437,14 +452,14 @@ std::string frame_to_json(const TruthFrame& frame) {
 
 std::string ground_truth_to_json(const GroundTruthHeader& header,
                                  const std::vector<TruthFrame>& frames) {
-  json j;
+  out_json j;
   j["format"] = kFormat;
   j["scenario"] = header.scenario;
   j["seed"] = header.seed;
   j["rig"] = header.rig;
   j["layout"] = header.layout;
   j["paper_mm"] = {header.paper_width_mm, header.paper_height_mm};
-  json fs = json::array();
+  out_json fs = out_json::array();
   for (const TruthFrame& f : frames)
     fs.push_back(frame_json(f));
   j["frames"] = fs;
@@ -460,7 +475,8 @@ GroundTruthFile ground_truth_from_json(std::string_view text) {
   }
   const std::string top = "top level";
   const json& format = field(j, "format", top);
-  if (format != kFormat) fail("format", "expected \"" + std::string(kFormat) + "\"");
+  if (!format.is_string() || format.get<std::string>() != kFormat)
+    fail("format", "expected \"" + std::string(kFormat) + "\"");
   GroundTruthFile file;
   auto text_of = [&](const char* key) {
     const json& v = field(j, key, top);
