@@ -102,6 +102,14 @@ TEST(Hiding, FollowsATimedScenario) {
   }
 }
 
+TEST(Hiding, OneWorldStateAsWell) {
+  const WorldState state = make_scenario("s_bend", 6)->at(0);
+  const HidingPlan plan = plan_hands_to_hide(state, layout(), rig(), 0.5, 6);
+  ASSERT_EQ(plan.times_s, std::vector<double>{0.0});
+  EXPECT_LE(std::abs(plan.hidden[0] - plan.target_hidden[0]), 1);
+  expect_plan_holds("s_bend", 6, plan);
+}
+
 TEST(Hiding, DeterministicAndChecked) {
   const auto scenario = make_scenario("cylinder", 3);
   const HidingPlan a = plan_hands_to_hide(*scenario, layout(), rig(), 0.25, 9);

@@ -251,4 +251,26 @@ HidingPlan plan_hands_to_hide(const Scenario& scenario, const markers::SheetLayo
   return plan;
 }
 
+namespace {
+// One world state as a static scenario.
+class FrozenState final : public Scenario {
+ public:
+  explicit FrozenState(const WorldState& state) : state_(state) {}
+  std::string name() const override { return "state"; }
+  double duration_s() const override { return 0.0; }
+  WorldState at(double) const override { return state_; }
+
+ private:
+  const WorldState& state_;
+};
+}  // namespace
+
+HidingPlan plan_hands_to_hide(const WorldState& state, const markers::SheetLayout& layout,
+                              const std::vector<geometry::PinholeCamera>& cameras, double fraction,
+                              std::uint32_t seed, const HidingOptions& options) {
+  HidingOptions once = options;
+  once.times_s = {state.time_s};
+  return plan_hands_to_hide(FrozenState(state), layout, cameras, fraction, seed, once);
+}
+
 }  // namespace papertrack::sim

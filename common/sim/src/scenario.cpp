@@ -235,10 +235,10 @@ std::unique_ptr<Scenario> build_corner_curl(Setup& s) {
   const SheetMesh mesh = bent_mesh(
       s.w, s.h, s.cols, s.rows,
       table_placement(s.w, s.h, pose.x_m, pose.y_m, pose.yaw_rad, markers::Face::kFront), bend);
-  // A hand on the flat part, near the opposite corner, its arm leaving over that corner.
+  // A hand on the flat part, 75 mm from the opposite corner towards the centre (the direction
+  // -inward), its arm leaving over that corner.
   const Eigen::Vector2d far = corners[(corner + 2) % 4];
-  const Eigen::Vector2d palm =
-      far - 75.0 * inward;  // inward points from `far` away from the centre
+  const Eigen::Vector2d palm = far - 75.0 * inward;
   HandOnSheet hand;
   hand.x_mm = palm.x();
   hand.y_mm = palm.y();
@@ -434,7 +434,7 @@ constexpr Entry kScenarios[] = {
     {"corner_curl", build_corner_curl, kDefaultSpacingMm,
      "one corner curled up about a diagonal line (radius 25-40 mm, up to a roll over the sheet)"},
     {"s_bend", build_s_bend, kDefaultSpacingMm,
-     "an S: two opposite arcs across the sheet, one end on the table, the other raised 1-6 cm"},
+     "an S: two opposite arcs across the sheet, one end on the table, the other raised 5-12 cm"},
     {"crease", build_crease, kCreaseSpacingMm,
      "a sharp fold (radius 5 mm, 40-100 degrees) near the middle, one part flat, one raised"},
     {"hanging", build_hanging, kDefaultSpacingMm,

@@ -54,4 +54,10 @@ HidingPlan plan_hands_to_hide(const Scenario& scenario, const markers::SheetLayo
                               const std::vector<geometry::PinholeCamera>& cameras, double fraction,
                               std::uint32_t seed, const HidingOptions& options = {});
 
+/// The same for one world state (a static scene; options.times_s is ignored, the plan has the
+/// single time state.time_s).
+HidingPlan plan_hands_to_hide(const WorldState& state, const markers::SheetLayout& layout,
+                              const std::vector<geometry::PinholeCamera>& cameras, double fraction,
+                              std::uint32_t seed, const HidingOptions& options = {});
+
 }  // namespace papertrack::sim
