@@ -13,3 +13,8 @@ if(TARGET detector_bench)
   find_package(apriltag REQUIRED)
   target_link_libraries(detector_bench PRIVATE opencv_aruco opencv_imgcodecs apriltag::apriltag)
 endif()
+
+# Measured harnesses (print tables for docs/, not Google Benchmark).
+add_executable(detector_accuracy detector_accuracy.cpp)
+target_compile_options(detector_accuracy PRIVATE ${PAPERTRACK_WARNINGS})
+target_link_libraries(detector_accuracy PRIVATE papertrack_all)
