@@ -21,6 +21,12 @@ void add_row(std::uint16_t* sums, const std::uint8_t* row, int width) {
   for (int x = 0; x < width; ++x) sums[x] = static_cast<std::uint16_t>(sums[x] + row[x]);
 }
 PAPERTRACK_HOT_LOOP
+void add_and_subtract_rows(std::uint16_t* sums, const std::uint8_t* entering,
+                           const std::uint8_t* leaving, int width) {
+  for (int x = 0; x < width; ++x)
+    sums[x] = static_cast<std::uint16_t>(sums[x] + entering[x] - leaving[x]);
+}
+PAPERTRACK_HOT_LOOP
 void subtract_row(std::uint16_t* sums, const std::uint8_t* row, int width) {
   for (int x = 0; x < width; ++x) sums[x] = static_cast<std::uint16_t>(sums[x] - row[x]);
 }
@@ -205,6 +211,42 @@ __attribute__((target("avx2,fma"))) void compare_and_pack_avx2(const std::uint8_
   if (x < width)
     compare_and_pack_portable(pixels + x, level + x, wide + x, margin, width - x, bits + word,
                               decisive + word);
+}
+
+// Levels and decisions of a whole row in one pass: the levels never leave the registers.
+__attribute__((target("avx2,fma"))) void threshold_row_avx2(
+    const std::uint32_t* prefix, int r, const float* inverse_count_x, float inverse_count_y,
+    float offset, const std::uint8_t* pixels, const std::int16_t* wide, std::int16_t margin,
+    int width, std::int16_t* level_tail, std::uint64_t* bits, std::uint64_t* decisive) {
+  const __m256 row_scale = _mm256_set1_ps(inverse_count_y), shift = _mm256_set1_ps(offset + 256.0f);
+  const __m256i bias = _mm256_set1_epi16(256), m16 = _mm256_set1_epi16(margin);
+  const __m256i none = _mm256_set1_epi16(kNoWideLevel);
+  int x = 0, word = 0;
+  for (; x + 64 <= width; x += 64, ++word) {
+    __m256i light[4], strong[4];
+    for (int k = 0; k < 4; ++k) {
+      const int at = x + 16 * k;
+      const __m256i local = _mm256_sub_epi16(
+          _mm256_permute4x64_epi64(
+              _mm256_packs_epi32(eight_levels(prefix, inverse_count_x, at, r, row_scale, shift),
+                                 eight_levels(prefix, inverse_count_x, at + 8, r, row_scale, shift)),
+              0xd8),
+          bias);
+      const __m256i p = _mm256_cvtepu8_epi16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(pixels + at)));
+      const __m256i w = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(wide + at));
+      const __m256i chosen = _mm256_blendv_epi8(w, local, _mm256_cmpeq_epi16(w, none));
+      strong[k] = _mm256_or_si256(_mm256_cmpgt_epi16(p, _mm256_add_epi16(chosen, m16)),
+                                  _mm256_cmpgt_epi16(_mm256_sub_epi16(chosen, m16), p));
+      light[k] = _mm256_cmpgt_epi16(p, chosen);
+    }
+    bits[word] = mask32(light[0], light[1]) | mask32(light[2], light[3]) << 32;
+    decisive[word] = mask32(strong[0], strong[1]) | mask32(strong[2], strong[3]) << 32;
+  }
+  if (x < width) {  // the last partial word
+    levels_portable(prefix, x, width, r, inverse_count_x, inverse_count_y, offset, level_tail);
+    compare_and_pack_portable(pixels + x, level_tail + x, wide + x, margin, width - x, bits + word,
+                              decisive + word);
+  }
 }
 
 const bool kHasAvx2 = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
@@ -419,22 +461,37 @@ void LocalThreshold::apply(const GreyImageView& image, int r, double offset, dou
 
   wide_row_.resize(static_cast<std::size_t>((w + kBlock - 1) / kBlock) * kBlock + 16);
   wide_levels(image, r, flat_offset);
+  // Each block's wide level (or none), spread over the pixels of its row of blocks.
+  auto fill_wide_row = [&](int y) {
+    const std::int16_t* blocks = wide_level_.data() + static_cast<std::size_t>(y / kBlock) * blocks_x_;
+    for (int b = 0; b < blocks_x_; ++b) std::fill_n(wide_row_.data() + b * kBlock, kBlock, blocks[b]);
+  };
   for (int y = 0; y <= std::min(h - 1, r); ++y) add_row(column_sums_.data(), image.row(y), w);
   const float off = static_cast<float>(offset);
   for (int y = 0; y < h; ++y) {
     if (y > 0) {
-      if (y + r < h) add_row(column_sums_.data(), image.row(y + r), w);
-      if (y - r - 1 >= 0) subtract_row(column_sums_.data(), image.row(y - r - 1), w);
+      const bool entering = y + r < h, leaving = y - r - 1 >= 0;
+      if (entering && leaving)
+        add_and_subtract_rows(column_sums_.data(), image.row(y + r), image.row(y - r - 1), w);
+      else if (entering)
+        add_row(column_sums_.data(), image.row(y + r), w);
+      else if (leaving)
+        subtract_row(column_sums_.data(), image.row(y - r - 1), w);
     }
     const int count_y = std::min(h - 1, y + r) - std::max(0, y - r) + 1;
     const float inverse_count_y = 1.0f / static_cast<float>(count_y);
     prefix_sum(column_sums_.data(), w, prefix);
     std::fill_n(prefix + w + 1, r, prefix[w]);
-    levels(prefix, 0, w, r, inverse_count_x_.data(), inverse_count_y, off, level_.data());
-    if (y % kBlock == 0) {
-      const std::int16_t* blocks = wide_level_.data() + static_cast<std::size_t>(y / kBlock) * blocks_x_;
-      for (int b = 0; b < blocks_x_; ++b) std::fill_n(wide_row_.data() + b * kBlock, kBlock, blocks[b]);
+#if defined(__x86_64__) && defined(__GNUC__)
+    if (kHasAvx2) {
+      if (y % kBlock == 0) fill_wide_row(y);
+      threshold_row_avx2(prefix, r, inverse_count_x_.data(), inverse_count_y, off, image.row(y),
+                         wide_row_.data(), margin, w, level_.data(), out.row(y), strong.row(y));
+      continue;
     }
+#endif
+    levels(prefix, 0, w, r, inverse_count_x_.data(), inverse_count_y, off, level_.data());
+    if (y % kBlock == 0) fill_wide_row(y);
     compare_and_pack(image.row(y), level_.data(), wide_row_.data(), margin, w, out.row(y),
                      strong.row(y));
   }
