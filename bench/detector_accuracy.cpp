@@ -45,9 +45,11 @@ Score measure(const Condition& c, const markers::SheetLayout& layout, std::uint3
   const cv::Mat image = sim::to_grey8(f);
   const auto truth = sim::ground_truth(layout, h, camera.image_size);
   vision::MarkerDetector detector;
-  const auto found = detector.detect({image.data, image.cols, image.rows, static_cast<std::ptrdiff_t>(image.step)});
+  const auto found = detector.detect(
+      {image.data, image.cols, image.rows, static_cast<std::ptrdiff_t>(image.step)});
   Score s;
-  for (const auto& t : truth) s.expected += t.in_image;
+  for (const auto& t : truth)
+    s.expected += t.in_image;
   for (const auto& m : found) {
     const sim::MarkerTruth* t = nullptr;
     for (const auto& x : truth)
@@ -60,7 +62,8 @@ Score measure(const Condition& c, const markers::SheetLayout& layout, std::uint3
     for (const auto& d : m.dots())
       for (const auto& td : t->dots)
         if (td.bar == d.bar && td.index == d.index) {
-          const double e = std::hypot(d.center_px.x - td.center_px.x, d.center_px.y - td.center_px.y);
+          const double e =
+              std::hypot(d.center_px.x - td.center_px.x, d.center_px.y - td.center_px.y);
           s.sq += e * e;
           s.max = std::max(s.max, e);
           ++s.dots;

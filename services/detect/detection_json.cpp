@@ -3,12 +3,15 @@
 namespace papertrack::detect {
 
 namespace {
-nlohmann::json point(markers::Point2 p) { return nlohmann::json::array({p.x, p.y}); }
+nlohmann::json point(markers::Point2 p) {
+  return nlohmann::json::array({p.x, p.y});
+}
 }  // namespace
 
 nlohmann::json marker_json(const vision::DetectedMarker& m) {
   nlohmann::json bars = nlohmann::json::array(), dots = nlohmann::json::array();
-  for (const auto& b : m.bars_px) bars.push_back(point(b));
+  for (const auto& b : m.bars_px)
+    bars.push_back(point(b));
   for (const auto& d : m.dots())
     dots.push_back({{"bar", d.bar}, {"index", d.index}, {"center", point(d.center_px)}});
   return {{"id", m.id},

@@ -41,7 +41,8 @@ double median(std::vector<double> v) {
 vision::StageTimes median_times(const std::vector<vision::StageTimes>& runs) {
   auto pick = [&](double vision::StageTimes::*field) {
     std::vector<double> v;
-    for (const auto& r : runs) v.push_back(r.*field);
+    for (const auto& r : runs)
+      v.push_back(r.*field);
     return median(v);
   };
   return {pick(&vision::StageTimes::threshold_ms), pick(&vision::StageTimes::median_ms),
@@ -52,13 +53,16 @@ vision::StageTimes median_times(const std::vector<vision::StageTimes>& runs) {
 std::string overlay_path(const std::string& out, std::size_t index, std::size_t count) {
   if (count == 1) return out;
   const std::filesystem::path p(out);
-  return (p.parent_path() / (p.stem().string() + "-" + std::to_string(index) + p.extension().string()))
+  return (p.parent_path() /
+          (p.stem().string() + "-" + std::to_string(index) + p.extension().string()))
       .string();
 }
 
 int run(int argc, char** argv) {
-  const cli::Args args(argc, argv, {"--overlay", "--repeat", "--radius", "--offset", "--flat-offset", "--min-contrast"},
-                       {"--json", "--no-median"});
+  const cli::Args args(
+      argc, argv,
+      {"--overlay", "--repeat", "--radius", "--offset", "--flat-offset", "--min-contrast"},
+      {"--json", "--no-median"});
   if (args.help()) {
     std::cout << kUsage;
     return 0;
@@ -67,7 +71,8 @@ int run(int argc, char** argv) {
   vision::DetectorParams params;
   params.threshold.radius_px = args.integer("--radius", 0, 0, vision::kMaxThresholdRadius);
   params.threshold.offset = args.number("--offset", params.threshold.offset, -255, 255);
-  params.threshold.flat_offset = args.number("--flat-offset", params.threshold.flat_offset, -255, 255);
+  params.threshold.flat_offset =
+      args.number("--flat-offset", params.threshold.flat_offset, -255, 255);
   params.min_contrast = args.number("--min-contrast", params.min_contrast, 0, 255);
   params.median = !args.has("--no-median");
   const int repeat = args.integer("--repeat", 1, 1, 100000);
@@ -80,7 +85,10 @@ int run(int argc, char** argv) {
   const auto& paths = args.positional();
   for (std::size_t k = 0; k < paths.size(); ++k) {
     const std::string& path = paths[k];
-    nlohmann::json entry = {{"path", path}, {"width", 0}, {"height", 0}, {"error", nullptr},
+    nlohmann::json entry = {{"path", path},
+                            {"width", 0},
+                            {"height", 0},
+                            {"error", nullptr},
                             {"markers", nlohmann::json::array()}};
     auto report_error = [&](const std::string& message) {
       std::cerr << "papertrack-detect: " << path << ": " << message << "\n";
@@ -105,16 +113,16 @@ int run(int argc, char** argv) {
       runs.push_back(detector.last_times());
     }
     const vision::StageTimes times = median_times(runs);
-    for (const auto& m : found) entry["markers"].push_back(detect::marker_json(m));
+    for (const auto& m : found)
+      entry["markers"].push_back(detect::marker_json(m));
     entry["timing_ms"] = detect::timing_json(times);
     if (!json) {
       std::cout << path << ": " << found.size() << " markers, " << image.cols << "x" << image.rows
                 << ", " << times.total_ms << " ms\n";
       for (const auto& m : found)
         std::cout << "  id " << m.id << " " << markers::to_string(m.code) << " "
-                  << markers::to_string(m.face) << " at (" << m.center_px.x << ", "
-                  << m.center_px.y << "), " << m.dot_count << " dots, quality " << m.quality
-                  << "\n";
+                  << markers::to_string(m.face) << " at (" << m.center_px.x << ", " << m.center_px.y
+                  << "), " << m.dot_count << " dots, quality " << m.quality << "\n";
     }
     if (overlay) {
       const std::string out = overlay_path(*overlay, k, paths.size());

@@ -61,7 +61,8 @@ int demo(const cli::Args& args) {
 
   // 3. Detection, timed as the detector reports it (median of repeated runs).
   vision::MarkerDetector detector;
-  const vision::GreyImageView image{grey.data, grey.cols, grey.rows, static_cast<std::ptrdiff_t>(grey.step)};
+  const vision::GreyImageView image{grey.data, grey.cols, grey.rows,
+                                    static_cast<std::ptrdiff_t>(grey.step)};
   std::vector<double> totals;
   std::span<const vision::DetectedMarker> found;
   for (int k = 0; k < 51; ++k) {
@@ -79,7 +80,8 @@ int demo(const cli::Args& args) {
   double squared = 0;
   int dots = 0;
   for (const auto& m : found) {
-    const auto it = std::find_if(truth.begin(), truth.end(), [&](const auto& t) { return t.id == m.id; });
+    const auto it =
+        std::find_if(truth.begin(), truth.end(), [&](const auto& t) { return t.id == m.id; });
     if (it == truth.end()) {
       ++wrong;
       continue;
@@ -88,12 +90,14 @@ int demo(const cli::Args& args) {
     for (const auto& d : m.dots())
       for (const auto& td : it->dots)
         if (td.bar == d.bar && td.index == d.index) {
-          squared += std::pow(d.center_px.x - td.center_px.x, 2) + std::pow(d.center_px.y - td.center_px.y, 2);
+          squared += std::pow(d.center_px.x - td.center_px.x, 2) +
+                     std::pow(d.center_px.y - td.center_px.y, 2);
           ++dots;
         }
   }
-  std::cout << "frame: 1280x960, smallest marker " << sim::min_marker_height_px(image_H_paper, layout)
-            << " px -> " << (out / "frame.png").string() << "\n";
+  std::cout << "frame: 1280x960, smallest marker "
+            << sim::min_marker_height_px(image_H_paper, layout) << " px -> "
+            << (out / "frame.png").string() << "\n";
   std::cout << "detected " << correct << " of " << expected.size() << " markers, " << wrong
             << " wrong ids, dot error " << (dots ? std::sqrt(squared / dots) : 0.0)
             << " px RMS over " << dots << " dots, " << totals[25] << " ms per frame (median)\n";
@@ -117,7 +121,8 @@ int run(int argc, char** argv) {
     std::cout << kUsage;
     return 0;
   }
-  if (!args.positional().empty()) throw cli::UsageError("unexpected argument " + args.positional()[0]);
+  if (!args.positional().empty())
+    throw cli::UsageError("unexpected argument " + args.positional()[0]);
   if (verb == "demo") return demo(args);
   throw cli::UsageError("unknown command '" + std::string(verb) + "'");
 }

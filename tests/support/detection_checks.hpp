@@ -47,8 +47,8 @@ inline DetectionScore score(std::span<const vision::DetectedMarker> found,
     const sim::MarkerTruth& t = *it->second;
     if (t.in_image) ++s.found_expected;
     if (m.face != face) ++s.wrong_face;
-    s.center_max_px = std::max(s.center_max_px, std::hypot(m.center_px.x - t.center_px.x,
-                                                           m.center_px.y - t.center_px.y));
+    s.center_max_px = std::max(
+        s.center_max_px, std::hypot(m.center_px.x - t.center_px.x, m.center_px.y - t.center_px.y));
     if (m.dot_count != static_cast<int>(t.dots.size())) ++s.wrong_dots;
     for (const auto& d : m.dots()) {
       const sim::DotTruth* match = nullptr;
@@ -58,7 +58,8 @@ inline DetectionScore score(std::span<const vision::DetectedMarker> found,
         ++s.wrong_dots;
         continue;
       }
-      const double e = std::hypot(d.center_px.x - match->center_px.x, d.center_px.y - match->center_px.y);
+      const double e =
+          std::hypot(d.center_px.x - match->center_px.x, d.center_px.y - match->center_px.y);
       if (e > dot_tolerance_px) ++s.wrong_dots;
       sq += e * e;
       s.dot_max_px = std::max(s.dot_max_px, e);

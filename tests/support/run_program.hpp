@@ -1,13 +1,14 @@
 #pragma once
 // Running a program of the build from a test: exit code, stdout and stderr.
 
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
-#include <sys/wait.h>
-#include <unistd.h>
 #include <vector>
 
 namespace papertrack::testing {
@@ -41,7 +42,8 @@ inline std::string shell_quote(const std::string& s) {
 inline ProgramResult run_program(const std::string& program, const std::vector<std::string>& args,
                                  const std::filesystem::path& scratch) {
   std::string command = shell_quote(program);
-  for (const auto& a : args) command.append(" ").append(shell_quote(a));
+  for (const auto& a : args)
+    command.append(" ").append(shell_quote(a));
   const auto err_file = scratch / "stderr.txt";
   command.append(" 2>").append(shell_quote(err_file.string()));
   ProgramResult result;
@@ -49,7 +51,8 @@ inline ProgramResult run_program(const std::string& program, const std::vector<s
   if (!pipe) return result;
   char buffer[65536];
   std::size_t n;
-  while ((n = std::fread(buffer, 1, sizeof buffer, pipe)) > 0) result.out.append(buffer, n);
+  while ((n = std::fread(buffer, 1, sizeof buffer, pipe)) > 0)
+    result.out.append(buffer, n);
   const int status = ::pclose(pipe);
   result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   std::ifstream err(err_file);

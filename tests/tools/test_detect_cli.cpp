@@ -15,7 +15,8 @@
 namespace papertrack {
 namespace {
 
-const std::string kDetect = std::string(PAPERTRACK_BINARY_DIR) + "/services/detect/papertrack-detect";
+const std::string kDetect =
+    std::string(PAPERTRACK_BINARY_DIR) + "/services/detect/papertrack-detect";
 
 class DetectCli : public ::testing::Test {
  protected:
@@ -107,16 +108,18 @@ TEST_F(DetectCli, BadImagesAreReportedAndTheOthersStillProcessed) {
     std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     std::ofstream(path("truncated.png"), std::ios::binary) << bytes.substr(0, bytes.size() / 2);
   }
-  const std::vector<std::string> files = {"good.png", "empty.png", "colour.png", "text.png",
-                                          "missing.png", "deep.png", "truncated.png", "tiny.png"};
+  const std::vector<std::string> files = {"good.png",    "empty.png", "colour.png",    "text.png",
+                                          "missing.png", "deep.png",  "truncated.png", "tiny.png"};
   std::vector<std::string> args = {"--json"};
-  for (const auto& f : files) args.push_back(path(f));
+  for (const auto& f : files)
+    args.push_back(path(f));
   const auto r = testing::run_program(kDetect, args, dir_);
   EXPECT_EQ(r.exit_code, 1);
   const auto doc = nlohmann::json::parse(r.out);
   ASSERT_EQ(doc.at("images").size(), files.size());
   std::size_t error_lines = 0;
-  for (char c : r.err) error_lines += c == '\n';
+  for (char c : r.err)
+    error_lines += c == '\n';
   EXPECT_EQ(error_lines, 5u) << r.err;  // one line for each bad image, nothing else
   for (std::size_t k = 0; k < files.size(); ++k) {
     const auto& im = doc["images"][k];
@@ -128,7 +131,8 @@ TEST_F(DetectCli, BadImagesAreReportedAndTheOthersStillProcessed) {
     } else {
       EXPECT_TRUE(im.at("error").is_string()) << files[k];
       EXPECT_TRUE(im.at("markers").empty()) << files[k];
-      EXPECT_NE(r.err.find(std::string(path(files[k])).append(": ")), std::string::npos) << files[k];
+      EXPECT_NE(r.err.find(std::string(path(files[k])).append(": ")), std::string::npos)
+          << files[k];
     }
   }
 }
@@ -151,9 +155,11 @@ TEST_F(DetectCli, OverlaysAreWritten) {
 }
 
 TEST_F(DetectCli, CommandLineMistakes) {
-  for (const std::vector<std::string>& args :
-       {std::vector<std::string>{}, {"--bogus", path("good.png")}, {"--repeat", "0", path("good.png")},
-        {"--radius", "x", path("good.png")}, {"--offset", "999", path("good.png")}}) {
+  for (const std::vector<std::string>& args : {std::vector<std::string>{},
+                                               {"--bogus", path("good.png")},
+                                               {"--repeat", "0", path("good.png")},
+                                               {"--radius", "x", path("good.png")},
+                                               {"--offset", "999", path("good.png")}}) {
     const auto r = testing::run_program(kDetect, args, dir_);
     EXPECT_EQ(r.exit_code, 2) << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;

@@ -90,8 +90,7 @@ TEST_P(Perspective, UpToSixtyDegreesOfTilt) {
     // only shows when the axis is horizontal. Keep the narrow side's units >= 2.6 px (a 45 px
     // upright marker): below about 2.3 px the 3x3 median closes the one-unit gaps between dots.
     const double t = c.tilt_deg * CV_PI / 180.0, a = c.axis_deg * CV_PI / 180.0;
-    scene.min_marker_px =
-        45.0 * std::hypot(std::sin(a) / std::cos(t), std::cos(a));
+    scene.min_marker_px = 45.0 * std::hypot(std::sin(a) / std::cos(t), std::cos(a));
     // A longer lens than the default, so that such markers fit with the whole sheet in front.
     sim::PinholeCamera camera;
     camera.focal_px = 2200;
@@ -176,7 +175,8 @@ TEST(MarkerDetector, OcclusionLosesOnlyTheOccludedMarkers) {
   EXPECT_EQ(s.wrong_ids, 0) << s;
   EXPECT_EQ(s.wrong_dots, 0) << s;
   std::set<int> ids;
-  for (const auto& m : found) ids.insert(m.id);
+  for (const auto& m : found)
+    ids.insert(m.id);
   EXPECT_FALSE(ids.count(truth[7].id));
   EXPECT_FALSE(ids.count(truth[22].id));
   // Every marker the occluders do not touch is still there: those whose box, grown by a few
@@ -185,20 +185,23 @@ TEST(MarkerDetector, OcclusionLosesOnlyTheOccludedMarkers) {
   for (const sim::Occluder* o : {&hand, &disc}) {
     std::vector<cv::Point2f> pts;
     for (const auto& poly : o->polygons_px)
-      for (const auto& p : poly) pts.emplace_back(static_cast<float>(p.x), static_cast<float>(p.y));
+      for (const auto& p : poly)
+        pts.emplace_back(static_cast<float>(p.x), static_cast<float>(p.y));
     occluded_boxes.push_back(cv::boundingRect(pts));
   }
   int untouched = 0;
   for (const auto& m : sheet().markers()) {
     std::vector<cv::Point2f> corners;
-    for (const auto& [x, y] : {std::pair{0.0, 0.0}, {m.width_mm, 0.0}, {0.0, m.height_mm}, {m.width_mm, m.height_mm}}) {
+    for (const auto& [x, y] :
+         {std::pair{0.0, 0.0}, {m.width_mm, 0.0}, {0.0, m.height_mm}, {m.width_mm, m.height_mm}}) {
       const auto p = sim::project(h, {m.origin_mm.x + x, m.origin_mm.y + y});
       corners.emplace_back(static_cast<float>(p.x), static_cast<float>(p.y));
     }
     cv::Rect2d box = cv::boundingRect(corners);
     box = cv::Rect2d(box.x - 4, box.y - 4, box.width + 8, box.height + 8);
     bool touched = false;
-    for (const auto& o : occluded_boxes) touched |= (box & o).area() > 0;
+    for (const auto& o : occluded_boxes)
+      touched |= (box & o).area() > 0;
     if (!touched) {
       ++untouched;
       EXPECT_TRUE(ids.count(m.id)) << "marker " << m.id << " lost";
@@ -288,8 +291,8 @@ cv::Mat fractal_image(unsigned seed) {
 cv::Mat clutter_image(unsigned seed) {
   cv::Mat m(960, 1280, CV_8U, cv::Scalar(200));
   cv::RNG rng(seed);
-  const char* words[] = {"Bielefeld", "paper 0x1 8:8 %", "OOO ooo 888 BBB", "#### @@@ &&&",
-                         "marker? no.", "1112 1123 2345"};
+  const char* words[] = {"Bielefeld",    "paper 0x1 8:8 %", "OOO ooo 888 BBB",
+                         "#### @@@ &&&", "marker? no.",     "1112 1123 2345"};
   for (int k = 0; k < 120; ++k) {
     const cv::Point p(rng.uniform(0, 1280), rng.uniform(0, 960));
     const int kind = rng.uniform(0, 4);
@@ -337,8 +340,9 @@ cv::Mat drawn_marker(const markers::MarkerCode& code, int unit, int extra_dots_i
   cv::Mat m(30 * unit, 30 * unit, CV_8U, cv::Scalar(230));
   const cv::Point origin(8 * unit, 6 * unit);
   auto box = [&](double x0, double y0, double x1, double y1, int grey) {
-    cv::rectangle(m, cv::Rect(origin + cv::Point(cvRound(x0 * unit), cvRound(y0 * unit)),
-                              cv::Size(cvRound((x1 - x0) * unit), cvRound((y1 - y0) * unit))),
+    cv::rectangle(m,
+                  cv::Rect(origin + cv::Point(cvRound(x0 * unit), cvRound(y0 * unit)),
+                           cv::Size(cvRound((x1 - x0) * unit), cvRound((y1 - y0) * unit))),
                   cv::Scalar(grey), cv::FILLED);
   };
   box(0, 0, 13, 17, 25);
@@ -348,7 +352,8 @@ cv::Mat drawn_marker(const markers::MarkerCode& code, int unit, int extra_dots_i
     for (int j = 0; j < n; ++j) {
       const double x = markers::dot_left_units(n, j);
       box(x, 4 * i + 2, x + 1, 4 * i + 3, 25);
-      if (dot_with_hole && i == 3 && j == 0) box(x + 0.35, 4 * i + 2.35, x + 0.65, 4 * i + 2.65, 230);
+      if (dot_with_hole && i == 3 && j == 0)
+        box(x + 0.35, 4 * i + 2.35, x + 0.65, 4 * i + 2.65, 230);
     }
     if (i == extra_dots_in_bar)  // squeeze in a sixth dot
       box(1.2, 4 * i + 2, 1.8, 4 * i + 3, 25);
@@ -415,15 +420,19 @@ TEST_P(IndependentlyDrawnSheet, EveryMarkerAtTheMinimumGap) {
       // A box [x0, x1) x [y0, y1) in marker units, drawn on the supersampled canvas; returns the
       // centre of what was drawn in the final image's pixel coordinates.
       auto box = [&](double x0, double y0, double x1, double y1, int grey, bool round) {
-        const cv::Point p0(cvRound((ox + x0 * c.unit_x_px) * kSuper), cvRound((oy + y0 * c.unit_y_px) * kSuper));
-        const cv::Point p1(cvRound((ox + x1 * c.unit_x_px) * kSuper) - 1, cvRound((oy + y1 * c.unit_y_px) * kSuper) - 1);
+        const cv::Point p0(cvRound((ox + x0 * c.unit_x_px) * kSuper),
+                           cvRound((oy + y0 * c.unit_y_px) * kSuper));
+        const cv::Point p1(cvRound((ox + x1 * c.unit_x_px) * kSuper) - 1,
+                           cvRound((oy + y1 * c.unit_y_px) * kSuper) - 1);
         if (round)
           cv::ellipse(big, (p0 + p1) / 2, cv::Size((p1.x - p0.x) / 2, (p1.y - p0.y) / 2), 0, 0, 360,
                       cv::Scalar(grey), cv::FILLED);
         else
           cv::rectangle(big, p0, p1, cv::Scalar(grey), cv::FILLED);
-        const double cx = (round ? (p0.x + p1.x) / 2 + 0.5 : (p0.x + p1.x + 1) / 2.0) / kSuper - 0.5;
-        const double cy = (round ? (p0.y + p1.y) / 2 + 0.5 : (p0.y + p1.y + 1) / 2.0) / kSuper - 0.5;
+        const double cx =
+            (round ? (p0.x + p1.x) / 2 + 0.5 : (p0.x + p1.x + 1) / 2.0) / kSuper - 0.5;
+        const double cy =
+            (round ? (p0.y + p1.y) / 2 + 0.5 : (p0.y + p1.y + 1) / 2.0) / kSuper - 0.5;
         return markers::Point2{c.back ? kWidth - 1 - cx : cx, cy};
       };
       box(0, 0, 13, 17, ink, false);
@@ -457,10 +466,11 @@ TEST_P(IndependentlyDrawnSheet, EveryMarkerAtTheMinimumGap) {
   }
   for (const auto& m : found) {
     // Ids repeat on a sheet this dense: the drawn marker is the nearest one.
-    const auto t = std::min_element(truth.begin(), truth.end(), [&](const Truth& a, const Truth& b) {
-      return std::hypot(a.center_px.x - m.center_px.x, a.center_px.y - m.center_px.y) <
-             std::hypot(b.center_px.x - m.center_px.x, b.center_px.y - m.center_px.y);
-    });
+    const auto t =
+        std::min_element(truth.begin(), truth.end(), [&](const Truth& a, const Truth& b) {
+          return std::hypot(a.center_px.x - m.center_px.x, a.center_px.y - m.center_px.y) <
+                 std::hypot(b.center_px.x - m.center_px.x, b.center_px.y - m.center_px.y);
+        });
     ASSERT_LT(std::hypot(t->center_px.x - m.center_px.x, t->center_px.y - m.center_px.y), 1.0);
     ASSERT_EQ(t->id, m.id) << "misread";
     EXPECT_EQ(m.face, c.back ? Face::kBack : Face::kFront);

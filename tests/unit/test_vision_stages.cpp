@@ -1,8 +1,8 @@
 // The detector's stages against brute-force references on random and constructed images.
 #include <gtest/gtest.h>
 
-#include <opencv2/imgproc.hpp>
 #include <map>
+#include <opencv2/imgproc.hpp>
 #include <random>
 #include <set>
 
@@ -31,7 +31,8 @@ BitImage random_bits(int w, int h, unsigned seed, double p_light) {
   BitImage b;
   b.resize(w, h);
   for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x) b.set(x, y, light(rng));
+    for (int x = 0; x < w; ++x)
+      b.set(x, y, light(rng));
   return b;
 }
 
@@ -70,8 +71,10 @@ bool reference_light(const cv::Mat& integral, const cv::Mat& image, int x, int y
     constexpr int C = 4 * B;
     const int cw = (bw + 3) / 4, chh = (bh + 3) / 4, cx = x / C, cy = y / C;
     const int wk = std::max(1, (wide_threshold_radius(r, image.cols, image.rows) + C / 2) / C);
-    const int x0 = std::max(0, cx - wk) * C, x1 = std::min(image.cols, std::min(cw, cx + wk + 1) * C);
-    const int y0 = std::max(0, cy - wk) * C, y1 = std::min(image.rows, std::min(chh, cy + wk + 1) * C);
+    const int x0 = std::max(0, cx - wk) * C,
+              x1 = std::min(image.cols, std::min(cw, cx + wk + 1) * C);
+    const int y0 = std::max(0, cy - wk) * C,
+              y1 = std::min(image.rows, std::min(chh, cy + wk + 1) * C);
     mean = box_mean(integral, x0, y0, x1, y1);
     used_offset = flat_offset;
   }
@@ -100,21 +103,21 @@ TEST_P(ThresholdMatchesIntegralImage, EveryPixel) {
   for (int y = 0; y < p.height; ++y)
     for (int x = 0; x < p.width; ++x) {
       double margin = 0;
-      const bool expected = reference_light(integral, image, x, y, p.radius, p.offset, p.flat_offset, margin);
+      const bool expected =
+          reference_light(integral, image, x, y, p.radius, p.offset, p.flat_offset, margin);
       // Float rounding may only flip pixels that sit on the threshold to within 1e-3.
       if (out.get(x, y) != expected && std::abs(margin) > 1e-3) ++mismatches;
     }
   EXPECT_EQ(mismatches, 0);
 }
 
-INSTANTIATE_TEST_SUITE_P(Sizes, ThresholdMatchesIntegralImage,
-                         ::testing::Values(ThresholdCase{64, 48, 10, 0.0, 8.0},
-                                           ThresholdCase{130, 77, 5, 4.8, 8.0},
-                                           ThresholdCase{200, 150, 32, 8.0, 8.0},
-                                           ThresholdCase{31, 200, 40, -10.0, -10.0},  // window > image
-                                           ThresholdCase{1, 1, 3, 0.0, 8.0},
-                                           ThresholdCase{129, 3, 1, 2.5, 8.0},
-                                           ThresholdCase{333, 251, 16, 2.0, 8.0}));
+INSTANTIATE_TEST_SUITE_P(
+    Sizes, ThresholdMatchesIntegralImage,
+    ::testing::Values(ThresholdCase{64, 48, 10, 0.0, 8.0}, ThresholdCase{130, 77, 5, 4.8, 8.0},
+                      ThresholdCase{200, 150, 32, 8.0, 8.0},
+                      ThresholdCase{31, 200, 40, -10.0, -10.0},  // window > image
+                      ThresholdCase{1, 1, 3, 0.0, 8.0}, ThresholdCase{129, 3, 1, 2.5, 8.0},
+                      ThresholdCase{333, 251, 16, 2.0, 8.0}));
 
 // Large flat patches, so that the flat-window rule decides many pixels, with mild noise.
 TEST(LocalThreshold, FlatWindowRuleMatchesTheReference) {
@@ -162,7 +165,8 @@ TEST(LocalThreshold, FlatMiddleOfALargeBarStaysLight) {
   BitImage out;
   threshold.apply(view(image), 14, 2.0, 8.0, out);
   for (int y = 72; y < 128; ++y)
-    for (int x = 42; x < 258; ++x) ASSERT_TRUE(out.get(x, y)) << x << "," << y;
+    for (int x = 42; x < 258; ++x)
+      ASSERT_TRUE(out.get(x, y)) << x << "," << y;
   EXPECT_FALSE(out.get(10, 10));
   EXPECT_FALSE(out.get(150, 180));
 }
@@ -173,14 +177,16 @@ TEST(LocalThreshold, FlatAreasTurnDarkWithPositiveOffset) {
   BitImage out;
   threshold.apply(view(image), 20, 2.0, 4.0, out);
   for (int y = 0; y < 60; ++y)
-    for (int x = 0; x < 60; ++x) ASSERT_FALSE(out.get(x, y));
+    for (int x = 0; x < 60; ++x)
+      ASSERT_FALSE(out.get(x, y));
 }
 
 bool reference_median(const BitImage& in, int x, int y) {
   int light = 0;
   for (int dy = -1; dy <= 1; ++dy)
     for (int dx = -1; dx <= 1; ++dx)
-      light += in.get(std::clamp(x + dx, 0, in.width() - 1), std::clamp(y + dy, 0, in.height() - 1));
+      light +=
+          in.get(std::clamp(x + dx, 0, in.width() - 1), std::clamp(y + dy, 0, in.height() - 1));
   return light >= 5;
 }
 
@@ -193,7 +199,8 @@ TEST(Median3x3, MatchesBruteForce) {
       median.apply(in, out);
       for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x)
-          ASSERT_EQ(out.get(x, y), reference_median(in, x, y)) << w << "x" << h << " at " << x << "," << y;
+          ASSERT_EQ(out.get(x, y), reference_median(in, x, y))
+              << w << "x" << h << " at " << x << "," << y;
       for (int y = 0; y < h; ++y)  // padding is zero
         EXPECT_EQ(out.row(y)[out.words_per_row() - 1] & ~out.last_word_mask(), 0u);
     }
@@ -203,7 +210,8 @@ TEST(Median3x3, MatchesBruteForce) {
 cv::Mat to_mat(const BitImage& b) {
   cv::Mat m(b.height(), b.width(), CV_8U);
   for (int y = 0; y < b.height(); ++y)
-    for (int x = 0; x < b.width(); ++x) m.at<std::uint8_t>(y, x) = b.get(x, y) ? 255 : 0;
+    for (int x = 0; x < b.width(); ++x)
+      m.at<std::uint8_t>(y, x) = b.get(x, y) ? 255 : 0;
   return m;
 }
 
@@ -229,13 +237,15 @@ TEST(RegionGraph, LabelsMatchOpenCvFourConnectivity) {
     std::map<std::pair<bool, int>, std::int32_t> seen;
     std::set<std::int32_t> used;
     std::uint64_t area_total = 0;
-    for (const Region& r : graph.regions()) area_total += r.area_px;
+    for (const Region& r : graph.regions())
+      area_total += r.area_px;
     EXPECT_EQ(area_total, 97u * 61u);
     std::vector<std::int32_t> label_of(97 * 61);
     for (std::int32_t id = 0; id < static_cast<std::int32_t>(graph.regions().size()); ++id)
       for (std::uint32_t k = graph.region(id).first_run; k != RegionGraph::kEndOfRuns;
            k = graph.next_run(k))
-        for (int x = graph.run(k).x0; x < graph.run(k).x1; ++x) label_of[graph.run_row(k) * 97 + x] = id;
+        for (int x = graph.run(k).x0; x < graph.run(k).x1; ++x)
+          label_of[graph.run_row(k) * 97 + x] = id;
     for (int y = 0; y < 61; ++y)
       for (int x = 0; x < 97; ++x) {
         const bool light = bits.get(x, y);
@@ -257,7 +267,8 @@ TEST(RegionGraph, ContainmentTreeOfNestedShapes) {
   bits.resize(80, 60);
   auto fill = [&](int x0, int y0, int x1, int y1, bool light) {
     for (int y = y0; y < y1; ++y)
-      for (int x = x0; x < x1; ++x) bits.set(x, y, light);
+      for (int x = x0; x < x1; ++x)
+        bits.set(x, y, light);
   };
   fill(0, 0, 80, 60, true);     // light background
   fill(10, 10, 70, 50, false);  // dark A
@@ -269,7 +280,8 @@ TEST(RegionGraph, ContainmentTreeOfNestedShapes) {
   g.build(bits);
   ASSERT_EQ(g.regions().size(), 6u);
   const std::int32_t bg = region_at(g, 0, 0), a = region_at(g, 10, 10), b1 = region_at(g, 16, 16),
-                     b2 = region_at(g, 50, 20), c1 = region_at(g, 21, 21), c2 = region_at(g, 29, 31);
+                     b2 = region_at(g, 50, 20), c1 = region_at(g, 21, 21),
+                     c2 = region_at(g, 29, 31);
   EXPECT_EQ(g.region(bg).parent, kNoRegion);
   EXPECT_TRUE(g.touches_border(bg));
   EXPECT_EQ(g.region(a).parent, bg);

@@ -63,7 +63,9 @@ std::optional<int> id_from_dot_counts(std::array<int, kBarCount> dot_counts) {
   return marker_id(code);
 }
 
-std::span<const MarkerCode> valid_codes() { return family(); }
+std::span<const MarkerCode> valid_codes() {
+  return family();
+}
 
 std::span<const MarkerCode> valid_codes_by_preference() {
   static const std::vector<MarkerCode> ordered = [] {
@@ -81,7 +83,8 @@ std::span<const MarkerCode> valid_codes_by_preference() {
 
 int code_distance(const MarkerCode& a, const MarkerCode& b) {
   int d = 0;
-  for (int i = 0; i < kBarCount; ++i) d += std::abs(a.counts[i] - b.counts[i]);
+  for (int i = 0; i < kBarCount; ++i)
+    d += std::abs(a.counts[i] - b.counts[i]);
   return d;
 }
 

@@ -1,15 +1,16 @@
 #include "papertrack/vision/image_io.hpp"
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <fstream>
 #include <iterator>
-#include <string_view>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <unistd.h>
-#include <fcntl.h>
+#include <string_view>
 
 namespace papertrack::vision {
 
@@ -21,16 +22,25 @@ GreyImageResult to_grey8(const cv::Mat& decoded) {
   }
   cv::Mat grey;
   switch (decoded.channels()) {
-    case 1: grey = decoded; break;
-    case 3: cv::cvtColor(decoded, grey, cv::COLOR_BGR2GRAY); break;
-    case 4: cv::cvtColor(decoded, grey, cv::COLOR_BGRA2GRAY); break;
+    case 1:
+      grey = decoded;
+      break;
+    case 3:
+      cv::cvtColor(decoded, grey, cv::COLOR_BGR2GRAY);
+      break;
+    case 4:
+      cv::cvtColor(decoded, grey, cv::COLOR_BGRA2GRAY);
+      break;
     default:
       out.error = "unsupported image with " + std::to_string(decoded.channels()) + " channels";
       return out;
   }
   switch (grey.depth()) {
-    case CV_8U: break;
-    case CV_16U: grey.convertTo(grey, CV_8U, 1.0 / 256.0); break;
+    case CV_8U:
+      break;
+    case CV_16U:
+      grey.convertTo(grey, CV_8U, 1.0 / 256.0);
+      break;
     default:
       out.error = "unsupported pixel depth (only 8- and 16-bit unsigned images are read)";
       return out;

@@ -18,7 +18,8 @@ constexpr std::int16_t kNoWideLevel = 0x7fff;
 // Column sums of the window rows, moved one row down: add the row entering, drop the one leaving.
 PAPERTRACK_HOT_LOOP
 void add_row(std::uint16_t* sums, const std::uint8_t* row, int width) {
-  for (int x = 0; x < width; ++x) sums[x] = static_cast<std::uint16_t>(sums[x] + row[x]);
+  for (int x = 0; x < width; ++x)
+    sums[x] = static_cast<std::uint16_t>(sums[x] + row[x]);
 }
 PAPERTRACK_HOT_LOOP
 void add_and_subtract_rows(std::uint16_t* sums, const std::uint8_t* entering,
@@ -28,13 +29,15 @@ void add_and_subtract_rows(std::uint16_t* sums, const std::uint8_t* entering,
 }
 PAPERTRACK_HOT_LOOP
 void subtract_row(std::uint16_t* sums, const std::uint8_t* row, int width) {
-  for (int x = 0; x < width; ++x) sums[x] = static_cast<std::uint16_t>(sums[x] - row[x]);
+  for (int x = 0; x < width; ++x)
+    sums[x] = static_cast<std::uint16_t>(sums[x] - row[x]);
 }
 
 // prefix[x] = sum of sums[0..x), the row's running sum.
 void prefix_sum_scalar(const std::uint16_t* sums, int begin, int width, std::uint32_t* prefix) {
   std::uint32_t total = prefix[begin];
-  for (int i = begin; i < width; ++i) prefix[i + 1] = total += sums[i];
+  for (int i = begin; i < width; ++i)
+    prefix[i + 1] = total += sums[i];
 }
 
 #if defined(__x86_64__) && defined(__GNUC__)
@@ -119,7 +122,8 @@ void compare_and_pack_portable(const std::uint8_t* pixels, const std::int16_t* l
       const __m128i p = _mm_loadu_si128(reinterpret_cast<const __m128i*>(pixels + x + k));
       const Decision lo = decide(_mm_unpacklo_epi8(p, zero), x + k);
       const Decision hi = decide(_mm_unpackhi_epi8(p, zero), x + k + 8);
-      const auto light = static_cast<std::uint16_t>(_mm_movemask_epi8(_mm_packs_epi16(lo.light, hi.light)));
+      const auto light =
+          static_cast<std::uint16_t>(_mm_movemask_epi8(_mm_packs_epi16(lo.light, hi.light)));
       const auto strong =
           static_cast<std::uint16_t>(_mm_movemask_epi8(_mm_packs_epi16(lo.decisive, hi.decisive)));
       w |= static_cast<std::uint64_t>(light) << k;
@@ -136,7 +140,8 @@ void compare_and_pack_portable(const std::uint8_t* pixels, const std::int16_t* l
       const int i = x + k;
       const int chosen = wide[i] == kNoWideLevel ? level[i] : wide[i];
       w |= static_cast<std::uint64_t>(pixels[i] > chosen) << k;
-      d |= static_cast<std::uint64_t>(pixels[i] > chosen + margin || pixels[i] < chosen - margin) << k;
+      d |= static_cast<std::uint64_t>(pixels[i] > chosen + margin || pixels[i] < chosen - margin)
+           << k;
     }
     bits[word] = w;
     decisive[word] = d;
@@ -153,13 +158,14 @@ PAPERTRACK_AVX2 __m256i eight_levels(const std::uint32_t* prefix, const float* i
   const __m256i hi = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(prefix + x + r + 1));
   const __m256i lo = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(prefix + x - r));
   const __m256 scale = _mm256_mul_ps(_mm256_loadu_ps(inverse_count_x + x), inverse_count_y);
-  return _mm256_cvttps_epi32(_mm256_fmadd_ps(_mm256_cvtepi32_ps(_mm256_sub_epi32(hi, lo)), scale, shift));
+  return _mm256_cvttps_epi32(
+      _mm256_fmadd_ps(_mm256_cvtepi32_ps(_mm256_sub_epi32(hi, lo)), scale, shift));
 }
 
 __attribute__((target("avx2,fma"))) void levels_avx2(const std::uint32_t* prefix, int x_begin,
-                                                      int x_end, int r, const float* inverse_count_x,
-                                                      float inverse_count_y, float offset,
-                                                      std::int16_t* level) {
+                                                     int x_end, int r, const float* inverse_count_x,
+                                                     float inverse_count_y, float offset,
+                                                     std::int16_t* level) {
   const __m256 row_scale = _mm256_set1_ps(inverse_count_y), shift = _mm256_set1_ps(offset + 256.0f);
   const __m256i bias = _mm256_set1_epi16(256);
   int x = x_begin;
@@ -176,11 +182,14 @@ __attribute__((target("avx2,fma"))) void levels_avx2(const std::uint32_t* prefix
 
 // Light and decisive masks of 16 pixels, as 16-bit lanes.
 PAPERTRACK_AVX2 __m256i decide16(const std::uint8_t* pixels, const std::int16_t* level,
-                                 const std::int16_t* wide, int at, __m256i margin, __m256i& strong) {
-  const __m256i p = _mm256_cvtepu8_epi16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(pixels + at)));
+                                 const std::int16_t* wide, int at, __m256i margin,
+                                 __m256i& strong) {
+  const __m256i p =
+      _mm256_cvtepu8_epi16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(pixels + at)));
   const __m256i local = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(level + at));
   const __m256i w = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(wide + at));
-  const __m256i chosen = _mm256_blendv_epi8(w, local, _mm256_cmpeq_epi16(w, _mm256_set1_epi16(kNoWideLevel)));
+  const __m256i chosen =
+      _mm256_blendv_epi8(w, local, _mm256_cmpeq_epi16(w, _mm256_set1_epi16(kNoWideLevel)));
   strong = _mm256_or_si256(_mm256_cmpgt_epi16(p, _mm256_add_epi16(chosen, margin)),
                            _mm256_cmpgt_epi16(_mm256_sub_epi16(chosen, margin), p));
   return _mm256_cmpgt_epi16(p, chosen);
@@ -191,12 +200,9 @@ PAPERTRACK_AVX2 std::uint64_t mask32(__m256i a, __m256i b) {
       _mm256_movemask_epi8(_mm256_permute4x64_epi64(_mm256_packs_epi16(a, b), 0xd8)));
 }
 
-__attribute__((target("avx2,fma"))) void compare_and_pack_avx2(const std::uint8_t* pixels,
-                                                                const std::int16_t* level,
-                                                                const std::int16_t* wide,
-                                                                std::int16_t margin, int width,
-                                                                std::uint64_t* bits,
-                                                                std::uint64_t* decisive) {
+__attribute__((target("avx2,fma"))) void compare_and_pack_avx2(
+    const std::uint8_t* pixels, const std::int16_t* level, const std::int16_t* wide,
+    std::int16_t margin, int width, std::uint64_t* bits, std::uint64_t* decisive) {
   const __m256i m16 = _mm256_set1_epi16(margin);
   int x = 0, word = 0;
   for (; x + 64 <= width; x += 64, ++word) {
@@ -228,11 +234,13 @@ __attribute__((target("avx2,fma"))) void threshold_row_avx2(
       const int at = x + 16 * k;
       const __m256i local = _mm256_sub_epi16(
           _mm256_permute4x64_epi64(
-              _mm256_packs_epi32(eight_levels(prefix, inverse_count_x, at, r, row_scale, shift),
-                                 eight_levels(prefix, inverse_count_x, at + 8, r, row_scale, shift)),
+              _mm256_packs_epi32(
+                  eight_levels(prefix, inverse_count_x, at, r, row_scale, shift),
+                  eight_levels(prefix, inverse_count_x, at + 8, r, row_scale, shift)),
               0xd8),
           bias);
-      const __m256i p = _mm256_cvtepu8_epi16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(pixels + at)));
+      const __m256i p =
+          _mm256_cvtepu8_epi16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(pixels + at)));
       const __m256i w = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(wide + at));
       const __m256i chosen = _mm256_blendv_epi8(w, local, _mm256_cmpeq_epi16(w, none));
       strong[k] = _mm256_or_si256(_mm256_cmpgt_epi16(p, _mm256_add_epi16(chosen, m16)),
@@ -252,8 +260,9 @@ __attribute__((target("avx2,fma"))) void threshold_row_avx2(
 const bool kHasAvx2 = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
 #endif
 
-void levels(const std::uint32_t* prefix, int x_begin, int x_end, int r, const float* inverse_count_x,
-            float inverse_count_y, float offset, std::int16_t* level) {
+void levels(const std::uint32_t* prefix, int x_begin, int x_end, int r,
+            const float* inverse_count_x, float inverse_count_y, float offset,
+            std::int16_t* level) {
 #if defined(__x86_64__) && defined(__GNUC__)
   if (kHasAvx2)
     return levels_avx2(prefix, x_begin, x_end, r, inverse_count_x, inverse_count_y, offset, level);
@@ -306,7 +315,8 @@ void block_row_sums_portable(const GreyImageView& image, int y_begin, int y_end,
   for (int bx = bx_begin; bx < blocks; ++bx) {
     std::uint32_t sum = 0;
     for (int y = y_begin; y < y_end; ++y)
-      for (int x = bx * 4; x < std::min(w, bx * 4 + 4); ++x) sum += image.row(y)[x];
+      for (int x = bx * 4; x < std::min(w, bx * 4 + 4); ++x)
+        sum += image.row(y)[x];
     sums[bx] = sum;
   }
 }
@@ -314,14 +324,15 @@ void block_row_sums_portable(const GreyImageView& image, int y_begin, int y_end,
 #if defined(__x86_64__) && defined(__GNUC__)
 // Eight blocks per step: bytes pairwise to 16 bits, pairs to 32 bits, rows added.
 __attribute__((target("avx2"))) void block_row_sums_avx2(const GreyImageView& image, int y_begin,
-                                                          int y_end, int blocks,
-                                                          std::uint32_t* sums) {
+                                                         int y_end, int blocks,
+                                                         std::uint32_t* sums) {
   const __m256i ones8 = _mm256_set1_epi8(1), ones16 = _mm256_set1_epi16(1);
   int bx = 0;
   for (; (bx + 8) * 4 <= image.width; bx += 8) {
     __m256i acc = _mm256_setzero_si256();
     for (int y = y_begin; y < y_end; ++y) {
-      const __m256i px = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(image.row(y) + bx * 4));
+      const __m256i px =
+          _mm256_loadu_si256(reinterpret_cast<const __m256i*>(image.row(y) + bx * 4));
       acc = _mm256_add_epi32(acc, _mm256_madd_epi16(_mm256_maddubs_epi16(px, ones8), ones16));
     }
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(sums + bx), acc);
@@ -369,7 +380,8 @@ void LocalThreshold::wide_levels(const GreyImageView& image, int r, double offse
     std::int16_t* means = &mean_at(1, by + 1);
     const std::uint32_t* sums = row_block_sums_.data();
     if (y_end - y_begin == kBlock && w % kBlock == 0) {
-      for (int bx = 0; bx < bw; ++bx) means[bx] = static_cast<std::int16_t>(sums[bx] >> 4);
+      for (int bx = 0; bx < bw; ++bx)
+        means[bx] = static_cast<std::int16_t>(sums[bx] >> 4);
     } else {  // the image's last, partial blocks
       for (int bx = 0; bx < bw; ++bx) {
         const int count = (std::min(w, bx * kBlock + kBlock) - bx * kBlock) * (y_end - y_begin);
@@ -378,7 +390,8 @@ void LocalThreshold::wide_levels(const GreyImageView& image, int r, double offse
     }
     means[-1] = means[0];
     means[bw] = means[bw - 1];
-    for (int bx = 0; bx < bw; ++bx) cell_sums_[bx / kCell] += sums[bx];
+    for (int bx = 0; bx < bw; ++bx)
+      cell_sums_[bx / kCell] += sums[bx];
     if ((by + 1) % kCell == 0 || by == bh - 1) {  // a row of cells is complete
       const int cy = by / kCell;
       std::uint64_t running = 0;
@@ -408,15 +421,18 @@ void LocalThreshold::wide_levels(const GreyImageView& image, int r, double offse
     }
   }
   // The wide window's level per cell, centred on the cell.
-  const int wide_k = std::max(1, (wide_threshold_radius(r, w, h) + kCell * kBlock / 2) / (kCell * kBlock));
+  const int wide_k =
+      std::max(1, (wide_threshold_radius(r, w, h) + kCell * kBlock / 2) / (kCell * kBlock));
   wide_cell_level_.resize(static_cast<std::size_t>(cw) * ch);
   for (int cy = 0; cy < ch; ++cy)
     for (int cx = 0; cx < cw; ++cx) {
       const int x0 = std::max(0, cx - wide_k), x1 = std::min(cw, cx + wide_k + 1);
       const int y0 = std::max(0, cy - wide_k), y1 = std::min(ch, cy + wide_k + 1);
-      const std::uint64_t sum = integral(x1, y1) - integral(x0, y1) - integral(x1, y0) + integral(x0, y0);
+      const std::uint64_t sum =
+          integral(x1, y1) - integral(x0, y1) - integral(x1, y0) + integral(x0, y0);
       const int cell_px = kCell * kBlock;
-      const int px = (std::min(w, x1 * cell_px) - x0 * cell_px) * (std::min(h, y1 * cell_px) - y0 * cell_px);
+      const int px =
+          (std::min(w, x1 * cell_px) - x0 * cell_px) * (std::min(h, y1 * cell_px) - y0 * cell_px);
       wide_cell_level_[static_cast<std::size_t>(cy) * cw + cx] =
           level_of(0, 0.0f, static_cast<float>(static_cast<double>(sum) / px + offset));
     }
@@ -425,8 +441,10 @@ void LocalThreshold::wide_levels(const GreyImageView& image, int r, double offse
   cell_row_.resize(static_cast<std::size_t>(cw) * kCell);
   for (int by = 0; by < bh; ++by) {
     if (by % kCell == 0) {
-      const std::int16_t* cells = wide_cell_level_.data() + static_cast<std::size_t>(by / kCell) * cw;
-      for (int cx = 0; cx < cw; ++cx) std::fill_n(cell_row_.data() + cx * kCell, kCell, cells[cx]);
+      const std::int16_t* cells =
+          wide_cell_level_.data() + static_cast<std::size_t>(by / kCell) * cw;
+      for (int cx = 0; cx < cw; ++cx)
+        std::fill_n(cell_row_.data() + cx * kCell, kCell, cells[cx]);
     }
     const std::int16_t *up_hi = range_max_.data() + static_cast<std::size_t>(by) * pw + 1,
                        *up_lo = range_min_.data() + static_cast<std::size_t>(by) * pw + 1;
@@ -463,10 +481,13 @@ void LocalThreshold::apply(const GreyImageView& image, int r, double offset, dou
   wide_levels(image, r, flat_offset);
   // Each block's wide level (or none), spread over the pixels of its row of blocks.
   auto fill_wide_row = [&](int y) {
-    const std::int16_t* blocks = wide_level_.data() + static_cast<std::size_t>(y / kBlock) * blocks_x_;
-    for (int b = 0; b < blocks_x_; ++b) std::fill_n(wide_row_.data() + b * kBlock, kBlock, blocks[b]);
+    const std::int16_t* blocks =
+        wide_level_.data() + static_cast<std::size_t>(y / kBlock) * blocks_x_;
+    for (int b = 0; b < blocks_x_; ++b)
+      std::fill_n(wide_row_.data() + b * kBlock, kBlock, blocks[b]);
   };
-  for (int y = 0; y <= std::min(h - 1, r); ++y) add_row(column_sums_.data(), image.row(y), w);
+  for (int y = 0; y <= std::min(h - 1, r); ++y)
+    add_row(column_sums_.data(), image.row(y), w);
   const float off = static_cast<float>(offset);
   for (int y = 0; y < h; ++y) {
     if (y > 0) {
@@ -502,11 +523,13 @@ std::size_t LocalThreshold::capacity_bytes() const {
          prefix_.capacity() * sizeof(std::uint32_t) + inverse_count_x_.capacity() * sizeof(float) +
          level_.capacity() * sizeof(std::int16_t) +
 
-         scratch_decisive_.capacity_bytes() + (block_mean_.capacity() + range_max_.capacity() + range_min_.capacity() +
+         scratch_decisive_.capacity_bytes() +
+         (block_mean_.capacity() + range_max_.capacity() + range_min_.capacity() +
           wide_level_.capacity() + wide_row_.capacity() + wide_cell_level_.capacity()) *
              sizeof(std::int16_t) +
          (row_block_sums_.capacity() + cell_sums_.capacity()) * sizeof(std::uint32_t) +
-         cell_integral_.capacity() * sizeof(std::uint64_t) + cell_row_.capacity() * sizeof(std::int16_t);
+         cell_integral_.capacity() * sizeof(std::uint64_t) +
+         cell_row_.capacity() * sizeof(std::int16_t);
 }
 
 }  // namespace papertrack::vision

@@ -1,10 +1,10 @@
 #include "papertrack/vision/marker_detector.hpp"
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <chrono>
-#include <Eigen/Dense>
-#include <optional>
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 
 #include "papertrack/vision/local_threshold.hpp"
@@ -31,7 +31,9 @@ struct Vec2 {
   double norm() const { return std::sqrt(x * x + y * y); }
 };
 
-Point2 to_point(Vec2 v) { return {v.x, v.y}; }
+Point2 to_point(Vec2 v) {
+  return {v.x, v.y};
+}
 
 // Symmetric 2x2 matrix [xx xy; xy yy].
 struct Sym2 {
@@ -100,7 +102,8 @@ double region_mean_grey(const RegionGraph& graph, std::int32_t id, const GreyIma
     if ((graph.run_row(k) - region.min_y) % stride != 0) continue;
     const Run run = graph.run(k);
     const std::uint8_t* row = image.row(graph.run_row(k));
-    for (int x = run.x0; x < run.x1; ++x) sum += row[x];
+    for (int x = run.x0; x < run.x1; ++x)
+      sum += row[x];
     count += run.x1 - run.x0;
   }
   return count ? static_cast<double>(sum) / static_cast<double>(count) : 0.0;
@@ -111,7 +114,9 @@ double region_mean_grey(const RegionGraph& graph, std::int32_t id, const GreyIma
 inline int fast_floor(double v) {
   return static_cast<int>(std::clamp(v, -1e6, 1e6) + 1048576.0) - 1048576;
 }
-inline int fast_ceil(double v) { return -fast_floor(-v); }
+inline int fast_ceil(double v) {
+  return -fast_floor(-v);
+}
 
 // Pixel sums over x = x0 .. x1 of one row: count, sum of x, sum of I and of I x.
 struct RowSums {
@@ -147,7 +152,8 @@ Vec2 refined_dot_center(const GreyImageView& image, Vec2 start, Vec2 ex, Vec2 ey
   // neighbours (1.5 units) by a pixel even when the estimate is still off by a few tenths.
   auto limits = [](double px_per_unit) {
     const double inner = std::max(0.75, 0.5 + 0.9 / px_per_unit);
-    return std::pair{inner, std::min(1.5 - 0.9 / px_per_unit, std::max(1.0, inner + 1.0 / px_per_unit))};
+    return std::pair{inner,
+                     std::min(1.5 - 0.9 / px_per_unit, std::max(1.0, inner + 1.0 / px_per_unit))};
   };
   const auto [inner_a, outer_a] = limits(ex.norm());
   const auto [inner_b, outer_b] = limits(ey.norm());
@@ -172,7 +178,8 @@ Vec2 refined_dot_center(const GreyImageView& image, Vec2 start, Vec2 ex, Vec2 ey
     lo = std::max(lo, std::min(x1, x2));
     hi = std::min(hi, std::max(x1, x2));
   };
-  auto interval = [&](double a0, double b0, double limit_a, double limit_b, double& lo, double& hi) {
+  auto interval = [&](double a0, double b0, double limit_a, double limit_b, double& lo,
+                      double& hi) {
     lo = -reach_x, hi = reach_x;
     clip(a0, inv_ax, limit_a, lo, hi);
     clip(b0, inv_bx, limit_b, lo, hi);
@@ -202,12 +209,13 @@ Vec2 refined_dot_center(const GreyImageView& image, Vec2 start, Vec2 ex, Vec2 ey
       n_in += inner.n, si_in += inner.si;
     }
     // Markers too small for a clean ring (under ~4 px per unit) use the bar's mean level.
-    const bool ring_ok = outer_a - inner_a > 0.9 / ex.norm() && outer_b - inner_b > 0.9 / ey.norm() &&
-                         n - n_in >= 8;
+    const bool ring_ok =
+        outer_a - inner_a > 0.9 / ex.norm() && outer_b - inner_b > 0.9 / ey.norm() && n - n_in >= 8;
     const double background = ring_ok ? (si - si_in) / (n - n_in) : fallback_background;
     const double sw = polarity * (background * n - si);
     if (!(sw > 0)) return start;
-    const Vec2 next{polarity * (background * sx - six) / sw, polarity * (background * sy - siy) / sw};
+    const Vec2 next{polarity * (background * sx - six) / sw,
+                    polarity * (background * sy - siy) / sw};
     const Vec2 moved = next - start;
     if (std::abs(ia.dot(moved)) > 0.5 || std::abs(ib.dot(moved)) > 0.5) return start;  // ran off
     const bool settled = (next - c).norm() < 0.01;
@@ -227,7 +235,8 @@ double projective_center_offset(const std::array<double, kBarCount>& s) {
     const double t = markers::bar_center_units(i).y;
     const double row[3] = {t, 1.0, -t * s[i]};
     for (int p = 0; p < 3; ++p) {
-      for (int q = 0; q < 3; ++q) m[p][q] += row[p] * row[q];
+      for (int q = 0; q < 3; ++q)
+        m[p][q] += row[p] * row[q];
       r[p] += row[p] * s[i];
     }
   }
@@ -244,7 +253,8 @@ double projective_center_offset(const std::array<double, kBarCount>& s) {
   for (int k = 0; k < 3; ++k) {
     double mk[3][3];
     for (int p = 0; p < 3; ++p)
-      for (int q = 0; q < 3; ++q) mk[p][q] = q == k ? r[p] : m[p][q];
+      for (int q = 0; q < 3; ++q)
+        mk[p][q] = q == k ? r[p] : m[p][q];
     sol[k] = det3(mk) / d;
   }
   const double denominator = sol[2] * t_c + 1.0;
@@ -357,7 +367,8 @@ int DetectionStats::*MarkerDetector::Impl::evaluate(
 
   // Geometric order: the two bars furthest apart are B0 and B3, B0 the one with fewer dots.
   std::array<Vec2, kBarCount> centers;
-  for (int i = 0; i < kBarCount; ++i) centers[i] = bar_moments[i].centroid();
+  for (int i = 0; i < kBarCount; ++i)
+    centers[i] = bar_moments[i].centroid();
   int end0 = 0, end3 = 1;
   double widest = -1;
   for (int p = 0; p < kBarCount; ++p)
@@ -378,7 +389,8 @@ int DetectionStats::*MarkerDetector::Impl::evaluate(
     if (dots_of(order[i]) < dots_of(order[i - 1])) return &S::bar_order;
 
   std::array<Vec2, kBarCount> b;
-  for (int i = 0; i < kBarCount; ++i) b[i] = centers[order[i]];
+  for (int i = 0; i < kBarCount; ++i)
+    b[i] = centers[order[i]];
 
   // Local affine frame: ey per unit of marker y from the bar centres; ex from the bars' shape, an
   // 11 x 3 unit rectangle whose covariance is (121/12) ex ex^T + (9/12) ey ey^T.
@@ -388,9 +400,11 @@ int DetectionStats::*MarkerDetector::Impl::evaluate(
   for (int i = 1; i <= 2; ++i)
     if ((b[i] - (b[0] + ey * (4.0 * i))).norm() > 0.6 * unit_y) return &S::bar_spacing;
   Sym2 mean_cov;
-  for (const Moments& m : bar_moments) mean_cov = mean_cov + m.covariance() * 0.25;
+  for (const Moments& m : bar_moments)
+    mean_cov = mean_cov + m.covariance() * 0.25;
   const Eigen2 residual = eigen(mean_cov - Sym2::outer(ey) * 0.75);
-  if (residual.max_value <= 0 || residual.min_value > 0.3 * residual.max_value) return &S::bar_shape;
+  if (residual.max_value <= 0 || residual.min_value > 0.3 * residual.max_value)
+    return &S::bar_shape;
   Vec2 ex = residual.max_vector * std::sqrt(residual.max_value * 12.0 / 121.0);
   const Vec2 v = b[0] - b[3];
   const Vec2 v_perp{-v.y, v.x};
@@ -411,7 +425,8 @@ int DetectionStats::*MarkerDetector::Impl::evaluate(
   for (const Moments& m : bar_moments) {
     const double ratio = m.n / (kBarArea * unit_area);
     if (ratio < 0.4 || ratio > 1.8) return &S::marker_size;
-    if ((m.covariance() - bar_model).frobenius() > 0.5 * bar_model.frobenius()) return &S::bar_shape;
+    if ((m.covariance() - bar_model).frobenius() > 0.5 * bar_model.frobenius())
+      return &S::bar_shape;
   }
 
   // Centre: projective along the bar axis, mean offset across it.
@@ -427,7 +442,8 @@ int DetectionStats::*MarkerDetector::Impl::evaluate(
   // Contrast between the marker body and its bars, in the direction the face implies.
   const double body_grey = region_mean_grey(graph, root, image, 12);
   double bar_grey = 0;
-  for (int i = 0; i < kBarCount; ++i) bar_grey += 0.25 * region_mean_grey(graph, bar_ids[i], image, 4);
+  for (int i = 0; i < kBarCount; ++i)
+    bar_grey += 0.25 * region_mean_grey(graph, bar_ids[i], image, 4);
   if ((bar_grey - body_grey) * side < params.min_contrast) return &S::low_contrast;
 
   // Dots: order each bar's dots along v_perp (front) or -v_perp (back), refine their centres and
@@ -474,14 +490,16 @@ int DetectionStats::*MarkerDetector::Impl::evaluate(
   // The centre from the homography of the refined dots where they span the plane; the bar-based
   // estimate otherwise (all dots on the axis).
   std::array<int, kBarCount> counts{};
-  for (int i = 0; i < kBarCount; ++i) counts[i] = dots_of(order[i]);
+  for (int i = 0; i < kBarCount; ++i)
+    counts[i] = dots_of(order[i]);
   const Vec2 refined_center = dot_homography_center(out, counts, center, unit).value_or(center);
 
   out.code = MarkerCode{counts};
   out.id = markers::marker_id(out.code);
   out.face = face;
   out.center_px = to_point(refined_center);
-  for (int i = 0; i < kBarCount; ++i) out.bars_px[i] = to_point(b[i]);
+  for (int i = 0; i < kBarCount; ++i)
+    out.bars_px[i] = to_point(b[i]);
   out.quality = std::clamp(1.0 - rms / params.max_dot_residual, 0.0, 1.0);
   return &S::accepted;
 }
@@ -520,16 +538,21 @@ std::span<const DetectedMarker> MarkerDetector::detect(const GreyImageView& imag
   return d.found;
 }
 
-const StageTimes& MarkerDetector::last_times() const { return impl_->times; }
-const DetectionStats& MarkerDetector::last_stats() const { return impl_->stats; }
-const DetectorParams& MarkerDetector::params() const { return impl_->params; }
+const StageTimes& MarkerDetector::last_times() const {
+  return impl_->times;
+}
+const DetectionStats& MarkerDetector::last_stats() const {
+  return impl_->stats;
+}
+const DetectorParams& MarkerDetector::params() const {
+  return impl_->params;
+}
 
 std::size_t MarkerDetector::working_memory_bytes() const {
   const Impl& d = *impl_;
   return d.threshold.capacity_bytes() + d.median.capacity_bytes() + d.binary.capacity_bytes() +
-         d.decisive.capacity_bytes() +
-         d.filtered.capacity_bytes() +
-         d.graph.capacity_bytes() + d.found.capacity() * sizeof(DetectedMarker);
+         d.decisive.capacity_bytes() + d.filtered.capacity_bytes() + d.graph.capacity_bytes() +
+         d.found.capacity() * sizeof(DetectedMarker);
 }
 
 }  // namespace papertrack::vision

@@ -64,7 +64,9 @@ void MedianFilter::apply(const BitImage& in, BitImage& out, const BitImage* keep
   // Three padded rows in a ring: above, current, below.
   rows_.resize(3 * static_cast<std::size_t>(n + 2));
   Word* rows[3] = {rows_.data(), rows_.data() + (n + 2), rows_.data() + 2 * (n + 2)};
-  auto load = [&](Word* dst, int y) { pad_row(in.row(std::clamp(y, 0, h - 1)), n, mask, last_bit, dst); };
+  auto load = [&](Word* dst, int y) {
+    pad_row(in.row(std::clamp(y, 0, h - 1)), n, mask, last_bit, dst);
+  };
   load(rows[0], -1);
   load(rows[1], 0);
   for (int y = 0; y < h; ++y) {
@@ -73,7 +75,8 @@ void MedianFilter::apply(const BitImage& in, BitImage& out, const BitImage* keep
     median_row(rows[0], rows[1], rows[2], n, o);
     if (keep) {
       const Word *k = keep->row(y), *src = in.row(y);
-      for (int i = 0; i < n; ++i) o[i] = (src[i] & k[i]) | (o[i] & ~k[i]);
+      for (int i = 0; i < n; ++i)
+        o[i] = (src[i] & k[i]) | (o[i] & ~k[i]);
     }
     o[n - 1] &= mask;
     std::swap(rows[0], rows[1]);

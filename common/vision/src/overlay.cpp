@@ -6,7 +6,9 @@
 namespace papertrack::vision {
 namespace {
 
-cv::Point2d cv_point(Point2 p) { return {p.x, p.y}; }
+cv::Point2d cv_point(Point2 p) {
+  return {p.x, p.y};
+}
 
 // Sub-pixel drawing: OpenCV takes fixed-point coordinates with `shift` fractional bits.
 constexpr int kShift = 4;
@@ -20,13 +22,16 @@ cv::Mat draw_detections(const cv::Mat& grey, std::span<const DetectedMarker> mar
   cv::Mat out;
   cv::cvtColor(grey, out, cv::COLOR_GRAY2BGR);
   for (const DetectedMarker& m : markers) {
-    const cv::Scalar colour = m.face == Face::kFront ? cv::Scalar(40, 200, 40) : cv::Scalar(0, 140, 255);
-    const double bar_spacing = std::hypot(m.bars_px[3].x - m.bars_px[0].x, m.bars_px[3].y - m.bars_px[0].y) / 3;
+    const cv::Scalar colour =
+        m.face == Face::kFront ? cv::Scalar(40, 200, 40) : cv::Scalar(0, 140, 255);
+    const double bar_spacing =
+        std::hypot(m.bars_px[3].x - m.bars_px[0].x, m.bars_px[3].y - m.bars_px[0].y) / 3;
     const int radius = std::max(2, static_cast<int>(bar_spacing * 0.15));
     cv::line(out, fixed(m.bars_px[0]), fixed(m.bars_px[3]), colour, 1, cv::LINE_AA, kShift);
     cv::circle(out, fixed(m.bars_px[0]), radius * (1 << kShift), cv::Scalar(255, 80, 0), 1,
                cv::LINE_AA, kShift);  // B0: the marker's top
-    cv::drawMarker(out, cv_point(m.center_px), colour, cv::MARKER_CROSS, radius * 2, 1, cv::LINE_AA);
+    cv::drawMarker(out, cv_point(m.center_px), colour, cv::MARKER_CROSS, radius * 2, 1,
+                   cv::LINE_AA);
     for (const DetectedDot& d : m.dots()) {
       cv::circle(out, fixed(d.center_px), radius * (1 << kShift), colour, 1, cv::LINE_AA, kShift);
       const double font = std::clamp(bar_spacing / 60.0, 0.25, 0.6);

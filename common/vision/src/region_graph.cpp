@@ -77,7 +77,8 @@ void RegionGraph::extract_runs(const BitImage& image) {
 void RegionGraph::join_rows() {
   const std::uint32_t total = static_cast<std::uint32_t>(runs_.size());
   parent_run_.resize(total);
-  for (std::uint32_t k = 0; k < total; ++k) parent_run_[k] = k;
+  for (std::uint32_t k = 0; k < total; ++k)
+    parent_run_[k] = k;
   const int h = static_cast<int>(first_light_.size());
   for (int y = 1; y < h; ++y) {
     std::uint32_t a = row_begin_[y - 1];
@@ -115,7 +116,8 @@ void RegionGraph::join_rows() {
   }
   // Flatten: every run points straight at its root. Parents precede children, so one forward
   // pass suffices.
-  for (std::uint32_t k = 0; k < total; ++k) parent_run_[k] = parent_run_[parent_run_[k]];
+  for (std::uint32_t k = 0; k < total; ++k)
+    parent_run_[k] = parent_run_[parent_run_[k]];
 }
 
 void RegionGraph::collect_regions() {
@@ -181,7 +183,8 @@ RegionShape RegionGraph::shape(std::int32_t id) const {
   }
   s.centroid_x = sx / r.area_px;
   s.centroid_y = sy / r.area_px;
-  s.touches_border = s.min_x == 0 || s.max_x == width_ - 1 || s.min_y == 0 || s.max_y == height_ - 1;
+  s.touches_border =
+      s.min_x == 0 || s.max_x == width_ - 1 || s.min_y == 0 || s.max_y == height_ - 1;
   return s;
 }
 

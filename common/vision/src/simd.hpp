@@ -3,7 +3,8 @@
 // when the program loads (GCC function multi-versioning): one binary that runs everywhere and uses
 // the wide units where they exist.
 
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && \
+    !defined(__SANITIZE_ADDRESS__)
 #define PAPERTRACK_HOT_LOOP __attribute__((target_clones("avx2", "default")))
 #else
 #define PAPERTRACK_HOT_LOOP

@@ -40,7 +40,9 @@ inline constexpr Rect2 bar_rect_units(int bar) {
 }
 
 /// Centre of bar B_i: (6.5, 4i + 2.5).
-inline constexpr Point2 bar_center_units(int bar) { return {6.5, 4.0 * bar + 2.5}; }
+inline constexpr Point2 bar_center_units(int bar) {
+  return {6.5, 4.0 * bar + 2.5};
+}
 
 /// Left x of dot j (0-based) in a bar carrying `dot_count` dots (1..5); markers.md's table.
 double dot_left_units(int dot_count, int index);

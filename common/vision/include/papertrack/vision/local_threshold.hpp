@@ -9,10 +9,10 @@
 // a close-up) the local mean equals the pixel, and the rule above decides by noise. Where the
 // neighbourhood holds no contrast (the 3 x 3 block means of 4 x 4 pixels around it span less than
 // kFlatRange grey levels), the mean of a much wider window decides instead, with its own
-// `flat_offset` (positive, so that flat areas with no contrast anywhere come out dark, not noise). Everywhere else,
-// which is every pixel near an edge, the plain rule applies unchanged. The fallback needs
-// r >= 14, so that the flatness neighbourhood (at most 7 px each way) stays within half the
-// local window: a pixel whose local window only grazes an edge must count as flat.
+// `flat_offset` (positive, so that flat areas with no contrast anywhere come out dark, not noise).
+// Everywhere else, which is every pixel near an edge, the plain rule applies unchanged. The
+// fallback needs r >= 14, so that the flatness neighbourhood (at most 7 px each way) stays within
+// half the local window: a pixel whose local window only grazes an edge must count as flat.
 
 #include <cstdint>
 #include <vector>

@@ -37,12 +37,12 @@ struct ThresholdParams {
 
 struct DetectorParams {
   ThresholdParams threshold;
-  bool median = true;             // 3x3 median on the binary image
+  bool median = true;  // 3x3 median on the binary image
   /// Pixels further than this (grey levels) from their threshold keep their value through the
   /// median: it removes noise, not a 40 px marker's 2-pixel dots.
   int median_keep_margin = 24;
-  int min_marker_area_px = 150;   // A's area, filled, below which a candidate is ignored
-  double min_contrast = 16.0;     // grey levels between the mean of A and of its bars
+  int min_marker_area_px = 150;  // A's area, filled, below which a candidate is ignored
+  double min_contrast = 16.0;    // grey levels between the mean of A and of its bars
   /// RMS distance, in marker units along the marker's axes, of the dots from the places the bars
   /// predict; a single dot may be off by 1.6 times this. A merged or missing dot is off by a unit.
   double max_dot_residual = 0.4;

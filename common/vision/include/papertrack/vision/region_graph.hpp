@@ -32,7 +32,7 @@ struct Region {
   std::int32_t parent = kNoRegion;
   std::int32_t first_child = kNoRegion;
   std::int32_t next_sibling = kNoRegion;
-  std::uint32_t first_run = 0;  // runs of a region chain through RegionGraph::next_run()
+  std::uint32_t first_run = 0;         // runs of a region chain through RegionGraph::next_run()
   std::uint16_t min_y = 0, max_y = 0;  // first and last row
 };
 
@@ -71,7 +71,7 @@ class RegionGraph {
 
   std::vector<Run> runs_;
   std::vector<std::uint16_t> run_row_;
-  std::vector<std::uint32_t> row_begin_;  // first run of each row, plus one past the end
+  std::vector<std::uint32_t> row_begin_;   // first run of each row, plus one past the end
   std::vector<std::uint8_t> first_light_;  // colour of the first run of each row
   std::vector<std::uint32_t> parent_run_;  // union-find over runs; later: region id per run
   std::vector<std::uint32_t> next_run_;
