@@ -3,9 +3,10 @@ add_subdirectory(cli)
 add_subdirectory(markers)
 add_subdirectory(geometry)
 add_subdirectory(vision)
+add_subdirectory(camera)
 add_subdirectory(sim)
 
 # Everything, for tests and tools that use the whole stack.
 add_library(papertrack_all INTERFACE)
 target_link_libraries(papertrack_all INTERFACE papertrack::cli papertrack::markers papertrack::geometry papertrack::vision
-  papertrack::sim)
+  papertrack::camera papertrack::sim)

@@ -1,0 +1,337 @@
+// Camera sources (docs/sim.md, "Camera sources"): image folders and globs, video files, V4L2
+// devices and their errors, pacing, and the synthetic camera of the simulated world.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+#include <thread>
+
+#include "papertrack/camera/frame_source.hpp"
+#include "papertrack/camera/image_folder_source.hpp"
+#include "papertrack/camera/pacing.hpp"
+#include "papertrack/camera/video_capture_source.hpp"
+#include "support/run_program.hpp"
+
+namespace papertrack {
+namespace {
+
+namespace fs = std::filesystem;
+using camera::FrameSourceError;
+
+// A frame whose pixels say which frame it is: level 20 + 30 k, with a gradient so that a
+// conversion that mixes channels wrongly shows.
+cv::Mat numbered_grey(int k, cv::Size size = {64, 48}) {
+  cv::Mat m(size, CV_8UC1);
+  for (int y = 0; y < m.rows; ++y)
+    for (int x = 0; x < m.cols; ++x)
+      m.at<std::uint8_t>(y, x) = cv::saturate_cast<std::uint8_t>(20 + 30 * k + x / 8);
+  return m;
+}
+
+// The error a call throws, or "" when it does not throw.
+template <class F>
+std::string error_of(F&& f) {
+  try {
+    f();
+  } catch (const FrameSourceError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+class FrameSources : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = testing::scratch_dir(std::string("frames_") + info->name());
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path folder(const std::string& name) const {
+    fs::create_directories(dir_ / name);
+    return dir_ / name;
+  }
+  static void write_text(const fs::path& p, const std::string& text) { std::ofstream(p) << text; }
+
+  fs::path dir_;
+};
+
+// Every error is one line that starts with the spec.
+void expect_one_line_error(const std::string& spec, const std::string& error,
+                           const std::string& contains) {
+  EXPECT_EQ(error.rfind(spec, 0), 0u) << error;
+  EXPECT_NE(error.find(contains), std::string::npos) << error;
+  EXPECT_EQ(error.find('\n'), std::string::npos) << error;
+}
+
+TEST(SourceSpec, ParsesEveryKind) {
+  using camera::SourceKind;
+  const auto dir = camera::parse_source_spec("dir:/data/cam0_*.png");
+  EXPECT_EQ(dir.kind, SourceKind::kFolder);
+  EXPECT_EQ(dir.location, "/data/cam0_*.png");
+  const auto video = camera::parse_source_spec("video:a:b.avi");  // only the first colon splits
+  EXPECT_EQ(video.kind, SourceKind::kVideo);
+  EXPECT_EQ(video.location, "a:b.avi");
+  EXPECT_EQ(camera::parse_source_spec("v4l2:3").location, "/dev/video3");
+  EXPECT_EQ(camera::parse_source_spec("v4l2:/dev/video12").location, "/dev/video12");
+  EXPECT_EQ(camera::parse_source_spec("synthetic").kind, SourceKind::kSynthetic);
+  EXPECT_EQ(camera::parse_source_spec("synthetic").location, "");
+  EXPECT_EQ(camera::parse_source_spec("synthetic:flat").location, "flat");
+
+  expect_one_line_error("unknown camera source 'usb:0'",
+                        error_of([] { camera::parse_source_spec("usb:0"); }), "v4l2:N");
+  expect_one_line_error("unknown camera source '/data/cam0'",
+                        error_of([] { camera::parse_source_spec("/data/cam0"); }), "dir:");
+  expect_one_line_error("dir:", error_of([] { camera::parse_source_spec("dir:"); }),
+                        "needs a folder");
+  expect_one_line_error("video:", error_of([] { camera::parse_source_spec("video:"); }),
+                        "needs a video file");
+  expect_one_line_error("synthetic", error_of([] { camera::make_frame_source("synthetic"); }),
+                        "papertrack::sim");
+}
+
+TEST_F(FrameSources, FolderInNaturalOrderWithEveryLayoutConvertedToGrey) {
+  const fs::path cam = folder("cam3");
+  // f1: grey; f2: 16-bit grey; f10: BGR colour; plus files that are not frames.
+  cv::imwrite((cam / "f1.png").string(), numbered_grey(0));
+  cv::Mat wide;
+  numbered_grey(1).convertTo(wide, CV_16U, 256.0);
+  wide += cv::Scalar(100);  // a low byte that rounds down: 8-bit is the top byte
+  cv::imwrite((cam / "f2.png").string(), wide);
+  cv::Mat colour(48, 64, CV_8UC3, cv::Scalar(200, 40, 90));
+  cv::imwrite((cam / "f10.png").string(), colour);
+  write_text(cam / "notes.txt", "not an image");
+  cv::imwrite((cam / ".hidden.png").string(), numbered_grey(5));
+  fs::create_directories(cam / "sub.png");  // a folder with an image's name
+
+  camera::ImageFolderSource source(cam.string());
+  ASSERT_EQ(source.files().size(), 3u);
+  EXPECT_EQ(source.files()[0].filename(), "f1.png");
+  EXPECT_EQ(source.files()[1].filename(), "f2.png");
+  EXPECT_EQ(source.files()[2].filename(), "f10.png");
+  EXPECT_EQ(source.nominal_rate_hz(), 0.0);
+  EXPECT_NE(source.describe().find("3 images"), std::string::npos) << source.describe();
+
+  std::vector<camera::Frame> frames;
+  while (auto f = source.next())
+    frames.push_back(std::move(*f));
+  EXPECT_FALSE(source.next().has_value());  // stays at the end
+  ASSERT_EQ(frames.size(), 3u);
+  cv::Mat expected_colour;
+  cv::cvtColor(colour, expected_colour, cv::COLOR_BGR2GRAY);
+  const cv::Mat expected[] = {numbered_grey(0), numbered_grey(1), expected_colour};
+  for (std::size_t k = 0; k < frames.size(); ++k) {
+    SCOPED_TRACE(k);
+    EXPECT_EQ(frames[k].frame_number, static_cast<std::int64_t>(k));
+    EXPECT_EQ(frames[k].camera_id, "cam3");
+    EXPECT_EQ(frames[k].grey.type(), CV_8UC1);
+    EXPECT_TRUE(frames[k].grey.isContinuous());
+    EXPECT_EQ(cv::norm(frames[k].grey, expected[k], cv::NORM_INF), 0.0);
+    if (k > 0) {
+      EXPECT_GE(frames[k].capture_time_s, frames[k - 1].capture_time_s);
+    }
+  }
+  EXPECT_EQ(source.skipped_frames(), 0);
+}
+
+TEST_F(FrameSources, GlobPatternTakesTheMatchingFilesAndNamesTheCameraByTheirFolder) {
+  const fs::path d = folder("rec");
+  for (const char* name : {"cam0_2.png", "cam0_10.png", "cam0_1.png", "cam1_1.png"}) {
+    cv::imwrite((d / name).string(), numbered_grey(static_cast<int>(std::strlen(name))));
+  }
+  camera::SourceOptions options;
+  options.rate_hz = 15;
+  const auto source = camera::make_frame_source("dir:" + (d / "cam0_*.png").string(), options);
+  std::vector<std::string> names;
+  std::vector<double> times;
+  while (auto f = source->next()) {
+    EXPECT_EQ(f->camera_id, "rec");
+    times.push_back(f->stream_time_s);
+  }
+  const auto& files = dynamic_cast<const camera::ImageFolderSource&>(*source).files();
+  for (const auto& f : files)
+    names.push_back(f.filename().string());
+  EXPECT_EQ(names, (std::vector<std::string>{"cam0_1.png", "cam0_2.png", "cam0_10.png"}));
+  ASSERT_EQ(times.size(), 3u);
+  EXPECT_DOUBLE_EQ(times[2], 2.0 / 15);
+  EXPECT_EQ(source->nominal_rate_hz(), 15.0);
+
+  camera::SourceOptions named;
+  named.camera_id = "left";
+  EXPECT_EQ(camera::ImageFolderSource((d / "cam1_?.png").string(), named).next()->camera_id,
+            "left");
+}
+
+TEST_F(FrameSources, FolderErrorsAreOneLine) {
+  const fs::path empty = folder("empty");
+  write_text(empty / "readme.txt", "no images here");
+  const fs::path file = dir_ / "single.png";
+  cv::imwrite(file.string(), numbered_grey(0));
+  const std::string missing = (dir_ / "absent").string();
+  expect_one_line_error("dir:" + missing,
+                        error_of([&] { camera::make_frame_source("dir:" + missing); }),
+                        "no such folder");
+  expect_one_line_error("dir:" + empty.string(),
+                        error_of([&] { camera::make_frame_source("dir:" + empty.string()); }),
+                        "no image files in the folder");
+  expect_one_line_error("dir:" + file.string(),
+                        error_of([&] { camera::make_frame_source("dir:" + file.string()); }),
+                        "not a folder");
+  const std::string pattern = (dir_ / "nothing_*.png").string();
+  expect_one_line_error("dir:" + pattern,
+                        error_of([&] { camera::make_frame_source("dir:" + pattern); }),
+                        "no file matches");
+  camera::SourceOptions paced;
+  paced.paced = true;
+  expect_one_line_error("dir:" + dir_.string(),
+                        error_of([&] { camera::make_frame_source("dir:" + dir_.string(), paced); }),
+                        "pacing needs a frame rate");
+}
+
+TEST_F(FrameSources, UnreadableFileInTheMiddleIsSkippedWithACountedWarningOrStops) {
+  const fs::path d = folder("cam0");
+  cv::imwrite((d / "000000.png").string(), numbered_grey(0));
+  write_text(d / "000001.png", "garbage, not a PNG");
+  cv::imwrite((d / "000002.png").string(), numbered_grey(2, {32, 32}));  // another size
+  cv::imwrite((d / "000003.png").string(), numbered_grey(3));
+
+  std::vector<std::string> warnings;
+  camera::SourceOptions options;
+  options.warn = [&](const std::string& w) { warnings.push_back(w); };
+  camera::ImageFolderSource source(d.string(), options);
+  std::vector<std::int64_t> numbers;
+  while (auto f = source.next()) {
+    numbers.push_back(f->frame_number);
+    EXPECT_EQ(cv::norm(f->grey, numbered_grey(static_cast<int>(f->frame_number)), cv::NORM_INF),
+              0.0);
+  }
+  EXPECT_EQ(numbers, (std::vector<std::int64_t>{0, 3}));  // file k is still frame k
+  EXPECT_EQ(source.skipped_frames(), 2);
+  ASSERT_EQ(warnings.size(), 2u);
+  expect_one_line_error("dir:" + d.string(), warnings[0], "skipped 000001.png (frame 1)");
+  expect_one_line_error("dir:" + d.string(), warnings[1], "32x32 differs from the first");
+  EXPECT_NE(warnings[1].find("[2 skipped]"), std::string::npos) << warnings[1];
+
+  options.on_unreadable = camera::OnUnreadableFrame::kStop;
+  camera::ImageFolderSource strict(d.string(), options);
+  ASSERT_TRUE(strict.next().has_value());
+  expect_one_line_error("dir:" + d.string(), error_of([&] { strict.next(); }), "000001.png");
+
+  // Nothing readable at all is an error, not an empty stream.
+  const fs::path bad = folder("bad");
+  write_text(bad / "a.png", "x");
+  write_text(bad / "b.jpg", "y");
+  camera::SourceOptions quiet;
+  quiet.warn = [](const std::string&) {};
+  camera::ImageFolderSource hopeless(bad.string(), quiet);
+  expect_one_line_error("dir:" + bad.string(), error_of([&] { hopeless.next(); }),
+                        "none of the 2 files");
+}
+
+TEST_F(FrameSources, PacedFolderDeliversAtItsRate) {
+  const fs::path d = folder("cam0");
+  for (int k = 0; k < 4; ++k)
+    cv::imwrite((d / (std::to_string(k) + ".png")).string(), numbered_grey(k));
+  camera::SourceOptions options;
+  options.rate_hz = 20;
+  options.paced = true;
+  camera::ImageFolderSource source(d.string(), options);
+  std::vector<double> captured;
+  while (auto f = source.next())
+    captured.push_back(f->capture_time_s);
+  ASSERT_EQ(captured.size(), 4u);
+  EXPECT_GE(captured.back() - captured.front(), 3 / 20.0 - 1e-3);
+  EXPECT_NE(source.describe().find("20 Hz, paced"), std::string::npos) << source.describe();
+}
+
+TEST(Pacer, WaitsForTheScheduleAndRestartsItWhenFarBehind) {
+  camera::Pacer pacer(50);  // 20 ms period
+  const auto t0 = std::chrono::steady_clock::now();
+  pacer.wait_until_due(10);  // starts the schedule
+  pacer.wait_until_due(12);  // due 40 ms after the start
+  const auto t1 = std::chrono::steady_clock::now();
+  EXPECT_GE(std::chrono::duration<double>(t1 - t0).count(), 0.040 - 1e-3);
+  std::this_thread::sleep_for(std::chrono::milliseconds(150));  // the consumer stalls
+  pacer.wait_until_due(13);  // late by far more than a period: restarts here, no wait
+  const auto t2 = std::chrono::steady_clock::now();
+  pacer.wait_until_due(14);  // a full period after the restart, not at once (no burst)
+  const auto t3 = std::chrono::steady_clock::now();
+  EXPECT_GE(std::chrono::duration<double>(t3 - t2).count(), 0.020 - 1e-3);
+  camera::Pacer never(0);
+  never.wait_until_due(0);
+  never.wait_until_due(1000000);  // would be hours at any rate
+}
+
+TEST_F(FrameSources, VideoFileFramesInOrder) {
+  const fs::path file = dir_ / "left.avi";
+  {
+    cv::VideoWriter writer(file.string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 10,
+                           cv::Size(64, 48), false);
+    if (!writer.isOpened()) GTEST_SKIP() << "OpenCV cannot write MJPG in .avi here";
+    for (int k = 0; k < 6; ++k)
+      writer.write(numbered_grey(k));
+  }
+  const auto source = camera::make_frame_source("video:" + file.string());
+  EXPECT_DOUBLE_EQ(source->nominal_rate_hz(), 10.0);
+  EXPECT_NE(source->describe().find("6 frames"), std::string::npos) << source->describe();
+  int k = 0;
+  while (auto f = source->next()) {
+    SCOPED_TRACE(k);
+    EXPECT_EQ(f->frame_number, k);
+    EXPECT_EQ(f->camera_id, "left");
+    ASSERT_EQ(f->grey.type(), CV_8UC1);
+    EXPECT_EQ(f->grey.size(), cv::Size(64, 48));
+    EXPECT_LE(cv::norm(f->grey, numbered_grey(k), cv::NORM_INF), 6.0);  // JPEG's loss
+    EXPECT_NEAR(f->stream_time_s, k / 10.0, 1e-6);
+    ++k;
+  }
+  EXPECT_EQ(k, 6);
+
+  camera::SourceOptions fast;
+  fast.rate_hz = 50;
+  fast.paced = true;
+  const auto paced = camera::make_frame_source("video:" + file.string(), fast);
+  EXPECT_DOUBLE_EQ(paced->nominal_rate_hz(), 50.0);
+  const double first = paced->next()->capture_time_s;
+  double last = first;
+  while (auto f = paced->next())
+    last = f->capture_time_s;
+  EXPECT_GE(last - first, 5 / 50.0 - 1e-3);
+}
+
+TEST_F(FrameSources, VideoAndDeviceErrorsAreOneLine) {
+  const std::string missing = (dir_ / "absent.avi").string();
+  expect_one_line_error("video:" + missing,
+                        error_of([&] { camera::make_frame_source("video:" + missing); }),
+                        "no such file");
+  const fs::path text = dir_ / "notes.avi";
+  write_text(text, "this is not a video at all");
+  expect_one_line_error("video:" + text.string(),
+                        error_of([&] { camera::make_frame_source("video:" + text.string()); }),
+                        "cannot open as a video");
+  expect_one_line_error("video:" + dir_.string(),
+                        error_of([&] { camera::make_frame_source("video:" + dir_.string()); }),
+                        "not a regular file");
+
+  int absent = 90;
+  while (fs::exists("/dev/video" + std::to_string(absent)))
+    ++absent;
+  const std::string device = "/dev/video" + std::to_string(absent);
+  expect_one_line_error("v4l2:" + device, error_of([&] {
+                          camera::make_frame_source("v4l2:" + std::to_string(absent));
+                        }),
+                        "no such device");
+  expect_one_line_error("v4l2:" + text.string(),
+                        error_of([&] { camera::make_frame_source("v4l2:" + text.string()); }),
+                        "not a device");
+  // A character device that is no camera.
+  expect_one_line_error("v4l2:/dev/null",
+                        error_of([&] { camera::make_frame_source("v4l2:/dev/null"); }),
+                        "cannot open");
+}
+
+}  // namespace
+}  // namespace papertrack
