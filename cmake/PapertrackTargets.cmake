@@ -10,6 +10,10 @@ endif()
 if(PAPERTRACK_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
                       -fno-sanitize-recover=undefined)
+  # GCC 12's flow analysis sees through the sanitizers' instrumentation poorly and reports
+  # std::regex and std::function internals as maybe-uninitialized; the Release build keeps
+  # that warning as an error for our code.
+  list(APPEND PAPERTRACK_WARNINGS -Wno-maybe-uninitialized)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
