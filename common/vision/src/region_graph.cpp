@@ -38,7 +38,8 @@ void RegionGraph::extract_runs(const BitImage& image) {
   const int last_bit = (w - 1) & 63;
   for (int y = 0; y < h; ++y) {
     if (runs_.size() < count + w) {
-      runs_.resize(std::max(runs_.size() * 2, count + w));
+      // Up to the capacity first: after the first frames this never allocates.
+      runs_.resize(std::max(runs_.capacity(), count + w));
       run_row_.resize(runs_.size());
     }
     Run* out = runs_.data() + count;
