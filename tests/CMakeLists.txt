@@ -25,6 +25,8 @@ foreach(src ${unit_tests})
     PAPERTRACK_BINARY_DIR="${PROJECT_BINARY_DIR}" PAPERTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST PROPERTIES LABELS unit)
 endforeach()
+# Video files and V4L2 devices: OpenCV's videoio, which no other test loads (common/camera).
+target_link_libraries(test_frame_sources PRIVATE papertrack::camera_devices)
 
 # Tests of whole programs (command lines, files, exit codes).
 file(GLOB tool_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tools/*.cmake)

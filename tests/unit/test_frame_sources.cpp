@@ -12,6 +12,7 @@
 
 #include "papertrack/camera/frame_source.hpp"
 #include "papertrack/camera/image_folder_source.hpp"
+#include "papertrack/camera/make_frame_source.hpp"
 #include "papertrack/camera/pacing.hpp"
 #include "papertrack/camera/video_capture_source.hpp"
 #include "support/run_program.hpp"

@@ -1,8 +1,9 @@
 #pragma once
 // Where a camera's frames come from: one interface for the capture service (issue 5), whatever
-// the source. Sources made here: an image folder or glob (dir:), a video file (video:) and a V4L2
-// device (v4l2:); the synthetic camera (synthetic) renders the simulated world and lives in
-// papertrack::sim (sim/synthetic_camera.hpp), because this library knows nothing of the world.
+// the source: an image folder or glob (dir:, image_folder_source.hpp), a video file (video:) or a
+// V4L2 device (v4l2:) (video_capture_source.hpp), or the synthetic camera (synthetic), which
+// renders the simulated world and lives in papertrack::sim (sim/synthetic_camera.hpp) because
+// this library knows nothing of the world. make_frame_source.hpp opens a source from its spec.
 // docs/sim.md, "Camera sources".
 
 #include <cstdint>
@@ -71,7 +72,7 @@ enum class OnUnreadableFrame {
   kStop,  // throw FrameSourceError naming the file
 };
 
-/// Options of make_frame_source. Each source uses the fields that apply to it.
+/// How a source delivers frames. Each source uses the fields that apply to it.
 struct SourceOptions {
   /// Frame::camera_id. Empty: the folder's name (dir:PATH), the name of the folder holding the
   /// glob's files, the video file's stem, the device's name ("video0").
@@ -108,11 +109,5 @@ struct SourceSpec {
 /// "video:FILE", "v4l2:/dev/videoN" or "v4l2:N". Throws FrameSourceError for an unknown kind or
 /// an empty location.
 SourceSpec parse_source_spec(std::string_view spec);
-
-/// Opens the source a spec names (dir:, video:, v4l2:). Throws FrameSourceError when it cannot
-/// (see the sources' constructors), and for "synthetic", which only papertrack::sim can make
-/// (sim::SyntheticCameraSource).
-std::unique_ptr<FrameSource> make_frame_source(std::string_view spec,
-                                               const SourceOptions& options = {});
 
 }  // namespace papertrack::camera

@@ -1,6 +1,7 @@
 #pragma once
 // Frames from OpenCV's VideoCapture: a video file (FFmpeg backend) or a V4L2 device (the V4L2
-// backend, by path), converted to 8-bit grey by vision::to_grey8.
+// backend, by path), converted to 8-bit grey by vision::to_grey8. In papertrack::camera_devices
+// (make_frame_source.hpp says why it is a library of its own).
 
 #include <memory>
 #include <string>
