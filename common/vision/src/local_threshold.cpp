@@ -295,8 +295,7 @@ int auto_threshold_radius(int width, int height) {
 // pixel is only ever sent to the wide window from a flat neighbourhood, and a non-flat one has
 // contrast well inside its local window. Costs do not depend on the window.
 // out[b] = the cell's level where the 3 x 3 range of block means is below kFlatRange, else none.
-PAPERTRACK_HOT_LOOP
-void flat_select(const std::int16_t* __restrict up_hi, const std::int16_t* __restrict mid_hi,
+void flat_select_portable(const std::int16_t* __restrict up_hi, const std::int16_t* __restrict mid_hi,
                  const std::int16_t* __restrict down_hi, const std::int16_t* __restrict up_lo,
                  const std::int16_t* __restrict mid_lo, const std::int16_t* __restrict down_lo,
                  const std::int16_t* __restrict cell, int blocks, std::int16_t* __restrict out) {
@@ -306,6 +305,37 @@ void flat_select(const std::int16_t* __restrict up_hi, const std::int16_t* __res
     const auto range = static_cast<std::int16_t>(hi - lo);
     out[bx] = range >= kFlatRange ? kNoWideLevel : cell[bx];
   }
+}
+
+#if defined(__x86_64__) && defined(__GNUC__)
+PAPERTRACK_AVX2 __m256i load(const std::int16_t* p) {
+  return _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p));
+}
+
+__attribute__((target("avx2,fma"))) void flat_select_avx2(
+    const std::int16_t* up_hi, const std::int16_t* mid_hi, const std::int16_t* down_hi,
+    const std::int16_t* up_lo, const std::int16_t* mid_lo, const std::int16_t* down_lo,
+    const std::int16_t* cell, int blocks, std::int16_t* out) {
+  const __m256i below = _mm256_set1_epi16(kFlatRange - 1), none = _mm256_set1_epi16(kNoWideLevel);
+  int bx = 0;
+  for (; bx + 16 <= blocks; bx += 16) {
+    const __m256i hi = _mm256_max_epi16(_mm256_max_epi16(load(up_hi + bx), load(mid_hi + bx)), load(down_hi + bx));
+    const __m256i lo = _mm256_min_epi16(_mm256_min_epi16(load(up_lo + bx), load(mid_lo + bx)), load(down_lo + bx));
+    const __m256i busy = _mm256_cmpgt_epi16(_mm256_sub_epi16(hi, lo), below);
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + bx), _mm256_blendv_epi8(load(cell + bx), none, busy));
+  }
+  flat_select_portable(up_hi + bx, mid_hi + bx, down_hi + bx, up_lo + bx, mid_lo + bx, down_lo + bx,
+                       cell + bx, blocks - bx, out + bx);
+}
+#endif
+
+void flat_select(const std::int16_t* up_hi, const std::int16_t* mid_hi, const std::int16_t* down_hi,
+                 const std::int16_t* up_lo, const std::int16_t* mid_lo, const std::int16_t* down_lo,
+                 const std::int16_t* cell, int blocks, std::int16_t* out) {
+#if defined(__x86_64__) && defined(__GNUC__)
+  if (kHasAvx2) return flat_select_avx2(up_hi, mid_hi, down_hi, up_lo, mid_lo, down_lo, cell, blocks, out);
+#endif
+  flat_select_portable(up_hi, mid_hi, down_hi, up_lo, mid_lo, down_lo, cell, blocks, out);
 }
 
 // Sums of the 4 x 4 blocks of one block row (four image rows).
@@ -390,8 +420,10 @@ void LocalThreshold::wide_levels(const GreyImageView& image, int r, double offse
     }
     means[-1] = means[0];
     means[bw] = means[bw - 1];
-    for (int bx = 0; bx < bw; ++bx)
-      cell_sums_[bx / kCell] += sums[bx];
+    // Sums past the last block are zero (row_block_sums_ is padded), so cells add four each.
+    std::fill(row_block_sums_.begin() + bw, row_block_sums_.end(), 0u);
+    for (int cx = 0; cx < cw; ++cx)
+      cell_sums_[cx] += sums[4 * cx] + sums[4 * cx + 1] + sums[4 * cx + 2] + sums[4 * cx + 3];
     if ((by + 1) % kCell == 0 || by == bh - 1) {  // a row of cells is complete
       const int cy = by / kCell;
       std::uint64_t running = 0;
