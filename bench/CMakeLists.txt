@@ -14,7 +14,15 @@ if(TARGET detector_bench)
   target_link_libraries(detector_bench PRIVATE opencv_aruco opencv_imgcodecs apriltag::apriltag)
 endif()
 
+# 3D estimation takes its scenes from the tests' ground-truth helpers (tests/support/pose_truth.hpp).
+if(TARGET pose_bench)
+  target_include_directories(pose_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+endif()
+
 # Measured harnesses (print tables for docs/, not Google Benchmark).
 add_executable(detector_accuracy detector_accuracy.cpp)
 target_compile_options(detector_accuracy PRIVATE ${PAPERTRACK_WARNINGS})
 target_link_libraries(detector_accuracy PRIVATE papertrack_all)
+add_executable(world_detection_accuracy world_detection_accuracy.cpp)
+target_compile_options(world_detection_accuracy PRIVATE ${PAPERTRACK_WARNINGS})
+target_link_libraries(world_detection_accuracy PRIVATE papertrack_all)
