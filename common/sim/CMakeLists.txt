@@ -3,8 +3,8 @@ papertrack_library(sim
           src/world_state.cpp
           src/mesh_render.cpp src/box_texture.cpp src/ray_table.cpp src/sensor_noise.cpp
           src/sheet_shapes.cpp src/hands.cpp src/sheet_raycast.cpp src/scenario.cpp
-          src/ground_truth.cpp src/hiding.cpp
-  DEPS papertrack::markers papertrack::geometry opencv_core opencv_imgproc
+          src/ground_truth.cpp src/hiding.cpp src/synthetic_camera.cpp
+  DEPS papertrack::markers papertrack::geometry papertrack::camera opencv_core opencv_imgproc
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
 # The renderer's noise loop vectorises only when std::sqrt need not set errno.
 set_source_files_properties(src/sensor_noise.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)

@@ -15,6 +15,9 @@
 #include "papertrack/camera/make_frame_source.hpp"
 #include "papertrack/camera/pacing.hpp"
 #include "papertrack/camera/video_capture_source.hpp"
+#include "papertrack/geometry/camera_rig.hpp"
+#include "papertrack/sim/synthetic_camera.hpp"
+#include "papertrack/vision/marker_detector.hpp"
 #include "support/run_program.hpp"
 
 namespace papertrack {
@@ -332,6 +335,196 @@ TEST_F(FrameSources, VideoAndDeviceErrorsAreOneLine) {
   expect_one_line_error("v4l2:/dev/null",
                         error_of([&] { camera::make_frame_source("v4l2:/dev/null"); }),
                         "cannot open");
+}
+
+// ---- the synthetic camera ------------------------------------------------------------------
+
+struct SyntheticWorld {
+  markers::SheetLayout layout = markers::SheetLayout::make({});
+  geometry::CameraRig rig =
+      geometry::load_rig(std::string(PAPERTRACK_SOURCE_DIR) + "/deploy/rig/default");
+  std::shared_ptr<const sim::Scenario> flat = sim::make_scenario("flat", 4);
+  sim::MeshRenderer renderer{layout};  // shared by the tests' sources: textures are built once
+};
+const SyntheticWorld& world() {
+  static const SyntheticWorld w;
+  return w;
+}
+
+sim::SyntheticCameraSource synthetic(std::shared_ptr<const sim::Scenario> scenario,
+                                     const std::string& camera_id,
+                                     sim::SyntheticCameraOptions options = {}) {
+  const auto* cam = world().rig.find(camera_id);
+  if (!cam) throw std::runtime_error("no camera " + camera_id);
+  return sim::SyntheticCameraSource(std::move(scenario), world().layout, *cam, std::move(options),
+                                    world().renderer);
+}
+
+TEST(SyntheticCamera, DeterministicForASeedWithFreshNoisePerFrameAndCamera) {
+  sim::SyntheticCameraOptions options;
+  options.seed = 7;
+  options.frame_count = 2;
+  options.with_truth = false;
+  auto a = synthetic(world().flat, "cam0", options);
+  auto b = synthetic(world().flat, "cam0", options);
+  options.seed = 8;
+  auto c = synthetic(world().flat, "cam0", options);
+  EXPECT_EQ(a.nominal_rate_hz(), 15.0);  // the camera's
+  EXPECT_EQ(a.describe(), "synthetic:flat (camera cam0, 1280x960, 15 Hz, seed 7, unpaced)");
+
+  std::vector<cv::Mat> frames;
+  for (int k = 0; k < 2; ++k) {
+    SCOPED_TRACE(k);
+    const auto fa = a.next(), fb = b.next(), fc = c.next();
+    ASSERT_TRUE(fa && fb && fc);
+    EXPECT_EQ(fa->frame_number, k);
+    EXPECT_EQ(fa->camera_id, "cam0");
+    EXPECT_DOUBLE_EQ(fa->stream_time_s, k / 15.0);
+    ASSERT_EQ(fa->grey.type(), CV_8UC1);
+    EXPECT_EQ(fa->grey.size(), cv::Size(1280, 960));
+    EXPECT_EQ(cv::norm(fa->grey, fb->grey, cv::NORM_INF), 0.0);  // same seed: bit for bit
+    EXPECT_GT(cv::norm(fa->grey, fc->grey, cv::NORM_L1), 0.0);   // another seed: other noise
+    frames.push_back(fa->grey);
+  }
+  EXPECT_FALSE(a.next().has_value());  // frame_count reached
+  // A static scene: the frames differ by their noise only.
+  cv::Mat diff;
+  cv::absdiff(frames[0], frames[1], diff);
+  EXPECT_GT(cv::countNonZero(diff), 1000);
+  EXPECT_LT(cv::mean(diff)[0], 4.0);
+  EXPECT_NE(sim::synthetic_frame_seed(7, "cam0", 0), sim::synthetic_frame_seed(7, "cam1", 0));
+}
+
+// The truth a synthetic frame comes with is where the detector finds the markers.
+class SyntheticTruth : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(SyntheticTruth, ProjectsWhereTheDetectorFindsTheDots) {
+  auto source = synthetic(world().flat, GetParam());
+  const auto frame = source.next();
+  ASSERT_TRUE(frame.has_value());
+  const sim::FrameTruth* truth = source.last_truth();
+  ASSERT_NE(truth, nullptr);
+  ASSERT_EQ(truth->cameras.size(), 1u);
+  const sim::CameraTruth& seen = truth->cameras[0];
+  EXPECT_EQ(seen.camera_id, GetParam());
+  ASSERT_NE(source.last_world(), nullptr);
+  EXPECT_EQ(source.last_world()->time_s, 0.0);
+
+  vision::MarkerDetector detector;
+  const auto found = detector.detect({frame->grey.data, frame->grey.cols, frame->grey.rows,
+                                      static_cast<std::ptrdiff_t>(frame->grey.step)});
+  int fully_visible = 0, found_fully_visible = 0, dots = 0;
+  double sum_sq = 0, worst = 0;
+  for (std::size_t m = 0; m < truth->markers.size(); ++m) {
+    if (seen.markers[m].fully_visible) ++fully_visible;
+  }
+  for (const vision::DetectedMarker& d : found) {
+    std::size_t m = 0;
+    while (m < truth->markers.size() && truth->markers[m].marker_id != d.id)
+      ++m;
+    ASSERT_LT(m, truth->markers.size()) << "detected id " << d.id << " is not on the sheet";
+    const sim::MarkerView& view = seen.markers[m];
+    EXPECT_TRUE(view.fully_visible) << "marker " << d.id << " detected but not fully visible";
+    EXPECT_EQ(d.face, view.face) << d.id;
+    if (view.fully_visible) ++found_fully_visible;
+    const sim::MarkerTruth& mt = truth->markers[m];
+    ASSERT_EQ(static_cast<std::size_t>(d.dot_count), mt.point_count - 5) << d.id;
+    for (const vision::DetectedDot& dot : d.dots()) {
+      const sim::PointView* match = nullptr;
+      for (std::size_t p = mt.first_point + 5; p < mt.first_point + mt.point_count; ++p) {
+        const sim::TruthPoint& tp = truth->points[p];
+        if (tp.bar == dot.bar && tp.index == dot.index) match = &seen.points[p];
+      }
+      ASSERT_NE(match, nullptr) << d.id << " bar " << dot.bar << " dot " << dot.index;
+      const double e =
+          std::hypot(dot.center_px.x - match->pixel_px.x(), dot.center_px.y - match->pixel_px.y());
+      sum_sq += e * e;
+      worst = std::max(worst, e);
+      ++dots;
+    }
+  }
+  const double rms = dots ? std::sqrt(sum_sq / dots) : 0.0;
+  std::printf(
+      "flat seed 4, %s: %d of %d fully visible markers found, %d dots, RMS %.3f px, "
+      "max %.3f px\n",
+      GetParam(), found_fully_visible, fully_visible, dots, rms, worst);
+  EXPECT_GE(fully_visible, 10);  // the sheet is in the camera's view
+  EXPECT_GE(found_fully_visible, fully_visible - 1);
+  EXPECT_LE(rms, 0.3);
+}
+// cam0 looks straight down; cam1 is tilted by 20 degrees.
+INSTANTIATE_TEST_SUITE_P(DefaultRig, SyntheticTruth, ::testing::Values("cam0", "cam1"));
+
+TEST(SyntheticCamera, FilmsALiveFeedUntilItEnds) {
+  const auto* cam = world().rig.find("cam2");
+  ASSERT_NE(cam, nullptr);
+  int calls = 0;
+  std::vector<double> asked;
+  sim::WorldFeed feed = [&](double t_s) -> std::optional<sim::WorldState> {
+    asked.push_back(t_s);
+    if (calls++ == 2) return std::nullopt;
+    sim::WorldState s = world().flat->at(0);
+    s.time_s = 40.0 + calls;  // a live feed's own clock
+    return s;
+  };
+  sim::SyntheticCameraOptions options;
+  options.rate_hz = 30;  // overrides the camera's 15 Hz
+  sim::SyntheticCameraSource source(feed, "live world", world().layout, *cam, options,
+                                    world().renderer);
+  EXPECT_EQ(source.nominal_rate_hz(), 30.0);
+  const auto f0 = source.next(), f1 = source.next();
+  ASSERT_TRUE(f0 && f1);
+  EXPECT_FALSE(source.next().has_value());
+  EXPECT_EQ(asked, (std::vector<double>{0.0, 1 / 30.0, 2 / 30.0}));
+  EXPECT_EQ(f0->stream_time_s, 41.0);
+  EXPECT_EQ(f1->stream_time_s, 42.0);
+  EXPECT_EQ(f1->camera_id, "cam2");
+  EXPECT_EQ(source.last_truth()->time_s, 42.0);
+}
+
+TEST(SyntheticCamera, BadWorldsAndSettingsAreOneLineErrors) {
+  const auto* cam = world().rig.find("cam0");
+  ASSERT_NE(cam, nullptr);
+  // A state whose sheet is not the layout's (a live feed gone wrong).
+  sim::WorldFeed wrong = [](double) -> std::optional<sim::WorldState> {
+    sim::WorldState s = world().flat->at(0);
+    s.sheet.width_mm = 100;
+    return s;
+  };
+  sim::SyntheticCameraSource bad(wrong, "live", world().layout, *cam, {}, world().renderer);
+  const std::string error = error_of([&] { bad.next(); });
+  expect_one_line_error("synthetic:live: frame 0: ", error, "");
+
+  const geometry::PinholeCamera no_rate(cam->id(), cam->intrinsics(), cam->world_T_camera());
+  expect_one_line_error("synthetic: camera cam0 states no frame rate", error_of([&] {
+                          sim::SyntheticCameraSource(world().flat, world().layout, no_rate, {},
+                                                     world().renderer);
+                        }),
+                        "rate_hz");
+  markers::SheetSpec letter;
+  letter.width_mm = 215.9;
+  letter.height_mm = 279.4;
+  expect_one_line_error("synthetic: the renderer was built for another sheet", error_of([&] {
+                          sim::SyntheticCameraSource(world().flat,
+                                                     markers::SheetLayout::make(letter), *cam, {},
+                                                     world().renderer);
+                        }),
+                        "");
+}
+
+TEST(SyntheticCamera, PacedAtItsRate) {
+  sim::SyntheticCameraOptions options;
+  options.paced = true;
+  options.rate_hz = 4;  // 250 ms: far more than a render, even the first (ray table)
+  options.frame_count = 3;
+  options.with_truth = false;
+  auto source = synthetic(world().flat, "cam1", options);
+  std::vector<double> captured;
+  while (auto f = source.next())
+    captured.push_back(f->capture_time_s);
+  ASSERT_EQ(captured.size(), 3u);
+  EXPECT_GE(captured[2] - captured[0], 2 / 4.0 - 1e-3);
+  EXPECT_NE(source.describe().find("4 Hz, seed 1, paced"), std::string::npos) << source.describe();
 }
 
 }  // namespace

@@ -1,0 +1,119 @@
+// papertrack-sim: the synthetic world offline (docs/services/sim.md). `list` names the scenarios;
+// `render` films one with every camera of a rig and writes the frames, the rig, the layout and the
+// ground truth.
+//
+// Exit codes: 0 success, 1 runtime failure (bad rig or layout file, cannot write), 2 usage error.
+
+#include <algorithm>
+#include <cstdio>
+#include <iostream>
+#include <limits>
+#include <string>
+
+#include "papertrack/cli/args.hpp"
+#include "papertrack/sim/scenario.hpp"
+#include "render_sequence.hpp"
+
+namespace {
+
+namespace cli = papertrack::cli;
+namespace sim = papertrack::sim;
+namespace tool = papertrack::sim_tool;
+
+constexpr const char* kUsage =
+    "Usage: papertrack-sim list\n"
+    "       papertrack-sim render --scenario NAME --out DIR [--frames N] [--seed S] [--rig DIR]\n"
+    "                             [--layout FILE] [--hands] [--hide FRACTION] [--fps HZ]\n"
+    "list    the scenarios, one a line: name and what it shows\n"
+    "render  films the scenario with every camera of the rig at the rig's frame rate (frame k\n"
+    "        at t = k / rate) and writes DIR/<camera>/<frame:06d>.png, DIR/rig/ (the rig's\n"
+    "        calibration files), DIR/layout.json and DIR/gt.json (ground truth, docs/sim.md).\n"
+    "        The same arguments give the same files.\n"
+    "  --scenario NAME  one of `papertrack-sim list`\n"
+    "  --out DIR        output folder (created; earlier frames in its camera folders go)\n"
+    "  --frames N       frames per camera, 1..1000 (default 1)\n"
+    "  --seed S         seed of the scenario's random draws and of the sensor noise (default 1)\n"
+    "  --rig DIR        calibration folder (default deploy/rig/default, or the built-in default\n"
+    "                   rig, which is the same, when that folder is not here)\n"
+    "  --layout FILE    the sheet's layout.json (papertrack-sheet; default the A4 5 x 6 sheet)\n"
+    "  --hands          add the scenario's own hands (docs/sim.md, \"Hands\")\n"
+    "  --hide FRACTION  add hands that hide this share (0..1) of the markers some camera sees\n"
+    "  --fps HZ         frame rate instead of the rig's\n"
+    "  --help           this text\n";
+
+int list(const cli::Args& args) {
+  if (args.positional().size() > 1) {
+    throw cli::UsageError("unexpected argument '" + args.positional()[1] + "'");
+  }
+  for (const std::string& name : sim::scenario_names()) {
+    std::printf("%-12s %s\n", name.c_str(), sim::scenario_description(name).c_str());
+  }
+  return 0;
+}
+
+std::string known_scenarios() {
+  std::string names;
+  for (const std::string& name : sim::scenario_names())
+    names += (names.empty() ? "" : ", ") + name;
+  return names;
+}
+
+int render(const cli::Args& args) {
+  if (args.positional().size() > 1) {
+    throw cli::UsageError("unexpected argument '" + args.positional()[1] + "'");
+  }
+  tool::RenderJob job;
+  job.scenario = args.required("--scenario");
+  const auto names = sim::scenario_names();
+  if (std::find(names.begin(), names.end(), job.scenario) == names.end()) {
+    throw cli::UsageError("unknown scenario '" + job.scenario + "' (" + known_scenarios() + ")");
+  }
+  job.out = args.required("--out");
+  if (job.out.empty()) throw cli::UsageError("--out needs a folder name");
+  job.frames = args.integer("--frames", 1, 1, 1000);  // gt.json holds them all, in memory too
+  job.seed =
+      static_cast<std::uint32_t>(args.integer("--seed", 1, 0, std::numeric_limits<int>::max()));
+  if (const auto rig = args.value("--rig")) {
+    if (rig->empty()) throw cli::UsageError("--rig needs a folder name");
+    job.rig = *rig;
+  }
+  if (const auto layout = args.value("--layout")) {
+    if (layout->empty()) throw cli::UsageError("--layout needs a file name");
+    job.layout = *layout;
+  }
+  job.hands = args.has("--hands");
+  if (args.has("--hide")) job.hide_fraction = args.number("--hide", 0.0, 0.0, 1.0);
+  if (args.has("--fps")) job.fps = args.number("--fps", 15.0, 0.1, 1000.0);
+
+  const tool::RenderSummary s = tool::render_sequence(job);
+  std::printf("papertrack-sim: %s (seed %u): %d frames x %d cameras at %g Hz from %s -> %s\n",
+              job.scenario.c_str(), job.seed, s.frames, s.cameras, s.rate_hz, s.rig_source.c_str(),
+              job.out.string().c_str());
+  if (s.hidden_fraction) {
+    std::printf("papertrack-sim: %d extra hands hide %.0f %% of the seen markers (asked %.0f %%)\n",
+                s.extra_hands, 100 * *s.hidden_fraction, 100 * *job.hide_fraction);
+  }
+  std::printf("papertrack-sim: gt.json %.1f MB, %.1f s\n", static_cast<double>(s.gt_bytes) / 1e6,
+              s.seconds);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return cli::run_main("papertrack-sim", [&] {
+    const cli::Args args(
+        argc, argv,
+        {"--scenario", "--frames", "--seed", "--out", "--rig", "--layout", "--hide", "--fps"},
+        {"--hands"});
+    if (args.help()) {
+      std::cout << kUsage;
+      return 0;
+    }
+    if (args.positional().empty()) throw cli::UsageError("expected a command: list or render");
+    const std::string& command = args.positional().front();
+    if (command == "list") return list(args);
+    if (command == "render") return render(args);
+    throw cli::UsageError("unknown command '" + command + "' (list or render)");
+  });
+}
