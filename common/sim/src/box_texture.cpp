@@ -28,12 +28,12 @@ BoxTexture::BoxTexture(const cv::Mat& image) {
   }
   // Distance to the nearest edge texel: 0 on texels with a differing 8-neighbour, then a
   // forward and a backward pass of the unit-weight 8-neighbour chamfer (exact for Chebyshev).
-  flat_radius_.assign(texels_.size(), 255);
+  std::vector<std::uint8_t> flat_radius(texels_.size(), 255);
   const auto texel = [&](int x, int y) {
     return texels_[static_cast<std::size_t>(y) * width_ + x];
   };
   const auto radius = [&](int x, int y) -> std::uint8_t& {
-    return flat_radius_[static_cast<std::size_t>(y) * width_ + x];
+    return flat_radius[static_cast<std::size_t>(y) * width_ + x];
   };
   for (int y = 0; y < height_; ++y)
     for (int x = 0; x < width_; ++x)
@@ -62,54 +62,11 @@ BoxTexture::BoxTexture(const cv::Mat& image) {
       relax(x, y, x, y + 1);
       relax(x, y, x - 1, y + 1);
     }
-}
-
-float BoxTexture::box_mean(float x0, float y0, float x1, float y1) const {
-  const float w = static_cast<float>(width_), h = static_cast<float>(height_);
-  x0 = std::clamp(x0, 0.0f, w);
-  x1 = std::clamp(x1, 0.0f, w);
-  y0 = std::clamp(y0, 0.0f, h);
-  y1 = std::clamp(y1, 0.0f, h);
-  const float area = (x1 - x0) * (y1 - y0);
-  if (!(area > 1e-6f)) {
-    const int cx = std::min(static_cast<int>(0.5f * (x0 + x1)), width_ - 1);
-    const int cy = std::min(static_cast<int>(0.5f * (y0 + y1)), height_ - 1);
-    return texels_[static_cast<std::size_t>(cy) * width_ + cx];
-  }
-  // Box edges as texel index + fraction, the fraction in [0, 1] (1 only on the last texel).
-  const int a0 = std::min(static_cast<int>(x0), width_ - 1);
-  const int a1 = std::min(static_cast<int>(x1), width_ - 1);
-  const int b0 = std::min(static_cast<int>(y0), height_ - 1);
-  const int b1 = std::min(static_cast<int>(y1), height_ - 1);
-  {
-    // Inside a flat region: the mean is the texel's value.
-    const int cx = (a0 + a1) / 2, cy = (b0 + b1) / 2;
-    const std::size_t centre = static_cast<std::size_t>(cy) * width_ + cx;
-    if (flat_radius_[centre] >= std::max({cx - a0, a1 - cx, cy - b0, b1 - cy}))
-      return texels_[centre];
-  }
-  const float f0 = x0 - static_cast<float>(a0), f1 = x1 - static_cast<float>(a1);
-  const float g0 = y0 - static_cast<float>(b0), g1 = y1 - static_cast<float>(b1);
-  // The integral over the box is, along each axis, the full texels [a0, a1) minus f0 of texel a0
-  // plus f1 of texel a1; so it is a weighted sum of nine texel-rectangle sums, each exact in
-  // integers. Rows: b0, b0 + 1, b1, b1 + 1.
-  const int rows[4] = {b0, b0 + 1, b1, b1 + 1};
-  std::uint32_t full[4], lo[4], hi[4];  // per row: S(a1) - S(a0), S(a0+1) - S(a0), S(a1+1) - S(a1)
-  for (int k = 0; k < 4; ++k) {
-    const std::uint32_t* r = sums_.data() + static_cast<std::size_t>(rows[k]) * stride_;
-    full[k] = r[a1] - r[a0];
-    lo[k] = r[a0 + 1] - r[a0];
-    hi[k] = r[a1 + 1] - r[a1];
-  }
-  const auto rect = [](const std::uint32_t* d, int top, int bottom) {
-    return static_cast<float>(d[bottom] - d[top]);  // rows [rows[top], rows[bottom])
-  };
-  const float wx[3] = {1.0f, -f0, f1};
-  const std::uint32_t* d[3] = {full, lo, hi};
-  float sum = 0.0f;
-  for (int i = 0; i < 3; ++i)
-    sum += wx[i] * (rect(d[i], 0, 2) - g0 * rect(d[i], 0, 1) + g1 * rect(d[i], 2, 3));
-  return sum / area;
+  flat_tiles_x_ = (width_ + 7) / 8;
+  flat_.assign(static_cast<std::size_t>(flat_tiles_x_) * ((height_ + 7) / 8) * 64, 0);
+  for (int y = 0; y < height_; ++y)
+    for (int x = 0; x < width_; ++x)
+      flat_[flat_index(x, y)] = static_cast<std::uint16_t>(texel(x, y) | (radius(x, y) << 8));
 }
 
 }  // namespace papertrack::sim::detail

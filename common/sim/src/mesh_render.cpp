@@ -264,7 +264,7 @@ struct MeshRenderer::Scratch {
   cv::Size size;
   cv::Mat frame;  // CV_32FC1, grey before blur and noise (valid inside the buffer box)
   cv::Mat depth;  // CV_32FC1, 1 / depth of what the pixel centre sees (0: the table)
-  cv::Mat id;     // CV_32SC1: kTable, a triangle slot, or kFirstCapsule - capsule
+  cv::Mat id;     // CV_32SC1: a triangle slot or kFirstCapsule - capsule, where depth > 0
   cv::Mat flag;   // CV_8UC1, re-sampled edge pixels; all zero between renders
   std::vector<float> column_gain, row_gain, row;
   std::vector<Vertex> vertices;
@@ -335,6 +335,11 @@ struct Frame {
   cv::Rect buffer;        // where the buffers are valid this frame
 
   float illumination(int x, int y) const { return s.column_gain[x] * s.row_gain[y]; }
+  // What the pixel centre sees; the id buffer is only written where something is, so a depth of
+  // 0 (nothing in front of the table) stands for the table.
+  int id_at(int x, int y) const {
+    return s.depth.ptr<float>(y)[x] > 0 ? s.id.ptr<int>(y)[x] : kTable;
+  }
   std::size_t vertex_index(int i, int j) const { return static_cast<std::size_t>(j) * vc + i; }
   void add_box(const cv::Rect& r) {
     const cv::Rect c = r & image;
@@ -611,15 +616,22 @@ void clear_buffers(Frame& f) {
     for (int x = b.x; x < b.x + b.width; ++x)
       frame[x] = row_gain * f.s.column_gain[x];
     std::fill_n(f.s.depth.ptr<float>(y) + b.x, b.width, 0.0f);
-    std::fill_n(f.s.id.ptr<int>(y) + b.x, b.width, kTable);
   }
 }
 
 // The sheet: z-buffered triangles, each pixel the face texture's mean over its footprint.
+void draw_triangle(Frame& f, std::size_t slot);
+
+// In paper order (which walks the texture in order; measured faster than blocks of cells).
 void draw_sheet(Frame& f) {
-  for (std::size_t slot = 0; slot < f.s.triangles.size(); ++slot) {
+  for (std::size_t slot = 0; slot < f.s.triangles.size(); ++slot)
+    draw_triangle(f, slot);
+}
+
+void draw_triangle(Frame& f, std::size_t slot) {
+  {
     const Triangle& tri = f.s.triangles[slot];
-    if (!tri.drawn) continue;
+    if (!tri.drawn) return;
     const BoxTexture& texture = tri.front ? f.tex.front : f.tex.back;
     for (int y = tri.y0; y <= tri.y1; ++y) {
       // The span of x where all three barycentric coordinates are >= 0.
@@ -753,7 +765,7 @@ void resample_edges(Frame& f) {
     add_with_neighbours(e.hint);
     for (int dy = -1; dy <= 1; ++dy)
       for (int dx = -1; dx <= 1; ++dx)
-        if (f.in_buffer(e.x + dx, e.y + dy)) add_with_neighbours(s.id.ptr<int>(e.y + dy)[e.x + dx]);
+        if (f.in_buffer(e.x + dx, e.y + dy)) add_with_neighbours(f.id_at(e.x + dx, e.y + dy));
 
     int capsule_count = 0;
     if (!s.capsules.empty()) {
@@ -786,7 +798,7 @@ void resample_edges(Frame& f) {
       }
     }
 
-    const int centre_id = s.id.ptr<int>(e.y)[e.x];
+    const int centre_id = f.id_at(e.x, e.y);
     int group_count = 0, table_count = 0, samples = 0;
     float capsule_sum = 0;
     bool uniform = true;

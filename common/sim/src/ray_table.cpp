@@ -53,10 +53,11 @@ RayTable::RayTable(const geometry::PinholeCamera& camera)
           Eigen::Vector2d x =
               (1 - ty) * ((1 - tx) * p00 + tx * p10) + ty * ((1 - tx) * p01 + tx * p11);
           const Eigen::Vector2d pixel(u - 0.5, v - 0.5);
+          // Until the pixel is met to 1e-5 px (the float it is stored in holds ~4e-5 px).
           for (int iteration = 0; iteration < 4; ++iteration) {
             const Eigen::Vector2d residual = camera.distort_and_scale(x) - pixel;
+            if (residual.squaredNorm() < 1e-10) break;
             x -= inverse_jacobian * residual;
-            if (residual.squaredNorm() < 1e-12) break;
           }
           store(u, v, x.x(), x.y());
         }

@@ -13,7 +13,7 @@ class RayTable {
   /// Normalised undistorted coordinates (x, y) of every pixel corner (u - 0.5, v - 0.5),
   /// u = 0..width, v = 0..height, as PinholeCamera::undistort gives them (a coarse lattice of
   /// its exact inversions, interpolated, then refined by Newton steps on distort_and_scale to
-  /// 1e-6 px), stored as float (~1e-4 px).
+  /// 1e-5 px), stored as float (~4e-5 px).
   explicit RayTable(const geometry::PinholeCamera& camera);
 
   const geometry::CameraIntrinsics& intrinsics() const { return intrinsics_; }

@@ -10,19 +10,21 @@
 // give the same frame, bit for bit.
 //
 // Method, briefly (the reasons and the measured accuracy are in docs/renderer.md):
-// - The sheet is re-meshed into cells of at most RenderOptions::max_cell_mm (vertices on the
-//   bilinear surface, SheetMesh::point_m), two triangles per cell, projected with the lens
-//   distortion and rasterised with a z-buffer in distorted pixel space. Paper coordinates are
-//   interpolated perspective-correctly; over a 5 mm cell the straight-edge approximation of the
-//   distortion stays far below 0.01 px on the default rig.
-// - Texture: each face is a summed-area table of its face image, so every pixel takes the exact
-//   mean of the texture over a paper-space box as large as the pixel's footprint (a box filter
-//   like a camera pixel's, centred on the pixel's paper point: no aliasing and no centroid bias).
-// - Capsules are ray-cast exactly through a per-camera table of the undistorted pixel rays.
-// - Pixels where the surface changes (the sheet's outline, folds, the hands' outlines) are
-//   re-rendered from edge_samples_per_axis^2 sub-pixel samples (anti-aliasing).
+// - The sheet: the world's node grid, its cells subdivided where they exceed
+//   RenderOptions::max_cell_mm (new vertices on the bilinear surface, SheetMesh::point_m), two
+//   triangles per cell, projected with the lens distortion and rasterised with a z-buffer in
+//   distorted pixel space. Paper coordinates are interpolated perspective-correctly; over a 5 mm
+//   cell the straight-edge approximation of the distortion stays below 0.002 px on the default
+//   rig. Each triangle shows the face whose side the camera is on.
+// - Texture: each face image is a summed-area table, so every pixel takes the exact mean of the
+//   texture over a paper-space box as large as the pixel's footprint (a box filter, like a
+//   camera pixel's, centred on the pixel's paper point: no aliasing and no centroid bias).
+// - Capsules are ray-cast exactly through a per-camera table of the undistorted pixel rays;
+//   their outlines are anti-aliased by coverage from the ray's distance to the silhouette.
+// - Pixels that the sheet's outline or a fold's silhouette crosses are re-rendered from
+//   edge_samples_per_axis^2 sub-pixel samples (anti-aliasing).
 // - Everything outside the box around the sheet and the hands is table: only that box is
-//   rendered, blurred and shaded in floating point; the noise pass writes the whole frame.
+//   rendered and blurred in floating point; the noise pass writes the whole frame.
 
 #include <Eigen/Core>
 #include <cstdint>
@@ -40,11 +42,13 @@ namespace papertrack::sim {
 /// How the renderer is built; fixed for its lifetime.
 struct RenderOptions {
   /// Resolution of the face textures. Each texel's area is integrated exactly, so texels add a
-  /// box blur of one texel (0.127 mm at 200 dpi, about 0.2 px at 0.9 m on the default rig).
+  /// box blur of one texel (0.254 mm at 100 dpi: 0.4 px at 0.9 m, 0.7 px at 0.5 m from the
+  /// default rig's cameras; centroid accuracy does not depend on it, docs/renderer.md).
   double texture_dpi = 100.0;
-  /// Largest render-mesh cell side; the world's mesh cells are subdivided to at most this.
+  /// Largest render-mesh cell side: larger cells of the world's mesh are subdivided. >= 0.5.
   double max_cell_mm = 5.0;
-  /// n: edge pixels average n x n sub-pixel samples (n^2 + 1 coverage levels). 1..16.
+  /// n: the sheet's edge pixels average n x n sub-pixel samples (n^2 + 1 coverage levels).
+  /// 1..16.
   int edge_samples_per_axis = 4;
   /// Grey levels of bare paper and ink where the face faces straight up (the light's reference).
   double paper_white_grey = 220.0;
@@ -78,22 +82,22 @@ struct FrameEffects {
 
 /// Counts of one render, for benchmarks and tests.
 struct RenderStats {
-  int triangles = 0;        // render-mesh triangles set up (in front of the camera)
-  int triangles_drawn = 0;  // of those, touching the image
-  int capsules_drawn = 0;
-  int edge_pixels = 0;  // pixels re-rendered from sub-pixel samples
-  cv::Rect scene_box;   // the part of the frame rendered in floating point
+  int triangles = 0;        // render-mesh triangles in front of the camera
+  int triangles_drawn = 0;  // of those, not degenerate and near the image
+  int capsules_drawn = 0;   // capsules near the image
+  int edge_pixels = 0;      // pixels on the sheet's outline and silhouettes, re-sampled
+  cv::Rect scene_box;       // the part of the frame rendered in floating point
 };
 
 /// Renders WorldStates for any camera. Holds the face textures of one sheet layout (built once,
-/// shared by copies) and a ray table per camera (built on a camera's first frame, ~10 MB for
-/// 1280 x 960, the only slow step: about 0.2 s with distortion). Copies are independent apart
-/// from the shared, immutable textures and ray tables; one object must not render from two
-/// threads at once (it reuses its scratch buffers), two objects may.
+/// ~14 MB at 100 dpi, shared by copies) and a ray table per camera intrinsics (built on that
+/// camera's first frame: ~10 MB and ~0.1 s for 1280 x 960). Copies are independent apart from
+/// the shared, immutable textures and ray tables; one object must not render from two threads
+/// at once (it reuses its scratch buffers), two objects may.
 class MeshRenderer {
  public:
   /// Throws std::invalid_argument for options out of range or a texture too large for the
-  /// summed-area table (more than 16.7 million texels: lower texture_dpi).
+  /// summed-area table (more than 16 million texels: lower texture_dpi).
   explicit MeshRenderer(const markers::SheetLayout& layout, RenderOptions options = {});
 
   /// The camera's frame of the world, CV_8UC1 of the camera's image size (rounded, saturated).
