@@ -96,7 +96,7 @@ struct Triangle {
 // A capsule in camera coordinates, with what the ray tests need.
 struct CameraCapsule {
   Eigen::Vector3d a = Eigen::Vector3d::Zero(), ba = Eigen::Vector3d::Zero();  // end a, b - a
-  double baba = 0, r = 0, r2 = 0;
+  double baba = 0, r = 0, r2 = 0, inv_r = 0;
   double baoa = 0;   // ba . (origin - a)
   double C = 0;      // the constant of the cylinder's quadratic
   double reach = 0;  // no point of the capsule is further from the camera
@@ -548,6 +548,7 @@ void setup_capsules(Frame& f, const WorldState& world) {
       k.baba = k.ba.squaredNorm();
       k.r = c.radius_m;
       k.r2 = c.radius_m * c.radius_m;
+      k.inv_r = 1.0 / c.radius_m;
       k.baoa = -k.ba.dot(k.a);
       k.C = k.baba * k.a.squaredNorm() - k.baoa * k.baoa - k.r2 * k.baba;
       k.reach = std::max(k.a.norm(), (k.a + k.ba).norm()) + k.r;
@@ -875,19 +876,21 @@ bool sample_capsule(const CameraCapsule& c, const Eigen::Vector3d& d, double pix
   const double bard = c.ba.dot(d), rdoa = -d.dot(c.a), dd = d.dot(d);
   const double A = c.baba * dd - bard * bard;
   const double B = c.baba * rdoa - c.baoa * bard;
-  double outside = 0, s = 0;  // distance outside the silhouette; ray parameter of the approach
+  const double inv_baba = 1.0 / c.baba;
+  double s = 0;   // ray parameter of the closest approach
+  double d2 = 0;  // squared distance there from the axis
   Eigen::Vector3d nearest_axis_point;
   bool beside_body = false;
-  double h = 0;
+  double h = 0, inv_A = 0;
   if (A > 1e-12 * c.baba * dd) {
+    inv_A = 1.0 / A;
     h = B * B - A * c.C;
-    s = -B / A;  // closest approach of the ray's line to the axis' line
+    s = -B * inv_A;  // closest approach of the ray's line to the axis' line
     const double y = c.baoa + s * bard;
     if (y > 0 && y < c.baba) {
       beside_body = true;
-      // The line distance D: h = A baba (r^2 - D^2).
-      outside = std::sqrt(std::max(c.r2 - h / (A * c.baba), 0.0)) - c.r;
-      nearest_axis_point = c.a + (y / c.baba) * c.ba;
+      d2 = c.r2 - h * inv_A * inv_baba;  // h = A baba (r^2 - D^2), D the lines' distance
+      nearest_axis_point = c.a + (y * inv_baba) * c.ba;
     } else {
       nearest_axis_point = y <= 0 ? c.a : Eigen::Vector3d(c.a + c.ba);
     }
@@ -896,22 +899,26 @@ bool sample_capsule(const CameraCapsule& c, const Eigen::Vector3d& d, double pix
         c.a.squaredNorm() <= (c.a + c.ba).squaredNorm() ? c.a : Eigen::Vector3d(c.a + c.ba);
   }
   const Eigen::Vector3d& centre = nearest_axis_point;
-  const double dc = d.dot(centre);
   if (!beside_body) {  // beside an end: its sphere
+    const double dc = d.dot(centre);
     s = dc / dd;
-    outside = std::sqrt(std::max(centre.squaredNorm() - dc * s, 0.0)) - c.r;
+    d2 = centre.squaredNorm() - dc * s;
   }
   if (!(s > 0)) return false;
   const double footprint = s * std::sqrt(dd) * pixel_angle;
-  out.coverage = std::clamp(0.5 - outside / footprint, 0.0, 1.0);
-  if (!(out.coverage > 0)) return false;
-  if (outside < 0) {  // the ray enters the capsule
+  // Coverage ramps from 0 to 1 as the distance falls from r + footprint / 2 to r - footprint / 2.
+  const double far = c.r + 0.5 * footprint, near = c.r - 0.5 * footprint;
+  if (d2 >= far * far) return false;
+  out.coverage = near > 0 && d2 <= near * near
+                     ? 1.0
+                     : std::clamp(0.5 - (std::sqrt(std::max(d2, 0.0)) - c.r) / footprint, 0.0, 1.0);
+  if (d2 < c.r2) {  // the ray enters the capsule
     if (beside_body && h >= 0) {
-      const double t = (-B - std::sqrt(h)) / A;
+      const double t = (-B - std::sqrt(h)) * inv_A;
       const double y = c.baoa + t * bard;
       if (t > 0 && y > 0 && y < c.baba) {
         out.z = t;
-        out.normal = (t * d - c.a - c.ba * (y / c.baba)) / c.r;
+        out.normal = (t * d - c.a - c.ba * (y * inv_baba)) * c.inv_r;
         return true;
       }
     }

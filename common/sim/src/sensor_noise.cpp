@@ -41,6 +41,15 @@ float unit_deviate(std::uint32_t key, std::uint32_t index) {
 __attribute__((target_clones("avx2", "default"))) void add_noise_row(
     const float* base, int count, std::uint32_t key, std::uint32_t first_index, float read_variance,
     float shot_gain, std::uint8_t* out) {
+  if (shot_gain == 0) {  // one sigma for the row: no square root per pixel
+    const float sigma = std::sqrt(read_variance);
+    for (int x = 0; x < count; ++x) {
+      const float noisy =
+          base[x] + sigma * deviate(key, first_index + static_cast<std::uint32_t>(x));
+      out[x] = static_cast<std::uint8_t>(std::clamp(noisy + 0.5f, 0.0f, 255.0f));
+    }
+    return;
+  }
   for (int x = 0; x < count; ++x) {
     const float v = base[x];
     const float sigma = std::sqrt(read_variance + shot_gain * std::max(v, 0.0f));
