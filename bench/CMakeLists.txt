@@ -15,9 +15,12 @@ if(TARGET detector_bench)
 endif()
 
 # 3D estimation takes its scenes from the tests' ground-truth helpers (tests/support/pose_truth.hpp).
-if(TARGET pose_bench)
-  target_include_directories(pose_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests)
-endif()
+add_executable(pose_accuracy pose_accuracy.cpp)
+target_compile_options(pose_accuracy PRIVATE ${PAPERTRACK_WARNINGS})
+target_link_libraries(pose_accuracy PRIVATE papertrack_all)
+foreach(target pose_bench pose_accuracy)
+  target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+endforeach()
 
 # Measured harnesses (print tables for docs/, not Google Benchmark).
 add_executable(detector_accuracy detector_accuracy.cpp)

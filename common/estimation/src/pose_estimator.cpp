@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <stdexcept>
 
 #include "internal.hpp"
@@ -59,6 +60,11 @@ struct PoseEstimator::Impl {
   bool gather_views(std::span<const MarkerObservation> all, std::size_t begin, std::size_t end);
   std::optional<geometry::Pose3> single_view_pose(const ViewSlot& view, PoseStatus* status);
   int triangulate_active();
+  /// The pose from the active views (triangulation and absolute orientation, or one view's pose
+  /// as the start), refined over all of them and scored per view.
+  std::optional<geometry::Pose3> fit_active();
+  /// Largest RMS reprojection error of an active view (as scored last), and which view.
+  double worst_active_rms(ViewSlot** worst);
   geometry::Pose3 refine_active(const geometry::Pose3& initial, const RefineOptions& options);
   void score_active(const geometry::Pose3& pose);
   void emit(int marker_id, const geometry::Pose3& pose, PoseSource source, int dropped);
@@ -255,61 +261,91 @@ void PoseEstimator::Impl::estimate_marker(std::span<const MarkerObservation> all
       return;
     }
 
-    // Several views: absolute orientation of the model onto the triangulated dots...
-    std::optional<geometry::Pose3> pose;
-    if (triangulate_active() >= 3) {
-      fit_from.clear();
-      fit_to.clear();
-      for (int key = 0; key < kMaxDotKeys; ++key) {
-        if (!key_triangulated[key]) continue;
-        fit_from.push_back(key_model_m[key]);
-        fit_to.push_back(key_world_m[key]);
-      }
-      pose = fit_rigid_transform(fit_from, fit_to);
-    }
-    // ...or, with too few of them, the best single view's pose as the start, which is further
-    // off (single views are weak in depth and tilt) and gets the single view's iterations.
-    RefineOptions refine = options.multi_view_refine;
+    const std::optional<geometry::Pose3> pose = fit_active();
     if (!pose) {
-      refine.max_iterations =
-          std::max(refine.max_iterations, options.single_view.refine.max_iterations);
-      std::vector<ViewSlot*> by_dots;
-      for (ViewSlot& v : views) {
-        if (v.active) by_dots.push_back(&v);
-      }
-      std::stable_sort(by_dots.begin(), by_dots.end(),
-                       [](const ViewSlot* a, const ViewSlot* b) { return a->count > b->count; });
-      for (const ViewSlot* v : by_dots) {
-        PoseStatus status = PoseStatus::kOk;
-        pose = single_view_pose(*v, &status);
-        if (pose) break;
-      }
-      if (!pose) {
-        ++stats.refused;
-        return;
-      }
+      ++stats.refused;
+      return;
     }
-    pose = refine_active(*pose, refine);
-    score_active(*pose);
-
     ViewSlot* worst = nullptr;
-    double worst_rms = 0;
-    for (ViewSlot& v : views) {
-      if (!v.active) continue;
-      const double rms = std::sqrt(v.squared_error / v.count);
-      if (!(rms <= worst_rms)) {  // NaN or infinity (a point behind) counts as worst
-        worst = &v;
-        worst_rms = rms;
+    if (worst_active_rms(&worst) <= options.max_view_rms_px) {
+      emit(marker_id, *pose, PoseSource::kMultiView, dropped);
+      return;
+    }
+    // A view disagrees. The worst-fitting view of a fit that includes an outlier is not always
+    // the outlier (the fit leans towards it), so with three or more views the one to drop is the
+    // view without which the others agree best. With two views nothing tells them apart: the
+    // worse-fitting goes (the fit leans towards the view with more dots).
+    if (active >= 3) {
+      ViewSlot* best = nullptr;
+      double best_rms = std::numeric_limits<double>::infinity();
+      for (ViewSlot& v : views) {
+        if (!v.active) continue;
+        v.active = false;
+        if (fit_active()) {
+          const double rms = worst_active_rms(nullptr);
+          if (rms < best_rms) {
+            best_rms = rms;
+            best = &v;
+          }
+        }
+        v.active = true;
       }
+      if (best != nullptr) worst = best;
     }
-    if (worst != nullptr && !(worst_rms <= options.max_view_rms_px)) {
-      worst->active = false;
-      ++dropped;
-      continue;
-    }
-    emit(marker_id, *pose, PoseSource::kMultiView, dropped);
-    return;
+    worst->active = false;
+    ++dropped;
   }
+}
+
+std::optional<geometry::Pose3> PoseEstimator::Impl::fit_active() {
+  // Absolute orientation of the model onto the triangulated dots...
+  std::optional<geometry::Pose3> pose;
+  if (triangulate_active() >= 3) {
+    fit_from.clear();
+    fit_to.clear();
+    for (int key = 0; key < kMaxDotKeys; ++key) {
+      if (!key_triangulated[key]) continue;
+      fit_from.push_back(key_model_m[key]);
+      fit_to.push_back(key_world_m[key]);
+    }
+    pose = fit_rigid_transform(fit_from, fit_to);
+  }
+  // ...or, with too few of them, the best single view's pose as the start, which is further
+  // off (single views are weak in depth and tilt) and gets the single view's iterations.
+  RefineOptions refine = options.multi_view_refine;
+  if (!pose) {
+    refine.max_iterations =
+        std::max(refine.max_iterations, options.single_view.refine.max_iterations);
+    const ViewSlot* tried[2] = {nullptr, nullptr};
+    for (int attempt = 0; attempt < 2 && !pose; ++attempt) {  // the two views with most dots
+      const ViewSlot* most = nullptr;
+      for (const ViewSlot& v : views) {
+        if (!v.active || &v == tried[0]) continue;
+        if (most == nullptr || v.count > most->count) most = &v;
+      }
+      if (most == nullptr) break;
+      tried[attempt] = most;
+      PoseStatus status = PoseStatus::kOk;
+      pose = single_view_pose(*most, &status);
+    }
+    if (!pose) return std::nullopt;
+  }
+  pose = refine_active(*pose, refine);
+  score_active(*pose);
+  return pose;
+}
+
+double PoseEstimator::Impl::worst_active_rms(ViewSlot** worst) {
+  double worst_rms = 0;
+  for (ViewSlot& v : views) {
+    if (!v.active) continue;
+    const double rms = std::sqrt(v.squared_error / v.count);
+    if (!(rms <= worst_rms)) {  // NaN or infinity (a point behind) counts as worst
+      worst_rms = rms;
+      if (worst != nullptr) *worst = &v;
+    }
+  }
+  return worst_rms;
 }
 
 PoseEstimator::PoseEstimator(std::vector<geometry::PinholeCamera> cameras, EstimatorOptions options)

@@ -1,6 +1,6 @@
 #pragma once
 // The poses of all markers seen by a rig (docs/estimation.md): for each marker, its dots
-// triangulated from every pair of views that see them and the marker's planar model fitted to
+// triangulated from all the views that see them and the marker's planar model fitted to
 // them by absolute orientation, then refined on the reprojection error in all views at once; a
 // single view's homography pose when only one camera sees it. A view that disagrees with the
 // fused estimate (RMS reprojection error above a threshold) is dropped and the estimate made
@@ -29,14 +29,15 @@ struct EstimatorOptions {
   /// linear solution is as good as three here (docs/estimation.md).
   TriangulationOptions triangulation{.refine_iterations = 1};
   /// Refinement of the absolute-orientation pose on the reprojection error of every dot in every
-  /// view (dots seen once count too): it takes a third off the angle error. From that start one
-  /// Gauss-Newton step lands within ~1e-4 rad and a few micrometres of the optimum, far inside
+  /// view (dots seen once count too): it takes about a quarter off the angle error. From that start
+  /// one Gauss-Newton step lands within ~1e-4 rad and a few micrometres of the optimum, far inside
   /// the noise (docs/estimation.md), so one is the default; a start from a single view gets
   /// single_view.refine's iterations. RefineMethod::kNone keeps the absolute orientation's pose
   /// (the paper's method).
   RefineOptions multi_view_refine{.max_iterations = 1};
-  /// A view whose RMS reprojection error for the fused pose is above this is dropped (the worst
-  /// first, one at a time) and the marker estimated again from the others.
+  /// When a view's RMS reprojection error for the fused pose is above this, one view is dropped
+  /// and the marker estimated again: with three or more views the one without which the others
+  /// agree best, with two the worse-fitting one.
   double max_view_rms_px = 3.0;
 };
 
