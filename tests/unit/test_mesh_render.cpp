@@ -320,9 +320,11 @@ TEST(MeshRender, CapsulesHideWhatIsBehindThemAndNothingInFront) {
       capsule_hand({-0.03, -0.06, 0.02}, {0.03, -0.06, 0.02}, 0.012, 160));  // under it
   with.hands.push_back(
       capsule_hand({0.17, 0.0, 0.02}, {0.17, 0.06, 0.02}, 0.012, 160));  // beside it
+  with.hands.push_back(
+      capsule_hand({0.17, -0.08, 0.03}, {0.17, -0.08, 0.03}, 0.01, 200));  // a ball beside it
   const cv::Mat plain = renderer().render_f32(bare, camera, no_light_effects(), 1);
   const cv::Mat hidden = renderer().render_f32(with, camera, no_light_effects(), 1);
-  EXPECT_EQ(renderer().last_stats().capsules_drawn, 3);
+  EXPECT_EQ(renderer().last_stats().capsules_drawn, 4);
   const auto pixel = [&](const Eigen::Vector3d& p) {
     const Eigen::Vector2d q = *camera.project(p);
     return cv::Point(static_cast<int>(std::lround(q.x())), static_cast<int>(std::lround(q.y())));
@@ -332,6 +334,9 @@ TEST(MeshRender, CapsulesHideWhatIsBehindThemAndNothingInFront) {
   // Beside the sheet: over the table.
   EXPECT_NEAR(hidden.at<float>(pixel({0.17, 0.03, 0.032})), 160, 1.0);
   EXPECT_NEAR(plain.at<float>(pixel({0.17, 0.03, 0.032})), bare.table_grey, 1.0);
+  // A capsule with both ends at one point is a ball.
+  EXPECT_NEAR(hidden.at<float>(pixel({0.17, -0.08, 0.04})), 200, 1.0);
+  EXPECT_NEAR(hidden.at<float>(pixel({0.17, -0.08 + 0.013, 0.03})), bare.table_grey, 1.0);
   // Under the sheet: nothing changes anywhere its projection falls on the sheet.
   const cv::Point lo = pixel({-0.045, -0.075, 0.0}), hi = pixel({0.045, -0.045, 0.0});
   const cv::Rect under = cv::Rect(lo, hi) | cv::Rect(hi, lo);

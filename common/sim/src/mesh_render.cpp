@@ -876,9 +876,9 @@ bool sample_capsule(const CameraCapsule& c, const Eigen::Vector3d& d, double pix
   const double bard = c.ba.dot(d), rdoa = -d.dot(c.a), dd = d.dot(d);
   const double A = c.baba * dd - bard * bard;
   const double B = c.baba * rdoa - c.baoa * bard;
-  const double inv_baba = 1.0 / c.baba;
-  double s = 0;   // ray parameter of the closest approach
-  double d2 = 0;  // squared distance there from the axis
+  const double inv_baba = c.baba > 0 ? 1.0 / c.baba : 0.0;  // 0 for a sphere (a == b)
+  double s = 0;                                             // ray parameter of the closest approach
+  double d2 = 0;                                            // squared distance there from the axis
   Eigen::Vector3d nearest_axis_point;
   bool beside_body = false;
   double h = 0, inv_A = 0;
