@@ -51,7 +51,7 @@ Score measure(const Condition& c, const markers::SheetLayout& layout, std::uint3
   for (const auto& t : truth)
     s.expected += t.in_image;
   for (const auto& m : found) {
-    const sim::MarkerTruth* t = nullptr;
+    const sim::PlanarMarkerTruth* t = nullptr;
     for (const auto& x : truth)
       if (x.id == m.id) t = &x;
     if (!t || !t->in_image) {

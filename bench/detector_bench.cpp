@@ -161,7 +161,7 @@ struct Scene {
   cv::Matx33d image_H_paper;
   double tag_side_mm = 0;
   double min_marker_height_px = 0, min_tag_height_px = 0;
-  std::vector<sim::MarkerTruth> truth;
+  std::vector<sim::PlanarMarkerTruth> truth;
   cv::Mat ours, aruco, april;  // CV_8UC1, 1280 x 960
 };
 
@@ -344,7 +344,7 @@ void BM_Papertrack(benchmark::State& state) {
       double(detector.working_memory_bytes()) / double(s.ours.total());
 
   // Accuracy of the last result against the ground truth (outside the timed loop).
-  std::map<int, const sim::MarkerTruth*> truth;
+  std::map<int, const sim::PlanarMarkerTruth*> truth;
   for (const auto& t : s.truth)
     truth[t.id] = &t;
   double sq = 0;

@@ -29,10 +29,10 @@ struct DetectionScore {
 
 /// Scores detections against truth: ids, faces, and every dot's identity and position.
 inline DetectionScore score(std::span<const vision::DetectedMarker> found,
-                            const std::vector<sim::MarkerTruth>& truth, markers::Face face,
+                            const std::vector<sim::PlanarMarkerTruth>& truth, markers::Face face,
                             double dot_tolerance_px = 1.0) {
   DetectionScore s;
-  std::map<int, const sim::MarkerTruth*> by_id;
+  std::map<int, const sim::PlanarMarkerTruth*> by_id;
   for (const auto& t : truth) {
     by_id[t.id] = &t;
     if (t.in_image) ++s.expected;
@@ -44,14 +44,14 @@ inline DetectionScore score(std::span<const vision::DetectedMarker> found,
       ++s.wrong_ids;
       continue;
     }
-    const sim::MarkerTruth& t = *it->second;
+    const sim::PlanarMarkerTruth& t = *it->second;
     if (t.in_image) ++s.found_expected;
     if (m.face != face) ++s.wrong_face;
     s.center_max_px = std::max(
         s.center_max_px, std::hypot(m.center_px.x - t.center_px.x, m.center_px.y - t.center_px.y));
     if (m.dot_count != static_cast<int>(t.dots.size())) ++s.wrong_dots;
     for (const auto& d : m.dots()) {
-      const sim::DotTruth* match = nullptr;
+      const sim::PlanarDotTruth* match = nullptr;
       for (const auto& td : t.dots)
         if (td.bar == d.bar && td.index == d.index) match = &td;
       if (!match) {

@@ -37,7 +37,7 @@ class DetectCli : public ::testing::Test {
   void TearDown() override { std::filesystem::remove_all(dir_); }
   std::string path(const std::string& name) const { return (dir_ / name).string(); }
 
-  const sim::MarkerTruth* truth_of(int id) const {
+  const sim::PlanarMarkerTruth* truth_of(int id) const {
     for (const auto& t : truth_)
       if (t.id == id) return &t;
     return nullptr;
@@ -47,7 +47,7 @@ class DetectCli : public ::testing::Test {
   markers::SheetLayout layout_ = markers::SheetLayout::make({});
   cv::Matx33d h_;
   cv::Mat grey_;
-  std::vector<sim::MarkerTruth> truth_;
+  std::vector<sim::PlanarMarkerTruth> truth_;
 };
 
 TEST_F(DetectCli, JsonDocumentFollowsTheContract) {
@@ -68,7 +68,7 @@ TEST_F(DetectCli, JsonDocumentFollowsTheContract) {
   double worst_px = 0;
   for (const auto& m : im["markers"]) {
     const int id = m.at("id");
-    const sim::MarkerTruth* t = truth_of(id);
+    const sim::PlanarMarkerTruth* t = truth_of(id);
     ASSERT_NE(t, nullptr) << "id " << id << " is not on the sheet";
     ASSERT_EQ(m.at("code").size(), 4u);
     EXPECT_EQ(m.at("face"), "front");

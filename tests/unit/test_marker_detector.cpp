@@ -34,7 +34,7 @@ struct Scene {
 
 struct Frame {
   cv::Mat image;
-  std::vector<sim::MarkerTruth> truth;
+  std::vector<sim::PlanarMarkerTruth> truth;
 };
 
 Frame render(const Scene& scene, const sim::PinholeCamera& camera = {}) {

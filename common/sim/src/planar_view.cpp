@@ -118,12 +118,12 @@ SheetView with_min_marker_height(const PinholeCamera& camera, SheetView view,
   return view;
 }
 
-std::vector<MarkerTruth> ground_truth(const markers::SheetLayout& layout, const cv::Matx33d& H,
+std::vector<PlanarMarkerTruth> ground_truth(const markers::SheetLayout& layout, const cv::Matx33d& H,
                                       cv::Size image_size) {
-  std::vector<MarkerTruth> truth;
+  std::vector<PlanarMarkerTruth> truth;
   truth.reserve(layout.markers().size());
   for (const auto& m : layout.markers()) {
-    MarkerTruth t;
+    PlanarMarkerTruth t;
     t.id = m.id;
     t.center_px = project(H, m.center_mm);
     t.height_px = marker_height_px(H, m);

@@ -79,21 +79,21 @@ SheetView with_min_marker_height(const PinholeCamera& camera, SheetView view,
 /// Ground truth of one marker in an image: projections of the paper points the marker spec
 /// defines. The dots are the same paper points on both faces (markers.md), so this does not
 /// depend on the face shown.
-struct DotTruth {
+struct PlanarDotTruth {
   int bar = 0;
   int index = 0;
   Point2 center_px;
 };
-struct MarkerTruth {
+struct PlanarMarkerTruth {
   int id = 0;
   Point2 center_px;  // projection of the marker's centre (not the centroid of its image)
   double height_px = 0;
   bool in_image = false;  // all of A in front of the camera and inside the pixel-centre rectangle
-  std::vector<DotTruth> dots;
+  std::vector<PlanarDotTruth> dots;
 };
 
 /// Ground truth of every marker of the layout, in layout order.
-std::vector<MarkerTruth> ground_truth(const markers::SheetLayout& layout,
+std::vector<PlanarMarkerTruth> ground_truth(const markers::SheetLayout& layout,
                                       const cv::Matx33d& image_H_paper, cv::Size image_size);
 
 }  // namespace papertrack::sim
