@@ -12,10 +12,16 @@
 #include "papertrack/vision/marker_detector.hpp"
 #include "support/detection_checks.hpp"
 
+// AddressSanitizer brings its own operator new and delete; counting is done in the other builds.
+#if !defined(__SANITIZE_ADDRESS__)
+#define PAPERTRACK_COUNT_ALLOCATIONS 1
+#endif
+
 namespace {
 std::atomic<long> allocations{0};
 }  // namespace
 
+#if PAPERTRACK_COUNT_ALLOCATIONS
 void* operator new(std::size_t size) {
   ++allocations;
   if (void* p = std::malloc(size ? size : 1)) return p;
@@ -27,6 +33,7 @@ void operator delete(void* p) noexcept {
 void operator delete(void* p, std::size_t) noexcept {
   std::free(p);
 }
+#endif
 
 namespace papertrack {
 namespace {
@@ -48,6 +55,9 @@ cv::Mat frame(double in_plane_deg, double tilt_deg, std::uint32_t seed) {
 }
 
 TEST(MarkerDetector, DoesNotAllocatePerFrameAfterWarmUp) {
+#if !PAPERTRACK_COUNT_ALLOCATIONS
+  GTEST_SKIP() << "operator new belongs to AddressSanitizer in this build";
+#endif
   const cv::Mat a = frame(10, 20, 1), b = frame(40, 35, 2), c = frame(75, 10, 3);
   vision::MarkerDetector detector;
   // Warm-up: every buffer grows to what frames of this size and content need.
