@@ -11,20 +11,14 @@
 #include <string>
 #include <vector>
 
+#include "support/scratch.hpp"
+
 namespace papertrack::testing {
 
 struct ProgramResult {
   int exit_code = -1;
   std::string out, err;
 };
-
-/// A scratch folder unique to this test process, removed by the caller when it wants.
-inline std::filesystem::path scratch_dir(const std::string& name) {
-  auto dir = std::filesystem::temp_directory_path() /
-             ("papertrack_" + name + "_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
-  return dir;
-}
 
 inline std::string shell_quote(const std::string& s) {
   std::string q = "'";

@@ -9,19 +9,12 @@
 #include <string>
 
 #include "papertrack/geometry/calibration_io.hpp"
+#include "support/scratch.hpp"
 
 namespace papertrack::geometry {
 namespace {
 
 namespace fs = std::filesystem;
-
-// A fresh folder under the build tree for this test's files.
-fs::path scratch_dir(const std::string& name) {
-  const fs::path dir = fs::path(PAPERTRACK_BINARY_DIR) / "test_scratch" / "calibration_io" / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
 
 PinholeCamera sample_camera() {
   CameraIntrinsics k;
@@ -59,7 +52,7 @@ void expect_same(const PinholeCamera& a, const PinholeCamera& b, double toleranc
 
 TEST(CalibrationIo, MatrixFormRoundTripsExactly) {
   const PinholeCamera camera = sample_camera();
-  const fs::path file = scratch_dir("matrix") / "cam3.yaml";
+  const fs::path file = papertrack::testing::scratch_dir("matrix") / "cam3.yaml";
   write_camera_file(file, camera);
   const PinholeCamera back = read_camera_file(file);
   // 17 significant digits: every double reads back bit for bit.
@@ -195,8 +188,7 @@ std::string matrix(int rows, int cols, const std::string& data) {
 // Reading `text` from a file throws a CalibrationError whose message names the file and
 // contains `expected`.
 void expect_error(const std::string& text, const std::string& expected) {
-  static int counter = 0;
-  const fs::path file = scratch_dir("errors_" + std::to_string(counter++)) / "bad.yaml";
+  const fs::path file = papertrack::testing::scratch_dir("errors") / "bad.yaml";
   std::ofstream(file) << text;
   try {
     read_camera_file(file);
@@ -294,7 +286,7 @@ TEST(CalibrationIoErrors, NotARotation) {
 }
 
 TEST(CalibrationIoErrors, UnreadableOrNotYaml) {
-  const fs::path dir = scratch_dir("unreadable");
+  const fs::path dir = papertrack::testing::scratch_dir("unreadable");
   for (const fs::path& path : {dir / "absent.yaml", dir}) {
     try {
       read_camera_file(path);
@@ -320,7 +312,7 @@ TEST(CalibrationIoErrors, WritingNeedsAValidIdAndAWritablePath) {
   const PinholeCamera spaced("left camera", sample_camera().intrinsics(),
                              sample_camera().world_T_camera());
   EXPECT_THROW(camera_to_yaml(spaced), CalibrationError);
-  const fs::path dir = scratch_dir("unwritable");
+  const fs::path dir = papertrack::testing::scratch_dir("unwritable");
   EXPECT_THROW(write_camera_file(dir / "no" / "such" / "folder.yaml", sample_camera()),
                CalibrationError);
 }

@@ -15,18 +15,12 @@
 #include "papertrack/geometry/default_rig.hpp"
 #include "papertrack/geometry/rig_coverage.hpp"
 #include "papertrack/markers/sheet_layout.hpp"
+#include "support/scratch.hpp"
 
 namespace papertrack::geometry {
 namespace {
 
 namespace fs = std::filesystem;
-
-fs::path scratch_dir(const std::string& name) {
-  const fs::path dir = fs::path(PAPERTRACK_BINARY_DIR) / "test_scratch" / "camera_rig" / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
 
 PinholeCamera camera(const std::string& id, double x_m) {
   CameraIntrinsics k;
@@ -82,7 +76,7 @@ TEST(CameraRig, SortsByIdAndRejectsDuplicates) {
 }
 
 TEST(CameraRig, SaveAndLoadRoundTrip) {
-  const fs::path dir = scratch_dir("round_trip") / "nested" / "rig";
+  const fs::path dir = papertrack::testing::scratch_dir("round_trip") / "nested" / "rig";
   const CameraRig rig({camera("cam10", 0.3), camera("cam2", -0.3)},
                       Workspace{-0.5, 0.5, -0.35, 0.35}, "test table, z up");
   save_rig(rig, dir);
@@ -109,7 +103,7 @@ TEST(CameraRig, SaveAndLoadRoundTrip) {
 }
 
 TEST(CameraRig, LoadsWithoutRigYamlAndAcceptsYml) {
-  const fs::path dir = scratch_dir("no_rig_yaml");
+  const fs::path dir = papertrack::testing::scratch_dir("no_rig_yaml");
   write_camera_file(dir / "b.yml", camera("cam1", 0.1));
   write_camera_file(dir / "a.yaml", camera("cam0", 0.0));
   std::ofstream(dir / "notes.txt") << "not a camera";
@@ -129,23 +123,23 @@ TEST(CameraRig, LoadsWithoutRigYamlAndAcceptsYml) {
 }
 
 TEST(CameraRig, LoadErrorsNameTheFile) {
-  const fs::path empty = scratch_dir("empty");
+  const fs::path empty = papertrack::testing::scratch_dir("empty");
   expect_error([&] { load_rig(empty); }, empty.string() + ": no camera files");
   expect_error([&] { load_rig(empty / "absent"); }, "absent: not a folder");
 
-  const fs::path dupes = scratch_dir("duplicates");
+  const fs::path dupes = papertrack::testing::scratch_dir("duplicates");
   write_camera_file(dupes / "first.yaml", camera("cam0", 0.0));
   write_camera_file(dupes / "second.yaml", camera("cam0", 0.2));
   expect_error([&] { load_rig(dupes); }, (dupes / "second.yaml").string() +
                                              ": camera_id: 'cam0' is also the id in " +
                                              (dupes / "first.yaml").string());
 
-  const fs::path bad = scratch_dir("bad_file");
+  const fs::path bad = papertrack::testing::scratch_dir("bad_file");
   write_camera_file(bad / "cam0.yaml", camera("cam0", 0.0));
   std::ofstream(bad / "cam1.yaml") << "%YAML:1.0\n---\ncamera_id: cam1\nimage_width: 1280\n";
   expect_error([&] { load_rig(bad); }, (bad / "cam1.yaml").string() + ": image_height: missing");
 
-  const fs::path bad_rig = scratch_dir("bad_rig_yaml");
+  const fs::path bad_rig = papertrack::testing::scratch_dir("bad_rig_yaml");
   write_camera_file(bad_rig / "cam0.yaml", camera("cam0", 0.0));
   std::ofstream(bad_rig / "rig.yaml") << "workspace_x_m: [ 0.5, -0.5 ]\nworkspace_y_m: [ -1, 1 ]\n";
   expect_error([&] { load_rig(bad_rig); },
@@ -160,7 +154,7 @@ TEST(CameraRig, LoadErrorsNameTheFile) {
 }
 
 TEST(CameraRig, SaveRefusesAFolderHoldingOtherCameras) {
-  const fs::path dir = scratch_dir("foreign");
+  const fs::path dir = papertrack::testing::scratch_dir("foreign");
   write_camera_file(dir / "old.yaml", camera("old", 0.0));
   expect_error([&] { save_rig(CameraRig({camera("cam0", 0.0)}), dir); },
                (dir / "old.yaml").string() + ": holds a camera that is not in the rig");

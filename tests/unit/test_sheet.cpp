@@ -21,6 +21,7 @@
 #include "papertrack/markers/sheet_layout.hpp"
 #include "papertrack/markers/sheet_pdf.hpp"
 #include "papertrack/markers/sheet_render.hpp"
+#include "support/scratch.hpp"
 
 namespace pm = papertrack::markers;
 namespace fs = std::filesystem;
@@ -28,13 +29,6 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr double kMmPerInch = 25.4;
-
-fs::path scratch_dir(const std::string& name) {
-  const fs::path dir = fs::path(PAPERTRACK_BINARY_DIR) / "test_scratch" / "sheet" / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
 
 std::string read_text(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
@@ -266,7 +260,7 @@ TEST(SheetLayout, MalformedJsonIsRejected) {
 }
 
 TEST(SheetRender, FilesAgreeWithLayoutJson) {
-  const fs::path dir = scratch_dir("files");
+  const fs::path dir = papertrack::testing::scratch_dir("files");
   const pm::SheetLayout made = pm::SheetLayout::make({});
   const pm::SheetFiles files = pm::write_sheet_files(made, dir / "out");  // default 300 dpi
   for (const fs::path& p : {files.front_png, files.back_png, files.sheet_pdf, files.layout_json})
@@ -442,7 +436,7 @@ TEST(SheetPdf, StructureIsValid) {
 
 TEST(SheetPdf, QpdfAcceptsTheFile) {
   if (!have_program("qpdf")) GTEST_SKIP() << "qpdf not installed (scripts/setup.sh installs it)";
-  const fs::path dir = scratch_dir("qpdf");
+  const fs::path dir = papertrack::testing::scratch_dir("qpdf");
   pm::write_sheet_pdf(pm::SheetLayout::make({}), dir / "sheet.pdf");
   const std::string cmd = "qpdf --check '" + (dir / "sheet.pdf").string() + "' >/dev/null 2>&1";
   EXPECT_EQ(std::system(cmd.c_str()), 0);
@@ -451,7 +445,7 @@ TEST(SheetPdf, QpdfAcceptsTheFile) {
 TEST(SheetPdf, RasterisedPagesMatchThePngRenderer) {
   if (!have_program("pdftoppm"))
     GTEST_SKIP() << "pdftoppm not installed (poppler-utils; scripts/setup.sh installs it)";
-  const fs::path dir = scratch_dir("pdftoppm");
+  const fs::path dir = papertrack::testing::scratch_dir("pdftoppm");
   for (const auto& [paper, grid] :
        std::vector<std::pair<std::string, std::string>>{{"a4", "5x6"}, {"letter", "4x5"}}) {
     SCOPED_TRACE(paper);
