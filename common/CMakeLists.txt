@@ -6,8 +6,10 @@ add_subdirectory(vision)
 add_subdirectory(camera)
 add_subdirectory(sim)
 add_subdirectory(estimation)
+add_subdirectory(models)
 
 # Everything, for tests and tools that use the whole stack.
 add_library(papertrack_all INTERFACE)
 target_link_libraries(papertrack_all INTERFACE papertrack::cli papertrack::markers papertrack::geometry papertrack::vision
-  papertrack::camera papertrack::sim papertrack::estimation papertrack::estimation_vision)
+  papertrack::camera papertrack::sim papertrack::estimation papertrack::estimation_vision
+  papertrack::models)
