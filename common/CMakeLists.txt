@@ -1,5 +1,6 @@
 # Libraries in dependency order; each has one job (docs/architecture.md).
 add_subdirectory(cli)
+add_subdirectory(process)
 add_subdirectory(markers)
 add_subdirectory(geometry)
 add_subdirectory(vision)
@@ -10,6 +11,6 @@ add_subdirectory(models)
 
 # Everything, for tests and tools that use the whole stack.
 add_library(papertrack_all INTERFACE)
-target_link_libraries(papertrack_all INTERFACE papertrack::cli papertrack::markers papertrack::geometry papertrack::vision
+target_link_libraries(papertrack_all INTERFACE papertrack::cli papertrack::process papertrack::markers papertrack::geometry papertrack::vision
   papertrack::camera papertrack::sim papertrack::estimation papertrack::estimation_vision
   papertrack::models)
