@@ -1,3 +1,3 @@
 papertrack_executable(papertrack
-  SOURCES main.cpp
-  DEPS papertrack::cli papertrack::markers papertrack::vision papertrack::sim opencv_imgcodecs)
+  SOURCES main.cpp launch.cpp
+  DEPS papertrack::cli papertrack::process papertrack::markers papertrack::vision papertrack::sim opencv_imgcodecs)

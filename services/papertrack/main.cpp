@@ -11,6 +11,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <set>
 
+#include "launch.hpp"
 #include "papertrack/cli/args.hpp"
 #include "papertrack/markers/sheet_files.hpp"
 #include "papertrack/markers/sheet_layout.hpp"
@@ -25,7 +26,10 @@ namespace {
 using namespace papertrack;
 
 constexpr std::string_view kUsage = R"(Usage: papertrack demo [--out DIR] [--seed N]
-Runs the main job on the synthetic world: writes the printable sheet to DIR/sheet, renders a
+       papertrack launch FILE [--host NAME] [--duration S] [--log-dir DIR]
+launch starts the services of a launch plan (deploy/launch/*.json) meant for host NAME (default
+"local"), restarts them by their policy, and stops them all on Ctrl-C, SIGTERM or after S seconds.
+demo runs the main job on the synthetic world: writes the printable sheet to DIR/sheet, renders a
 camera frame of it (DIR/frame.png), detects the markers, compares them with the ground truth, and
 writes DIR/overlay.png with the detections drawn. DIR defaults to ./out/demo.
 )";
@@ -116,6 +120,14 @@ int run(int argc, char** argv) {
     return argc < 2 ? 2 : 0;
   }
   const std::string_view verb = argv[1];
+  if (verb == "launch") {
+    const cli::Args args(argc - 1, argv + 1, launcher::kLaunchFlags);
+    if (args.help()) {
+      std::cout << kUsage;
+      return 0;
+    }
+    return launcher::launch(args);
+  }
   const cli::Args args(argc - 1, argv + 1, {"--out", "--seed"});
   if (args.help()) {
     std::cout << kUsage;

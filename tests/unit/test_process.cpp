@@ -2,6 +2,7 @@
 // clear errors for programs that cannot run and plans that cannot be read, restarts by policy.
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <fstream>
@@ -10,6 +11,7 @@
 
 #include "papertrack/process/child_process.hpp"
 #include "papertrack/process/launch_plan.hpp"
+#include "papertrack/process/stop_signal.hpp"
 #include "papertrack/process/supervisor.hpp"
 #include "support/scratch.hpp"
 
@@ -220,6 +222,22 @@ TEST(Supervisor, RestartOnDemandStartsAFreshProcess) {
   EXPECT_FALSE(pid_alive(first));
   EXPECT_TRUE(pid_alive(second));
   EXPECT_THROW(supervisor.restart("other"), SpawnError);
+}
+
+TEST(StopSignal, SigintBecomesARequestAndWakesTheWaiter) {
+  StopSignal stop;
+  EXPECT_THROW(StopSignal(), std::logic_error);  // one per process
+  EXPECT_FALSE(stop.requested());
+  EXPECT_FALSE(stop.wait_for(10ms));
+  std::thread raiser([] {
+    std::this_thread::sleep_for(50ms);
+    ::kill(::getpid(), SIGINT);
+  });
+  const auto start = std::chrono::steady_clock::now();
+  EXPECT_TRUE(stop.wait_for(5s));
+  EXPECT_LT(std::chrono::steady_clock::now() - start, 3s);  // woken, not timed out
+  raiser.join();
+  EXPECT_EQ(stop.signal_number(), SIGINT);
 }
 
 }  // namespace
