@@ -8,9 +8,11 @@ add_subdirectory(camera)
 add_subdirectory(sim)
 add_subdirectory(estimation)
 add_subdirectory(models)
+add_subdirectory(tracking)
+add_subdirectory(evaluation)
 
 # Everything, for tests and tools that use the whole stack.
 add_library(papertrack_all INTERFACE)
 target_link_libraries(papertrack_all INTERFACE papertrack::cli papertrack::process papertrack::markers papertrack::geometry papertrack::vision
   papertrack::camera papertrack::sim papertrack::estimation papertrack::estimation_vision
-  papertrack::models)
+  papertrack::models papertrack::tracking papertrack::evaluation)

@@ -1,0 +1,5 @@
+# Model state against the simulator's ground truth: the figures of docs/accuracy.md, shared by the
+# evaluation harness and the integration tests. The one library that knows both models and sim.
+papertrack_library(evaluation
+  SOURCES src/model_error.cpp
+  DEPS papertrack::models papertrack::sim papertrack::markers)
