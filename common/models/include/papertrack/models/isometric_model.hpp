@@ -1,0 +1,91 @@
+#pragma once
+// The isometric paper model (issue 4, model 3; docs/isometric.md): a mesh of nodes over the paper
+// fitted to every dot ray of every camera (so markers seen by one camera count), kept at its paper
+// edge lengths (inextensible), smooth where no dot says otherwise (a weak bending term), and
+// warm-started from the previous frame, whose shape it keeps where markers are hidden (a weak
+// prior on the previous solution, moved rigidly with the visible markers).
+//
+// The least-squares problem is solved by a hand-written Gauss-Newton with iteratively reweighted
+// Huber weights on the data, whose normal equations are assembled straight into a fixed sparse
+// pattern and solved by Eigen's SimplicialLDLT (the ordering and symbolic factorisation made once),
+// or, for comparison, by Ceres (the same residuals, ceres::HuberLoss, SPARSE_NORMAL_CHOLESKY).
+// docs/isometric.md has the measured speed and accuracy of both.
+
+#include <memory>
+
+#include "papertrack/markers/sheet_layout.hpp"
+#include "papertrack/models/paper_model.hpp"
+
+namespace papertrack::models {
+
+enum class IsometricSolver {
+  kGaussNewton,  // own IRLS Gauss-Newton on a fixed sparse pattern (the fast default)
+  kCeres,        // Ceres Solver, Levenberg-Marquardt, SPARSE_NORMAL_CHOLESKY
+};
+
+/// Every weight is a standard deviation: a residual of one sigma costs as much as one pixel of
+/// reprojection error.
+struct IsometricOptions {
+  IsometricSolver solver = IsometricSolver::kGaussNewton;
+  /// Quads per marker pitch of the mesh that is solved for; the output grid (PaperState::surface)
+  /// always has grid_size_for(layout, 4) nodes and is interpolated from the solve mesh when it is
+  /// coarser.
+  int solve_quads_per_marker = 4;
+  /// Data: robust (Huber) loss scale of a dot's reprojection error, pixels.
+  double huber_px = 1.0;
+  /// Inextensibility: edge length error (structural and both diagonals of every quad), metres.
+  double stretch_sigma_m = 0.05e-3;
+  /// Bending: the curvature (1/m, from second differences of the nodes) that costs one pixel per
+  /// 10 mm x 10 mm of paper. Weak, so that creases and curls follow the dots.
+  double curvature_sigma_per_m = 20.0;
+  /// Memory: a node's offset from the previous solution (moved rigidly with the observed markers)
+  /// that costs one pixel per 10 mm x 10 mm of paper, metres. Weak: it matters only where no dot is
+  /// seen.
+  double prior_sigma_m = 5e-3;
+  /// The same on the first frame, towards the initial shape blended from the marker poses.
+  double initial_prior_sigma_m = 20e-3;
+  /// Gaussian bandwidth of the first frame's soft-max blend of marker poses, millimetres.
+  double initial_blend_sigma_mm = 30.0;
+  /// Data from marker poses alone (no rays in the input): a dot's 3D point error, metres.
+  double point_sigma_m = 0.5e-3;
+  /// Iterations of a warm-started update and of the first (cold) one; an update stops earlier
+  /// when no node moves more than step_tolerance_m.
+  int warm_iterations = 3;
+  int cold_iterations = 15;
+  double step_tolerance_m = 1e-6;
+};
+
+/// What the last solve did (for tests, benchmarks and docs).
+struct IsometricSolveStats {
+  bool warm = false;  // started from the previous solution
+  int iterations = 0;
+  int rays_used = 0;
+  int rays_rejected = 0;  // unknown id, off the paper, not finite, or behind the camera
+  int points_used = 0;    // pose dots used as data when the input had no rays
+  double initial_cost = 0.0;
+  double final_cost = 0.0;
+  double data_rms_px = 0.0;  // RMS reprojection error of the rays used, at the solution
+  double solve_duration_s = 0.0;
+};
+
+class IsometricModel final : public PaperModel {
+ public:
+  /// Throws std::invalid_argument when an option is out of range (non-positive sigma, fewer than
+  /// one quad per marker, negative iterations).
+  explicit IsometricModel(const markers::SheetLayout& layout, IsometricOptions options = {});
+  ~IsometricModel() override;
+
+  ModelKind kind() const override { return ModelKind::kIsometric; }
+  const PaperState& update(const ModelInput& input) override;
+  const PaperState& state() const override;
+  void reset() override;
+
+  const IsometricOptions& options() const;
+  const IsometricSolveStats& last_solve() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace papertrack::models

@@ -1,0 +1,375 @@
+#include "papertrack/models/isometric_model.hpp"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+
+#include "isometric_problem.hpp"
+#include "papertrack/models/surface_grid.hpp"
+
+namespace papertrack::models {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+// Areas of paper the bending and prior weights are given per (IsometricOptions).
+constexpr double kReferenceAreaMm2 = 100.0;
+
+bool finite_pose(const Pose3& pose) {
+  return pose.matrix().allFinite();
+}
+
+void check(bool ok, const char* what) {
+  if (!ok) throw std::invalid_argument(std::string("IsometricOptions: ") + what);
+}
+
+void validate(const IsometricOptions& o) {
+  const auto positive = [](double v) { return std::isfinite(v) && v > 0; };
+  check(o.solve_quads_per_marker >= 1, "solve_quads_per_marker must be >= 1");
+  check(positive(o.huber_px), "huber_px must be > 0");
+  check(positive(o.stretch_sigma_m), "stretch_sigma_m must be > 0");
+  check(positive(o.curvature_sigma_per_m), "curvature_sigma_per_m must be > 0");
+  check(positive(o.prior_sigma_m), "prior_sigma_m must be > 0");
+  check(positive(o.initial_prior_sigma_m), "initial_prior_sigma_m must be > 0");
+  check(positive(o.initial_blend_sigma_mm), "initial_blend_sigma_mm must be > 0");
+  check(positive(o.point_sigma_m), "point_sigma_m must be > 0");
+  check(o.warm_iterations >= 1 && o.cold_iterations >= 1, "iterations must be >= 1");
+  check(std::isfinite(o.step_tolerance_m) && o.step_tolerance_m >= 0,
+        "step_tolerance_m must be >= 0");
+}
+
+// The rigid motion that best maps points a onto b (Kabsch); translation only for fewer than three
+// or collinear points. Identity when it fits worse than not moving at all.
+Pose3 rigid_alignment(const std::vector<Eigen::Vector3d>& a,
+                      const std::vector<Eigen::Vector3d>& b) {
+  Pose3 best = Pose3::Identity();
+  if (a.empty()) return best;
+  const auto rms = [&](const Pose3& t) {
+    double sum = 0;
+    for (std::size_t i = 0; i < a.size(); ++i)
+      sum += (t * a[i] - b[i]).squaredNorm();
+    return sum;
+  };
+  Eigen::Vector3d ma = Eigen::Vector3d::Zero(), mb = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    ma += a[i];
+    mb += b[i];
+  }
+  ma /= static_cast<double>(a.size());
+  mb /= static_cast<double>(a.size());
+  Pose3 candidate = Pose3::Identity();
+  candidate.translation() = mb - ma;
+  if (a.size() >= 3) {
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+    for (std::size_t i = 0; i < a.size(); ++i)
+      cov += (b[i] - mb) * (a[i] - ma).transpose();
+    const Eigen::JacobiSVD<Eigen::Matrix3d> svd(cov, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    if (svd.singularValues()(1) > 1e-6 * svd.singularValues()(0)) {
+      Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
+      if ((svd.matrixU() * svd.matrixV().transpose()).determinant() < 0) d(2, 2) = -1.0;
+      candidate.linear() = svd.matrixU() * d * svd.matrixV().transpose();
+      candidate.translation() = mb - candidate.linear() * ma;
+    }
+  }
+  if (candidate.matrix().allFinite() && rms(candidate) < rms(best)) best = candidate;
+  return best;
+}
+
+}  // namespace
+
+struct IsometricModel::Impl {
+  markers::SheetLayout layout;
+  IsometricOptions options;
+  detail::IsoProblem problem;
+  std::unique_ptr<detail::GaussNewtonSolver> gauss_newton;
+  double area_scale = 1.0;  // sqrt(cell area / reference area)
+  bool same_grid = false;   // the solve mesh is the output grid
+
+  std::vector<Eigen::Vector3d> nodes;  // solve mesh, the last good solution
+  bool have_solution = false;
+  SurfaceGrid solve_grid;  // the solve mesh as a SurfaceGrid, for interpolation
+  PaperState state;
+  IsometricSolveStats stats;
+
+  // Per-update scratch.
+  std::vector<const estimation::MarkerPose*> poses;
+  std::vector<int> ray_ids;  // marker ids of the rays used
+  std::vector<Eigen::Vector3d> before, model_centres, observed_centres;
+
+  Impl(const markers::SheetLayout& l, const IsometricOptions& o) : layout(l), options(o) {
+    validate(options);
+    const markers::SheetSpec& spec = layout.spec();
+    const Eigen::Vector2i solve_size = grid_size_for(layout, options.solve_quads_per_marker);
+    const Eigen::Vector2i out_size = grid_size_for(layout, 4);
+    problem.mesh = {solve_size.x(), solve_size.y(), spec.width_mm, spec.height_mm};
+    same_grid = solve_size == out_size;
+    area_scale = std::sqrt(problem.mesh.hx_m() * problem.mesh.hy_m() * 1e6 / kReferenceAreaMm2);
+    detail::add_regularisers(problem, area_scale / options.curvature_sigma_per_m);
+    problem.huber = options.huber_px;
+    problem.stretch_weight = 1.0 / options.stretch_sigma_m;
+    problem.point_weight = 1.0 / options.point_sigma_m;
+    if (options.solver == IsometricSolver::kGaussNewton)
+      gauss_newton = std::make_unique<detail::GaussNewtonSolver>(problem.mesh);
+    solve_grid = make_paper_grid(spec, solve_size.x(), solve_size.y());
+    reset();
+  }
+
+  void reset() {
+    have_solution = false;
+    nodes.clear();
+    state = PaperState{};
+    state.kind = ModelKind::kIsometric;
+    const Eigen::Vector2i out_size = grid_size_for(layout, 4);
+    state.surface = make_paper_grid(layout.spec(), out_size.x(), out_size.y());
+    for (const markers::PlacedMarker& m : layout.markers())
+      state.markers.push_back({m.id, false, Pose3::Identity()});
+    std::sort(state.markers.begin(), state.markers.end(),
+              [](const MarkerState& a, const MarkerState& b) { return a.id < b.id; });
+    fill_markers(state.surface);
+    state.world_T_sheet = sheet_frame(state.surface, layout.spec());
+    state.face_up = face_up(state.world_T_sheet);
+    stats = {};
+  }
+
+  bool on_paper(const Eigen::Vector2d& p) const {
+    constexpr double kSlackMm = 0.5;
+    return p.allFinite() && p.x() >= -kSlackMm && p.y() >= -kSlackMm &&
+           p.x() <= layout.spec().width_mm + kSlackMm &&
+           p.y() <= layout.spec().height_mm + kSlackMm;
+  }
+
+  // Data terms of this input; the number of rays rejected.
+  int collect_data(const ModelInput& input) {
+    poses.clear();
+    for (const estimation::MarkerPose& pose : input.poses) {
+      if (layout.find(pose.marker_id) != nullptr && finite_pose(pose.world_T_marker))
+        poses.push_back(&pose);
+    }
+    problem.rays.clear();
+    problem.points.clear();
+    ray_ids.clear();
+    int rejected = 0;
+    for (const DotRay& ray : input.rays) {
+      const double norm = ray.direction.norm();
+      if (layout.find(ray.marker_id) == nullptr || !on_paper(ray.paper_mm) ||
+          !ray.origin_m.allFinite() || !std::isfinite(norm) || !(norm > 1e-9) ||
+          !std::isfinite(ray.focal_px) || !(ray.focal_px > 0)) {
+        ++rejected;
+        continue;
+      }
+      ray_ids.push_back(ray.marker_id);
+      problem.rays.push_back(detail::make_ray_term(detail::stencil_at(problem.mesh, ray.paper_mm),
+                                                   ray.origin_m, ray.direction / norm,
+                                                   ray.focal_px));
+    }
+    if (problem.rays.empty()) {
+      // No rays: the poses' dots (triangulated or on the pose's plane) are the data.
+      for (const estimation::MarkerPose* pose : poses) {
+        for (const estimation::EstimatedDot& dot : pose->dots) {
+          if (!on_paper(dot.paper_mm) || !dot.world_m.allFinite()) continue;
+          problem.points.push_back({detail::stencil_at(problem.mesh, dot.paper_mm), dot.world_m});
+        }
+      }
+    }
+    return rejected;
+  }
+
+  // The first frame's shape: every node the Gaussian-weighted blend of the observed marker planes
+  // (the soft-max model's idea), so that Gauss-Newton starts near the sheet.
+  void initial_shape() {
+    const int n = problem.mesh.size();
+    nodes.assign(static_cast<std::size_t>(n), Eigen::Vector3d::Zero());
+    const double inv_2s2 =
+        1.0 / (2.0 * options.initial_blend_sigma_mm * options.initial_blend_sigma_mm);
+    std::vector<double> d2(poses.size());
+    for (int i = 0; i < n; ++i) {
+      const Eigen::Vector2d p = problem.mesh.paper_mm(i);
+      double nearest = INFINITY;
+      for (std::size_t k = 0; k < poses.size(); ++k) {
+        const markers::PlacedMarker* m = layout.find(poses[k]->marker_id);
+        d2[k] = (p - Eigen::Vector2d(m->center_mm.x, m->center_mm.y)).squaredNorm();
+        nearest = std::min(nearest, d2[k]);
+      }
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+      double total = 0.0;
+      for (std::size_t k = 0; k < poses.size(); ++k) {
+        const markers::PlacedMarker* m = layout.find(poses[k]->marker_id);
+        const double w = std::exp(-(d2[k] - nearest) * inv_2s2);
+        const Eigen::Vector3d local((p.x() - m->center_mm.x) * 1e-3,
+                                    (p.y() - m->center_mm.y) * 1e-3, 0.0);
+        sum += w * (poses[k]->world_T_marker * local);
+        total += w;
+      }
+      nodes[static_cast<std::size_t>(i)] = sum / total;
+    }
+  }
+
+  // The previous solution moved rigidly with the observed marker centres.
+  void warm_shape() {
+    model_centres.clear();
+    observed_centres.clear();
+    for (const estimation::MarkerPose* pose : poses) {
+      const markers::PlacedMarker* m = layout.find(pose->marker_id);
+      model_centres.push_back(solve_point(Eigen::Vector2d(m->center_mm.x, m->center_mm.y)));
+      observed_centres.push_back(pose->center_m());
+    }
+    const Pose3 motion = rigid_alignment(model_centres, observed_centres);
+    for (Eigen::Vector3d& x : nodes)
+      x = motion * x;
+  }
+
+  Eigen::Vector3d solve_point(const Eigen::Vector2d& paper_mm) const {
+    return detail::point_of(detail::stencil_at(problem.mesh, paper_mm), nodes);
+  }
+
+  void fill_markers(const SurfaceGrid& grid) {
+    for (MarkerState& ms : state.markers) {
+      const markers::PlacedMarker* m = layout.find(ms.id);
+      const Eigen::Vector2d c(m->center_mm.x, m->center_mm.y);
+      const Eigen::Vector2d hx(0.5 * m->width_mm, 0.0), hy(0.0, 0.5 * m->height_mm);
+      const Eigen::Vector3d dx = surface_point_m(grid, c + hx) - surface_point_m(grid, c - hx);
+      const Eigen::Vector3d dy = surface_point_m(grid, c + hy) - surface_point_m(grid, c - hy);
+      const Eigen::Vector3d ex = dx.normalized();
+      const Eigen::Vector3d ez = ex.cross(dy).normalized();
+      Pose3 pose = Pose3::Identity();
+      pose.linear().col(0) = ex;
+      pose.linear().col(1) = ez.cross(ex);
+      pose.linear().col(2) = ez;
+      pose.translation() = surface_point_m(grid, c);
+      if (pose.matrix().allFinite()) ms.world_T_marker = pose;
+    }
+  }
+
+  void fill_state(const ModelInput& input) {
+    SurfaceGrid& out = state.surface;
+    if (same_grid) {
+      out.nodes_m = nodes;
+    } else {
+      solve_grid.nodes_m = nodes;
+      for (std::size_t i = 0; i < out.nodes_m.size(); ++i)
+        out.nodes_m[i] = surface_point_m(solve_grid, out.paper_mm[i]);
+    }
+    update_normals(out);
+    for (MarkerState& ms : state.markers)
+      ms.seen = false;
+    const auto mark_seen = [&](int id) {
+      const auto it = std::lower_bound(state.markers.begin(), state.markers.end(), id,
+                                       [](const MarkerState& m, int i) { return m.id < i; });
+      if (it != state.markers.end() && it->id == id) it->seen = true;
+    };
+    // Seen: in the input, as a pose or through rays only.
+    for (const estimation::MarkerPose* pose : poses)
+      mark_seen(pose->marker_id);
+    for (int id : ray_ids)
+      mark_seen(id);
+    fill_markers(out);
+    state.world_T_sheet = sheet_frame(out, layout.spec());
+    state.face_up = face_up(state.world_T_sheet);
+    double sum = 0.0;
+    for (const estimation::MarkerPose* pose : poses) {
+      const auto it = std::lower_bound(state.markers.begin(), state.markers.end(), pose->marker_id,
+                                       [](const MarkerState& m, int id) { return m.id < id; });
+      sum += (it->world_T_marker.translation() - pose->center_m()).squaredNorm();
+    }
+    state.residual_rms_m = poses.empty() ? 0.0 : std::sqrt(sum / static_cast<double>(poses.size()));
+    state.data_time_s = input.time_s;
+    state.initialised = true;
+    state.stale = false;
+    ++state.updates;
+  }
+
+  double data_rms_px() const {
+    double sum = 0.0;
+    int count = 0;
+    for (const detail::RayTerm& t : problem.rays) {
+      const Eigen::Vector3d v = detail::point_of(t.at, nodes) - t.origin_m;
+      const double s = t.direction.dot(v);
+      if (!(s > detail::kMinRayDepthM)) continue;
+      sum +=
+          t.focal_px * t.focal_px * (std::pow(t.u1.dot(v), 2) + std::pow(t.u2.dot(v), 2)) / (s * s);
+      ++count;
+    }
+    return count > 0 ? std::sqrt(sum / count) : 0.0;
+  }
+
+  const PaperState& update(const ModelInput& input) {
+    const Clock::time_point start = Clock::now();
+    const int rejected = collect_data(input);
+    const bool usable = (!problem.rays.empty() || !problem.points.empty()) &&
+                        (have_solution || !poses.empty()) && std::isfinite(input.time_s);
+    if (!usable) {
+      stats.rays_rejected = rejected;
+      state.stale = true;
+      state.update_duration_s = seconds_since(start);
+      return state;
+    }
+    before = nodes;
+    const bool warm = have_solution;
+    if (warm) {
+      warm_shape();
+    } else {
+      initial_shape();
+    }
+    problem.prior_m = nodes;
+    problem.prior_weight =
+        area_scale / (warm ? options.prior_sigma_m : options.initial_prior_sigma_m);
+    const int iterations = warm ? options.warm_iterations : options.cold_iterations;
+    const Clock::time_point solve_start = Clock::now();
+    detail::SolveResult result;
+    try {
+      result = options.solver == IsometricSolver::kCeres
+                   ? detail::solve_with_ceres(problem, nodes, iterations, options.step_tolerance_m)
+                   : gauss_newton->solve(problem, nodes, iterations, options.step_tolerance_m);
+    } catch (const std::exception&) {
+      result.ok = false;
+    }
+    const bool finite = std::all_of(nodes.begin(), nodes.end(),
+                                    [](const Eigen::Vector3d& x) { return x.allFinite(); });
+    if (!result.ok || !finite) {
+      nodes = before;
+      state.stale = true;
+      state.update_duration_s = seconds_since(start);
+      return state;
+    }
+    have_solution = true;
+    stats.warm = warm;
+    stats.iterations = result.iterations;
+    stats.rays_used = static_cast<int>(problem.rays.size());
+    stats.rays_rejected = rejected;
+    stats.points_used = static_cast<int>(problem.points.size());
+    stats.initial_cost = result.initial_cost;
+    stats.final_cost = result.final_cost;
+    stats.data_rms_px = data_rms_px();
+    stats.solve_duration_s = seconds_since(solve_start);
+    fill_state(input);
+    state.update_duration_s = seconds_since(start);
+    return state;
+  }
+};
+
+IsometricModel::IsometricModel(const markers::SheetLayout& layout, IsometricOptions options)
+    : impl_(std::make_unique<Impl>(layout, options)) {}
+IsometricModel::~IsometricModel() = default;
+
+const PaperState& IsometricModel::update(const ModelInput& input) {
+  return impl_->update(input);
+}
+const PaperState& IsometricModel::state() const {
+  return impl_->state;
+}
+void IsometricModel::reset() {
+  impl_->reset();
+}
+const IsometricOptions& IsometricModel::options() const {
+  return impl_->options;
+}
+const IsometricSolveStats& IsometricModel::last_solve() const {
+  return impl_->stats;
+}
+
+}  // namespace papertrack::models

@@ -1,0 +1,102 @@
+#include "isometric_problem.hpp"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+
+namespace papertrack::models::detail {
+
+Stencil stencil_at(const IsoMesh& mesh, const Eigen::Vector2d& paper_mm) {
+  const double u = std::clamp(paper_mm.x() / mesh.width_mm, 0.0, 1.0) * (mesh.cols - 1);
+  const double v = std::clamp(paper_mm.y() / mesh.height_mm, 0.0, 1.0) * (mesh.rows - 1);
+  const int c = std::min(static_cast<int>(u), mesh.cols - 2);
+  const int r = std::min(static_cast<int>(v), mesh.rows - 2);
+  const double fu = u - c, fv = v - r;
+  Stencil s;
+  s.node = {mesh.index(c, r), mesh.index(c + 1, r), mesh.index(c, r + 1), mesh.index(c + 1, r + 1)};
+  s.weight = {(1 - fu) * (1 - fv), fu * (1 - fv), (1 - fu) * fv, fu * fv};
+  return s;
+}
+
+RayTerm make_ray_term(const Stencil& at, const Eigen::Vector3d& origin_m,
+                      const Eigen::Vector3d& direction, double focal_px) {
+  RayTerm t;
+  t.at = at;
+  t.origin_m = origin_m;
+  t.direction = direction;
+  const Eigen::Vector3d helper =
+      std::abs(direction.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+  t.u1 = helper.cross(direction).normalized();
+  t.u2 = direction.cross(t.u1);
+  t.focal_px = focal_px;
+  return t;
+}
+
+void add_regularisers(IsoProblem& problem, double bending_weight) {
+  const IsoMesh& m = problem.mesh;
+  const double hx = m.hx_m(), hy = m.hy_m(), diag = std::hypot(hx, hy);
+  problem.edges.clear();
+  problem.smoothness.clear();
+  for (int r = 0; r < m.rows; ++r) {
+    for (int c = 0; c < m.cols; ++c) {
+      if (c + 1 < m.cols) problem.edges.push_back({m.index(c, r), m.index(c + 1, r), hx});
+      if (r + 1 < m.rows) problem.edges.push_back({m.index(c, r), m.index(c, r + 1), hy});
+      if (c + 1 < m.cols && r + 1 < m.rows) {
+        // Both diagonals: shear is as stiff both ways, so a fold is not biased to one diagonal.
+        problem.edges.push_back({m.index(c, r), m.index(c + 1, r + 1), diag});
+        problem.edges.push_back({m.index(c + 1, r), m.index(c, r + 1), diag});
+      }
+    }
+  }
+  // Thin-plate energy x_uu^2 + 2 x_uv^2 + x_vv^2 by finite differences.
+  const double kxx = bending_weight / (hx * hx), kyy = bending_weight / (hy * hy);
+  const double kxy = bending_weight * std::sqrt(2.0) / (hx * hy);
+  for (int r = 0; r < m.rows; ++r) {
+    for (int c = 0; c < m.cols; ++c) {
+      if (c >= 1 && c + 1 < m.cols) {
+        problem.smoothness.push_back(
+            {{m.index(c - 1, r), m.index(c, r), m.index(c + 1, r), 0}, {kxx, -2 * kxx, kxx, 0}, 3});
+      }
+      if (r >= 1 && r + 1 < m.rows) {
+        problem.smoothness.push_back(
+            {{m.index(c, r - 1), m.index(c, r), m.index(c, r + 1), 0}, {kyy, -2 * kyy, kyy, 0}, 3});
+      }
+      if (c + 1 < m.cols && r + 1 < m.rows) {
+        problem.smoothness.push_back(
+            {{m.index(c, r), m.index(c + 1, r), m.index(c, r + 1), m.index(c + 1, r + 1)},
+             {kxy, -kxy, -kxy, kxy},
+             4});
+      }
+    }
+  }
+}
+
+double total_cost(const IsoProblem& p, const std::vector<Eigen::Vector3d>& x) {
+  double cost = 0.0;
+  for (const RayTerm& t : p.rays) {
+    const Eigen::Vector3d v = point_of(t.at, x) - t.origin_m;
+    const double s = t.direction.dot(v);
+    if (!(s > kMinRayDepthM)) continue;
+    const double r1 = t.focal_px * t.u1.dot(v) / s, r2 = t.focal_px * t.u2.dot(v) / s;
+    cost += huber_rho(r1 * r1 + r2 * r2, p.huber);
+  }
+  for (const PointTerm& t : p.points) {
+    cost += huber_rho((p.point_weight * (point_of(t.at, x) - t.target_m)).squaredNorm(), p.huber);
+  }
+  for (const EdgeTerm& e : p.edges) {
+    const double r = p.stretch_weight * ((x[e.a] - x[e.b]).norm() - e.length_m);
+    cost += r * r;
+  }
+  for (const LinearTerm& t : p.smoothness) {
+    Eigen::Vector3d r = Eigen::Vector3d::Zero();
+    for (int k = 0; k < t.count; ++k)
+      r += t.coefficient[k] * x[t.node[k]];
+    cost += r.squaredNorm();
+  }
+  if (p.prior_weight > 0 && p.prior_m.size() == x.size()) {
+    for (std::size_t i = 0; i < x.size(); ++i)
+      cost += p.prior_weight * p.prior_weight * (x[i] - p.prior_m[i]).squaredNorm();
+  }
+  return 0.5 * cost;
+}
+
+}  // namespace papertrack::models::detail
