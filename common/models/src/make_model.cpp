@@ -1,0 +1,27 @@
+#include "papertrack/models/make_model.hpp"
+
+#include <stdexcept>
+
+namespace papertrack::models {
+
+std::unique_ptr<PaperModel> make_model(ModelKind kind, const markers::SheetLayout& layout,
+                                       const ModelOptions& options) {
+  switch (kind) {
+    case ModelKind::kSoftMax:
+      return std::make_unique<SoftMaxModel>(layout, options.softmax);
+    case ModelKind::kPhysics:
+      return std::make_unique<PhysicsModel>(layout, options.physics);
+    case ModelKind::kIsometric:
+      return std::make_unique<IsometricModel>(layout, options.isometric);
+  }
+  throw std::invalid_argument("unknown model kind");
+}
+
+std::optional<ModelKind> model_kind_from_name(std::string_view name) {
+  for (const ModelKind kind : {ModelKind::kSoftMax, ModelKind::kPhysics, ModelKind::kIsometric}) {
+    if (name == to_string(kind)) return kind;
+  }
+  return std::nullopt;
+}
+
+}  // namespace papertrack::models

@@ -1,0 +1,165 @@
+#include "papertrack/tracking/tracker.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+
+namespace papertrack::tracking {
+namespace {
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
+}  // namespace
+
+struct PaperTracker::Impl {
+  markers::SheetLayout layout;
+  TrackerOptions options;
+  estimation::PoseEstimator estimator;
+  estimation::LatestObservations latest;
+  std::unique_ptr<models::PaperModel> model;
+
+  std::vector<estimation::MarkerObservation> cleaned;
+  std::span<const estimation::MarkerPose> poses;
+  std::vector<models::DotRay> rays;
+  DeliveryStats stats;
+  TrackerTiming timing;
+
+  Impl(std::vector<geometry::PinholeCamera> cameras, const markers::SheetLayout& l,
+       const TrackerOptions& o)
+      : layout(l),
+        options(o),
+        estimator(std::move(cameras), o.estimator),
+        latest(estimator.cameras().size(), o.max_data_age_s),
+        model(models::make_model(o.model, l, o.model_options)) {}
+
+  /// The delivery with what the layout does not know removed and paper positions from the layout.
+  void clean(std::span<const estimation::MarkerObservation> markers) {
+    cleaned.clear();
+    for (const auto& obs : markers) {
+      const markers::PlacedMarker* placed = layout.find(obs.marker_id);
+      if (placed == nullptr) {
+        ++stats.markers_dropped;
+        continue;
+      }
+      estimation::MarkerObservation out;
+      out.marker_id = obs.marker_id;
+      out.center_paper_mm = {placed->center_mm.x, placed->center_mm.y};
+      for (const auto& dot : obs.dots) {
+        const markers::PlacedDot* pd = nullptr;
+        for (const auto& d : placed->dots)
+          if (d.bar == dot.bar && d.index == dot.index) pd = &d;
+        if (pd == nullptr || !dot.pixel_px.allFinite()) {
+          ++stats.dots_dropped;
+          continue;
+        }
+        out.dots.push_back({dot.bar, dot.index, {pd->center_mm.x, pd->center_mm.y}, dot.pixel_px});
+      }
+      if (out.dots.empty()) {
+        ++stats.markers_dropped;
+        continue;
+      }
+      cleaned.push_back(std::move(out));
+    }
+  }
+
+  void make_rays(std::span<const estimation::MarkerObservation> fresh) {
+    rays.clear();
+    const auto& cameras = estimator.cameras();
+    for (const auto& obs : fresh) {
+      if (obs.camera_index >= cameras.size()) continue;
+      const geometry::PinholeCamera& camera = cameras[obs.camera_index];
+      const double focal_px = 0.5 * (camera.intrinsics().fx + camera.intrinsics().fy);
+      for (const auto& dot : obs.dots) {
+        const geometry::Ray3 ray = camera.back_project(dot.pixel_px);
+        if (!ray.origin.allFinite() || !ray.direction.allFinite()) continue;
+        rays.push_back(models::DotRay{.marker_id = obs.marker_id,
+                                      .bar = dot.bar,
+                                      .index = dot.index,
+                                      .paper_mm = dot.paper_mm,
+                                      .camera_index = obs.camera_index,
+                                      .origin_m = ray.origin,
+                                      .direction = ray.direction,
+                                      .focal_px = focal_px});
+      }
+    }
+  }
+};
+
+PaperTracker::PaperTracker(std::vector<geometry::PinholeCamera> cameras,
+                           const markers::SheetLayout& layout, const TrackerOptions& options)
+    : impl_(std::make_unique<Impl>(std::move(cameras), layout, options)) {}
+
+PaperTracker::~PaperTracker() = default;
+PaperTracker::PaperTracker(PaperTracker&&) noexcept = default;
+PaperTracker& PaperTracker::operator=(PaperTracker&&) noexcept = default;
+
+const models::PaperState& PaperTracker::deliver(
+    std::size_t camera_index, double capture_time_s,
+    std::span<const estimation::MarkerObservation> markers) {
+  Impl& m = *impl_;
+  const auto start = Clock::now();
+  m.stats = DeliveryStats{};
+  m.timing = TrackerTiming{};
+  m.poses = {};
+  m.rays.clear();
+
+  m.clean(markers);
+  m.stats.accepted = m.latest.update(camera_index, capture_time_s, m.cleaned);
+  models::ModelInput input;
+  if (m.stats.accepted) {
+    const std::span<const estimation::MarkerObservation> fresh = m.latest.fresh();
+    for (std::size_t c = 0; c < m.latest.camera_count(); ++c)
+      m.stats.fresh_cameras += m.latest.is_fresh(c) ? 1 : 0;
+    m.poses = m.estimator.estimate(fresh);
+    m.make_rays(fresh);
+    input.time_s = m.latest.newest_time_s().value_or(capture_time_s);
+    input.poses = m.poses;
+    input.rays = m.rays;
+  } else {
+    // Nothing usable: the model keeps its state and says so.
+    input.time_s = m.model->state().data_time_s;
+  }
+  m.stats.poses = static_cast<int>(m.poses.size());
+  m.stats.rays = static_cast<int>(m.rays.size());
+  const auto model_start = Clock::now();
+  m.timing.estimation_s = std::chrono::duration<double>(model_start - start).count();
+  const models::PaperState& state = m.model->update(input);
+  m.timing.model_s = seconds_since(model_start);
+  m.timing.total_s = seconds_since(start);
+  return state;
+}
+
+const models::PaperState& PaperTracker::state() const {
+  return impl_->model->state();
+}
+std::span<const estimation::MarkerPose> PaperTracker::last_poses() const {
+  return impl_->poses;
+}
+std::span<const models::DotRay> PaperTracker::last_rays() const {
+  return impl_->rays;
+}
+const DeliveryStats& PaperTracker::last_stats() const {
+  return impl_->stats;
+}
+const TrackerTiming& PaperTracker::last_timing() const {
+  return impl_->timing;
+}
+models::ModelKind PaperTracker::model_kind() const {
+  return impl_->model->kind();
+}
+const std::vector<geometry::PinholeCamera>& PaperTracker::cameras() const {
+  return impl_->estimator.cameras();
+}
+const markers::SheetLayout& PaperTracker::layout() const {
+  return impl_->layout;
+}
+
+void PaperTracker::reset() {
+  impl_->latest.clear();
+  impl_->model->reset();
+  impl_->poses = {};
+  impl_->rays.clear();
+}
+
+}  // namespace papertrack::tracking
