@@ -27,6 +27,7 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(nlohmann_json 3 REQUIRED)
 
+add_subdirectory(idl)
 add_subdirectory(common)
 add_subdirectory(services)
 

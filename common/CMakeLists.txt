@@ -8,6 +8,7 @@ add_subdirectory(camera)
 add_subdirectory(sim)
 add_subdirectory(estimation)
 add_subdirectory(models)
+add_subdirectory(dds)
 add_subdirectory(tracking)
 add_subdirectory(evaluation)
 
@@ -15,4 +16,4 @@ add_subdirectory(evaluation)
 add_library(papertrack_all INTERFACE)
 target_link_libraries(papertrack_all INTERFACE papertrack::cli papertrack::process papertrack::markers papertrack::geometry papertrack::vision
   papertrack::camera papertrack::sim papertrack::estimation papertrack::estimation_vision
-  papertrack::models papertrack::tracking papertrack::evaluation)
+  papertrack::models papertrack::tracking papertrack::evaluation papertrack::dds)

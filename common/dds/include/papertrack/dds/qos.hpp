@@ -1,0 +1,66 @@
+#pragma once
+// QoS as a value type, and the named profiles of the system (docs/dds.md, "QoS").
+//
+// A Reader and a Writer of one topic should use the same profile: a reliable reader does not
+// match a best-effort writer, and a transient-local reader needs a transient-local writer.
+
+#include <dds/dds.h>
+
+#include <chrono>
+#include <string>
+#include <vector>
+
+namespace papertrack::dds {
+
+class Qos {
+ public:
+  Qos();  // Cyclone's defaults (nothing set)
+  ~Qos();
+  Qos(const Qos& other);
+  Qos& operator=(const Qos& other);
+  Qos(Qos&& other) noexcept;
+  Qos& operator=(Qos&& other) noexcept;
+
+  Qos& reliable(std::chrono::milliseconds max_blocking = std::chrono::milliseconds(100));
+  Qos& best_effort();
+  Qos& volatile_durability();
+  Qos& transient_local();
+  Qos& keep_last(int depth);
+  Qos& keep_all();
+  /// Partitions (on a Publisher or Subscriber only: Cyclone ignores them on readers/writers).
+  Qos& partitions(const std::vector<std::string>& names);
+  /// A property (e.g. on a participant, shown by the monitor).
+  Qos& property(const std::string& name, const std::string& value);
+  Qos& entity_name(const std::string& name);
+
+  bool is_reliable() const;
+  bool is_transient_local() const;
+  /// History depth; 0 for keep-all.
+  int history_depth() const;
+
+  const dds_qos_t* get() const { return qos_; }
+
+ private:
+  dds_qos_t* qos_;
+};
+
+namespace qos {
+
+/// The Active Memory nodes (Paper3D, CameraInfo, TaskState): reliable, transient-local,
+/// keep-last 1. The writer keeps the latest sample of each instance and hands it to every reader
+/// that joins later, at once.
+Qos memory_state();
+
+/// Streams of fresh data (Paper2D, WorldState, RobotState): reliable, volatile, keep-last 1 per
+/// instance. Reliable so that a lost fragment of a multi-fragment sample is repaired instead of
+/// losing the whole sample; keep-last 1 so that the writer never blocks on a slow reader (the
+/// newest sample replaces an unacknowledged one) and a reader only ever sees the freshest frame
+/// of each camera. A best-effort reader (the monitor's choice for hz) still matches it.
+Qos stream();
+
+/// Commands (RobotCommand): reliable, volatile, keep-last 8, so that a burst of commands is not
+/// collapsed before the driver takes it.
+Qos command();
+
+}  // namespace qos
+}  // namespace papertrack::dds

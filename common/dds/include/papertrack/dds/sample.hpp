@@ -1,0 +1,104 @@
+#pragma once
+// Generated IDL structs as owned C++ values, and their bounded sequences and strings.
+//
+// Cyclone's generated C structs own their sequence buffers through dds_alloc; Owned<T> frees them
+// (dds_sample_free) when it goes, so a sample built for writing or copied out of a reader leaks
+// nothing. Move-only: a deep copy would need the type's descriptor walk, which no caller needs.
+
+#include <dds/dds.h>
+
+#include <cstdint>
+#include <cstring>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <utility>
+
+namespace papertrack::dds {
+
+/// Maps a generated struct to its topic: specialised for every papertrack type in topics.hpp.
+///   static const dds_topic_descriptor_t& descriptor();
+///   static constexpr const char* kTopicName;
+///   static Qos qos();     // the profile its writers and readers use
+template <class T>
+struct TopicTraits;
+
+template <class T>
+class Owned {
+ public:
+  Owned() { std::memset(&value_, 0, sizeof value_); }
+  ~Owned() { release(); }
+  Owned(Owned&& other) noexcept {
+    std::memcpy(&value_, &other.value_, sizeof value_);
+    std::memset(&other.value_, 0, sizeof value_);
+  }
+  Owned& operator=(Owned&& other) noexcept {
+    if (this != &other) {
+      release();
+      std::memcpy(&value_, &other.value_, sizeof value_);
+      std::memset(&other.value_, 0, sizeof value_);
+    }
+    return *this;
+  }
+  Owned(const Owned&) = delete;
+  Owned& operator=(const Owned&) = delete;
+
+  T& operator*() { return value_; }
+  const T& operator*() const { return value_; }
+  T* operator->() { return &value_; }
+  const T* operator->() const { return &value_; }
+  T* get() { return &value_; }
+  const T* get() const { return &value_; }
+
+ private:
+  void release() {
+    dds_sample_free(&value_, &TopicTraits<T>::descriptor(), DDS_FREE_CONTENTS);
+    std::memset(&value_, 0, sizeof value_);
+  }
+  T value_;
+};
+
+/// The elements of a generated sequence.
+template <class Seq>
+auto elements(const Seq& seq) {
+  using E = std::remove_pointer_t<decltype(seq._buffer)>;
+  return std::span<const E>(seq._buffer, seq._buffer ? seq._length : 0);
+}
+template <class Seq>
+auto elements(Seq& seq) {
+  using E = std::remove_pointer_t<decltype(seq._buffer)>;
+  return std::span<E>(seq._buffer, seq._buffer ? seq._length : 0);
+}
+
+/// Gives a sequence `length` zeroed elements, owned by it (freed by Owned<T>). Frees what it
+/// held. Throws std::length_error beyond `bound` (the IDL's bound).
+template <class Seq>
+auto resize(Seq& seq, std::size_t length, std::size_t bound) {
+  using E = std::remove_pointer_t<decltype(seq._buffer)>;
+  if (length > bound)
+    throw std::length_error("sequence of " + std::to_string(length) +
+                            " elements exceeds its bound " + std::to_string(bound));
+  if (seq._release && seq._buffer) dds_free(seq._buffer);
+  seq._buffer = length ? static_cast<E*>(dds_alloc(length * sizeof(E))) : nullptr;
+  seq._length = seq._maximum = static_cast<std::uint32_t>(length);
+  seq._release = true;
+  return std::span<E>(seq._buffer, length);
+}
+
+/// Copies text into a bounded string (char[N + 1]); throws std::length_error when it is too long.
+template <std::size_t N>
+void assign(char (&field)[N], std::string_view text) {
+  if (text.size() >= N)
+    throw std::length_error("\"" + std::string(text) + "\" is longer than " +
+                            std::to_string(N - 1) + " characters");
+  std::memcpy(field, text.data(), text.size());
+  std::memset(field + text.size(), 0, N - text.size());
+}
+/// A bounded string's text (up to its terminator, or its whole length if a sender left none).
+template <std::size_t N>
+std::string_view text(const char (&field)[N]) {
+  return std::string_view(field, ::strnlen(field, N));
+}
+
+}  // namespace papertrack::dds

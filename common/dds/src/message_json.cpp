@@ -1,0 +1,186 @@
+#include "papertrack/dds/message_json.hpp"
+
+#include "papertrack/dds/sample.hpp"
+
+namespace papertrack::dds {
+namespace {
+
+using nlohmann::json;
+
+json j(const papertrack_msg_Vec2& v) {
+  return json::array({v.x, v.y});
+}
+json j(const papertrack_msg_Vec3& v) {
+  return json::array({v.x, v.y, v.z});
+}
+json j(const papertrack_msg_Vec3f& v) {
+  return json::array({v.x, v.y, v.z});
+}
+json j(const papertrack_msg_Pose& p) {
+  return {{"rotation", std::vector<double>(p.rotation, p.rotation + 9)},
+          {"translation_m", std::vector<double>(p.translation_m, p.translation_m + 3)}};
+}
+const char* face(papertrack_msg_Face f) {
+  return f == papertrack_msg_FACE_BACK ? "back" : "front";
+}
+const char* model(papertrack_msg_ModelKind k) {
+  switch (k) {
+    case papertrack_msg_MODEL_PHYSICS:
+      return "physics";
+    case papertrack_msg_MODEL_ISOMETRIC:
+      return "isometric";
+    default:
+      return "softmax";
+  }
+}
+json hand(const papertrack_msg_HandState& h) {
+  return {{"hand", h.hand},
+          {"world_T_hand", j(h.world_T_hand)},
+          {"gripper_width_m", h.gripper_width_m},
+          {"grasping", h.grasping}};
+}
+template <class Seq, class F>
+json array_of(const Seq& seq, F f) {
+  json a = json::array();
+  for (const auto& e : elements(seq))
+    a.push_back(f(e));
+  return a;
+}
+std::string str(std::string_view s) {
+  return std::string(s);
+}
+
+}  // namespace
+
+nlohmann::json to_json(const CameraInfoMsg& m) {
+  return {{"camera_id", str(text(m.camera_id))},
+          {"width_px", m.width_px},
+          {"height_px", m.height_px},
+          {"camera_matrix", std::vector<double>(m.camera_matrix, m.camera_matrix + 9)},
+          {"distortion", std::vector<double>(m.distortion, m.distortion + 5)},
+          {"world_T_camera", j(m.world_T_camera)},
+          {"frame_rate_hz", m.frame_rate_hz}};
+}
+
+nlohmann::json to_json(const Paper2DMsg& m) {
+  return {{"camera_id", str(text(m.camera_id))},
+          {"frame_number", m.frame_number},
+          {"capture_time_ns", m.capture_time_ns},
+          {"width_px", m.width_px},
+          {"height_px", m.height_px},
+          {"detect_duration_ms", m.detect_duration_ms},
+          {"markers", array_of(m.markers, [](const papertrack_msg_Marker2D& mk) {
+             json bars = json::array();
+             for (const auto& b : mk.bars_px)
+               bars.push_back(j(b));
+             return json{
+                 {"id", mk.id},
+                 {"face", face(mk.face)},
+                 {"quality", mk.quality},
+                 {"center_px", j(mk.center_px)},
+                 {"bars_px", bars},
+                 {"dots", array_of(mk.dots, [](const papertrack_msg_Dot2D& d) {
+                    return json{{"bar", d.bar}, {"index", d.index}, {"center_px", j(d.center_px)}};
+                  })}};
+           })}};
+}
+
+nlohmann::json to_json(const Paper3DMsg& m) {
+  return {{"model", model(m.model)},
+          {"update_number", m.update_number},
+          {"data_time_ns", m.data_time_ns},
+          {"initialised", m.initialised},
+          {"stale", m.stale},
+          {"face_up", face(m.face_up)},
+          {"world_T_sheet", j(m.world_T_sheet)},
+          {"paper_width_mm", m.paper_width_mm},
+          {"paper_height_mm", m.paper_height_mm},
+          {"markers", array_of(m.markers,
+                               [](const papertrack_msg_MarkerPose3D& mk) {
+                                 return json{{"id", mk.id},
+                                             {"seen", mk.seen},
+                                             {"world_T_marker", j(mk.world_T_marker)}};
+                               })},
+          {"grid_cols", m.grid_cols},
+          {"grid_rows", m.grid_rows},
+          {"nodes_m", array_of(m.nodes_m, [](const papertrack_msg_Vec3f& v) { return j(v); })},
+          {"normals", array_of(m.normals, [](const papertrack_msg_Vec3f& v) { return j(v); })},
+          {"residual_rms_m", m.residual_rms_m},
+          {"update_duration_s", m.update_duration_s}};
+}
+
+nlohmann::json to_json(const WorldStateMsg& m) {
+  return {
+      {"time_ns", m.time_ns},
+      {"step", m.step},
+      {"sheet_width_mm", m.sheet_width_mm},
+      {"sheet_height_mm", m.sheet_height_mm},
+      {"sheet_cols", m.sheet_cols},
+      {"sheet_rows", m.sheet_rows},
+      {"sheet",
+       array_of(
+           m.sheet,
+           [](const papertrack_msg_SheetVertex& v) {
+             return json{{"paper_mm", {v.paper_mm[0], v.paper_mm[1]}}, {"world_m", j(v.world_m)}};
+           })},
+      {"occluders", array_of(m.occluders,
+                             [](const papertrack_msg_OccluderCapsule& c) {
+                               return json{{"occluder", c.occluder},
+                                           {"a_m", j(c.a_m)},
+                                           {"b_m", j(c.b_m)},
+                                           {"radius_m", c.radius_m},
+                                           {"grey", c.grey}};
+                             })},
+      {"table_grey", m.table_grey},
+      {"robot_hands", array_of(m.robot_hands, hand)}};
+}
+
+nlohmann::json to_json(const RobotCommandMsg& m) {
+  return {{"robot_id", str(text(m.robot_id))},
+          {"sequence_number", m.sequence_number},
+          {"time_ns", m.time_ns},
+          {"hands", array_of(m.hands, [](const papertrack_msg_HandCommand& h) {
+             return json{{"hand", h.hand},
+                         {"world_T_hand_target", j(h.world_T_hand_target)},
+                         {"gripper_width_m", h.gripper_width_m},
+                         {"max_speed_m_s", h.max_speed_m_s}};
+           })}};
+}
+
+nlohmann::json to_json(const RobotStateMsg& m) {
+  return {{"robot_id", str(text(m.robot_id))},
+          {"time_ns", m.time_ns},
+          {"last_command_sequence", m.last_command_sequence},
+          {"moving", m.moving},
+          {"hands", array_of(m.hands, hand)}};
+}
+
+nlohmann::json to_json(const TaskStateMsg& m) {
+  return {{"task_id", str(text(m.task_id))}, {"time_ns", m.time_ns},
+          {"state", str(text(m.state))},     {"path", str(text(m.path))},
+          {"transitions", m.transitions},    {"detail", str(text(m.detail))}};
+}
+
+std::string key_of(const CameraInfoMsg& m) {
+  return str(text(m.camera_id));
+}
+std::string key_of(const Paper2DMsg& m) {
+  return str(text(m.camera_id));
+}
+std::string key_of(const Paper3DMsg&) {
+  return {};
+}
+std::string key_of(const WorldStateMsg&) {
+  return {};
+}
+std::string key_of(const RobotCommandMsg& m) {
+  return str(text(m.robot_id));
+}
+std::string key_of(const RobotStateMsg& m) {
+  return str(text(m.robot_id));
+}
+std::string key_of(const TaskStateMsg& m) {
+  return str(text(m.task_id));
+}
+
+}  // namespace papertrack::dds

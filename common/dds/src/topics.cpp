@@ -1,0 +1,18 @@
+#include "papertrack/dds/topics.hpp"
+
+namespace papertrack::dds {
+
+std::vector<TopicDescription> standard_topics() {
+  auto type = [](const dds_topic_descriptor_t& d) { return std::string_view(d.m_typename); };
+  return {
+      {"CameraInfo", type(papertrack_msg_CameraInfo_desc), "memory_state"},
+      {"Paper2D", type(papertrack_msg_Paper2D_desc), "stream"},
+      {"Paper3D", type(papertrack_msg_Paper3D_desc), "memory_state"},
+      {"WorldState", type(papertrack_msg_WorldState_desc), "stream"},
+      {"RobotCommand", type(papertrack_msg_RobotCommand_desc), "command"},
+      {"RobotState", type(papertrack_msg_RobotState_desc), "stream"},
+      {"TaskState", type(papertrack_msg_TaskState_desc), "memory_state"},
+  };
+}
+
+}  // namespace papertrack::dds

@@ -1,0 +1,103 @@
+#include "papertrack/dds/validate.hpp"
+
+#include <bitset>
+#include <cmath>
+
+#include "papertrack/dds/sample.hpp"
+
+namespace papertrack::dds {
+
+std::string_view to_string(DropReason reason) {
+  switch (reason) {
+    case DropReason::kUnknownCamera:
+      return "unknown_camera";
+    case DropReason::kBadImageSize:
+      return "bad_image_size";
+    case DropReason::kNonFinite:
+      return "non_finite";
+    case DropReason::kUnknownMarker:
+      return "unknown_marker";
+    case DropReason::kDuplicateMarker:
+      return "duplicate_marker";
+    case DropReason::kTooManyDots:
+      return "too_many_dots";
+    case DropReason::kBadDot:
+      return "bad_dot";
+    case DropReason::kOutsideImage:
+      return "outside_image";
+    case DropReason::kCount:
+      break;
+  }
+  return "?";
+}
+
+std::uint64_t DropCounter::total() const {
+  std::uint64_t t = 0;
+  for (auto c : counts_)
+    t += c;
+  return t;
+}
+
+std::string DropCounter::summary() const {
+  std::string s;
+  for (std::size_t i = 0; i < counts_.size(); ++i) {
+    if (!counts_[i]) continue;
+    if (!s.empty()) s += ' ';
+    s += std::string(to_string(static_cast<DropReason>(i))) + "=" + std::to_string(counts_[i]);
+  }
+  return s.empty() ? "none" : s;
+}
+
+Paper2DValidator::Paper2DValidator(markers::SheetLayout layout, std::set<std::string> known_cameras)
+    : layout_(std::move(layout)), known_cameras_(known_cameras.begin(), known_cameras.end()) {}
+
+std::optional<DropReason> Paper2DValidator::check(const Paper2DMsg& m) const {
+  if (!known_cameras_.empty() && !known_cameras_.contains(text(m.camera_id)))
+    return DropReason::kUnknownCamera;
+  if (m.width_px == 0 || m.height_px == 0) return DropReason::kBadImageSize;
+  const double x_max = m.width_px - 0.5 + kImageMarginPx,
+               y_max = m.height_px - 0.5 + kImageMarginPx;
+  const double lo = -0.5 - kImageMarginPx;
+  auto finite = [](const papertrack_msg_Vec2& p) {
+    return std::isfinite(p.x) && std::isfinite(p.y);
+  };
+  auto inside = [&](const papertrack_msg_Vec2& p) {
+    return p.x >= lo && p.y >= lo && p.x <= x_max && p.y <= y_max;
+  };
+  std::bitset<1296> seen;
+  // Non-finite values are checked first over the whole sample: they are the most dangerous.
+  for (const auto& mk : elements(m.markers)) {
+    if (!std::isfinite(mk.quality) || !finite(mk.center_px)) return DropReason::kNonFinite;
+    for (const auto& b : mk.bars_px)
+      if (!finite(b)) return DropReason::kNonFinite;
+    for (const auto& d : elements(mk.dots))
+      if (!finite(d.center_px)) return DropReason::kNonFinite;
+  }
+  for (const auto& mk : elements(m.markers)) {
+    const markers::PlacedMarker* placed = layout_.find(mk.id);
+    if (!placed) return DropReason::kUnknownMarker;
+    if (seen[mk.id]) return DropReason::kDuplicateMarker;
+    seen[mk.id] = true;
+    const auto dots = elements(mk.dots);
+    if (static_cast<int>(dots.size()) > placed->code.total_dots()) return DropReason::kTooManyDots;
+    if (!inside(mk.center_px)) return DropReason::kOutsideImage;
+    std::bitset<markers::kBarCount * markers::kMaxDotsPerBar> identities;
+    for (const auto& d : dots) {
+      if (d.bar >= markers::kBarCount || d.index >= placed->code.counts[d.bar])
+        return DropReason::kBadDot;
+      const std::size_t key = d.bar * std::size_t{markers::kMaxDotsPerBar} + d.index;
+      if (identities[key]) return DropReason::kBadDot;
+      identities[key] = true;
+      if (!inside(d.center_px)) return DropReason::kOutsideImage;
+    }
+  }
+  return std::nullopt;
+}
+
+bool Paper2DValidator::accept(const Paper2DMsg& m, DropCounter& counter) const {
+  const auto reason = check(m);
+  if (reason) counter.add(*reason);
+  return !reason;
+}
+
+}  // namespace papertrack::dds

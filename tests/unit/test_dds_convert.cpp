@@ -1,0 +1,298 @@
+// Conversions between generated structs and library types, validation of received Paper2D,
+// and JSON of messages. No DDS traffic (ids 130-139 reserved, unused).
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "papertrack/dds/convert.hpp"
+#include "papertrack/dds/message_json.hpp"
+#include "papertrack/dds/validate.hpp"
+
+namespace papertrack::dds {
+namespace {
+
+// A detection of a layout marker with all its dots, at made-up pixels inside a 1280x960 image.
+vision::DetectedMarker detection_of(const markers::PlacedMarker& p, double quality = 0.9) {
+  vision::DetectedMarker d;
+  d.id = p.id;
+  d.code = p.code;
+  d.quality = quality;
+  d.center_px = {p.center_mm.x * 4, p.center_mm.y * 3};
+  for (int b = 0; b < markers::kBarCount; ++b)
+    d.bars_px[b] = {d.center_px.x, d.center_px.y + b};
+  for (const auto& dot : p.dots) {
+    d.dot_storage[d.dot_count++] = {dot.bar, dot.index, {dot.center_mm.x * 4, dot.center_mm.y * 3}};
+  }
+  return d;
+}
+
+const markers::SheetLayout& layout() {
+  static const auto l = markers::SheetLayout::make({});
+  return l;
+}
+
+Owned<Paper2DMsg> frame_of(std::span<const vision::DetectedMarker> ms) {
+  return to_paper2d({"cam0", 1, 1000, 1280, 960, 2.0}, ms);
+}
+
+TEST(DdsConvert, CameraInfoRoundTrip) {
+  geometry::CameraIntrinsics in;
+  in.fx = 1000;
+  in.fy = 1001;
+  in.cx = 639.5;
+  in.cy = 479.5;
+  in.skew = 0.5;
+  in.width_px = 1280;
+  in.height_px = 960;
+  in.distortion = {-0.2, 0.05, 0.001, -0.002, 0.01};
+  const geometry::PinholeCamera cam("cam4", in,
+                                    geometry::look_at({0.5, -0.3, 1.2}, {0, 0, 0}, {0, 1, 0}), 30);
+  const auto msg = to_camera_info(cam);
+  const auto back = to_camera(*msg);
+  EXPECT_EQ(back.id(), "cam4");
+  EXPECT_EQ(back.intrinsics().camera_matrix(), cam.intrinsics().camera_matrix());
+  EXPECT_EQ(back.intrinsics().distortion.p2, -0.002);
+  EXPECT_EQ(back.intrinsics().distortion.k3, 0.01);
+  EXPECT_EQ(back.width_px(), 1280);
+  EXPECT_TRUE(back.world_T_camera().isApprox(cam.world_T_camera(), 1e-15));
+  // A calibration the camera model refuses is an exception, not a camera.
+  auto bad = to_camera_info(cam);
+  bad->camera_matrix[0] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(to_camera(*bad), std::invalid_argument);
+}
+
+TEST(DdsConvert, Paper2DRoundTripOfAWholeSheet) {
+  std::vector<vision::DetectedMarker> ms;
+  for (const auto& p : layout().markers())
+    ms.push_back(detection_of(p));
+  ms[3].face = markers::Face::kBack;
+  const auto msg = frame_of(ms);
+  const auto h = header_of(*msg);
+  EXPECT_EQ(h.camera_id, "cam0");
+  EXPECT_EQ(h.width_px, 1280);
+  EXPECT_EQ(h.detect_duration_ms, 2.0);
+  const auto back = to_detected_markers(*msg);
+  ASSERT_EQ(back.size(), ms.size());
+  for (std::size_t i = 0; i < ms.size(); ++i) {
+    EXPECT_EQ(back[i].id, ms[i].id);
+    EXPECT_EQ(back[i].code, ms[i].code);
+    EXPECT_EQ(back[i].face, ms[i].face);
+    EXPECT_EQ(back[i].center_px.x, ms[i].center_px.x);
+    EXPECT_EQ(back[i].bars_px[2].y, ms[i].bars_px[2].y);
+    ASSERT_EQ(back[i].dot_count, ms[i].dot_count);
+    for (int j = 0; j < ms[i].dot_count; ++j) {
+      EXPECT_EQ(back[i].dot_storage[j].bar, ms[i].dot_storage[j].bar);
+      EXPECT_EQ(back[i].dot_storage[j].index, ms[i].dot_storage[j].index);
+      EXPECT_EQ(back[i].dot_storage[j].center_px.y, ms[i].dot_storage[j].center_px.y);
+    }
+  }
+  Paper2DValidator validator(layout(), {"cam0"});
+  EXPECT_EQ(validator.check(*msg), std::nullopt);
+}
+
+TEST(DdsConvert, Paper2DKeepsTheBestMarkersWithinItsBound) {
+  std::vector<vision::DetectedMarker> ms;
+  for (std::size_t i = 0; i < kMaxMarkers + 6; ++i) {
+    auto d = detection_of(layout().markers()[i % layout().markers().size()]);
+    d.quality = (i % 10 == 0) ? 0.01 : 0.5;  // 7 poor ones, of which 6 must go
+    ms.push_back(d);
+  }
+  const auto msg = frame_of(ms);
+  const auto kept = elements(msg->markers);
+  ASSERT_EQ(kept.size(), kMaxMarkers);
+  int poor = 0;
+  for (const auto& m : kept)
+    poor += m.quality < 0.1f;
+  EXPECT_EQ(poor, 1);
+  EXPECT_THROW(to_paper2d({std::string(64, 'c'), 0, 0, 1, 1, 0}, {}), std::length_error);
+}
+
+TEST(DdsConvert, PaperStateRoundTrip) {
+  models::PaperState s;
+  s.kind = models::ModelKind::kIsometric;
+  s.initialised = true;
+  s.stale = false;
+  s.face_up = markers::Face::kBack;
+  s.updates = 77;
+  s.data_time_s = 1700000000.123456;
+  s.residual_rms_m = 0.0012;
+  s.update_duration_s = 0.004;
+  s.world_T_sheet = Eigen::Translation3d(0.1, 0.2, 0.0) *
+                    Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 3).normalized());
+  auto& g = s.surface;
+  g.cols = 21;
+  g.rows = 25;
+  for (int r = 0; r < g.rows; ++r)
+    for (int c = 0; c < g.cols; ++c) {
+      g.paper_mm.emplace_back(c * 210.0 / 20, r * 297.0 / 24);
+      g.nodes_m.emplace_back(c * 0.0105, r * 0.012375, 0.001 * std::sin(c + r));
+      g.normals.push_back(Eigen::Vector3d(0.1, 0.0, 1.0).normalized());
+    }
+  for (const auto& p : layout().markers())
+    s.markers.push_back(
+        {p.id, p.id % 2 == 0, Eigen::Isometry3d(Eigen::Translation3d(p.center_mm.x / 1e3, 0, 0))});
+  const auto msg = to_paper3d(s);
+  const auto back = to_paper_state(*msg);
+  EXPECT_EQ(back.kind, s.kind);
+  EXPECT_TRUE(back.initialised);
+  EXPECT_FALSE(back.stale);
+  EXPECT_EQ(back.face_up, markers::Face::kBack);
+  EXPECT_EQ(back.updates, 77u);
+  EXPECT_NEAR(back.data_time_s, s.data_time_s, 1e-6);
+  EXPECT_TRUE(back.world_T_sheet.isApprox(s.world_T_sheet, 1e-15));
+  ASSERT_EQ(back.surface.cols, 21);
+  ASSERT_EQ(back.surface.nodes_m.size(), g.nodes_m.size());
+  for (std::size_t i = 0; i < g.nodes_m.size(); ++i) {
+    EXPECT_LT((back.surface.nodes_m[i] - g.nodes_m[i]).norm(), 1e-7);  // float on the wire
+    EXPECT_LT((back.surface.paper_mm[i] - g.paper_mm[i]).norm(), 1e-9);
+    EXPECT_LT((back.surface.normals[i] - g.normals[i]).norm(), 1e-7);
+  }
+  ASSERT_EQ(back.markers.size(), s.markers.size());
+  EXPECT_EQ(back.markers[1].seen, s.markers[1].seen);
+  EXPECT_EQ(back.markers[4].id, s.markers[4].id);
+  EXPECT_EQ(back.residual_rms_m, 0.0012);
+  // A grid whose node count is not cols x rows is refused.
+  g.nodes_m.pop_back();
+  EXPECT_THROW(to_paper3d(s), std::invalid_argument);
+}
+
+TEST(DdsConvert, MalformedPaper3DGivesNoGrid) {
+  Owned<Paper3DMsg> m;
+  m->grid_cols = 10;
+  m->grid_rows = 10;
+  resize(m->nodes_m, 50, kMaxNodes);  // fewer than 100
+  resize(m->normals, 50, kMaxNodes);
+  const auto s = to_paper_state(*m);
+  EXPECT_EQ(s.surface.cols, 0);
+  EXPECT_TRUE(s.surface.nodes_m.empty());
+}
+
+TEST(DdsConvert, ValidationDropsMalformedSamplesWithCountedReasons) {
+  Paper2DValidator validator(layout(), {"cam0", "cam1"});
+  DropCounter counter;
+  const auto good = detection_of(layout().markers()[0]);
+  auto make = [&](auto edit) {
+    auto msg = frame_of(std::span(&good, 1));
+    edit(*msg);
+    return msg;
+  };
+  auto first = [](Paper2DMsg& m) -> papertrack_msg_Marker2D& { return elements(m.markers)[0]; };
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+
+  struct Case {
+    const char* what;
+    Owned<Paper2DMsg> msg;
+    DropReason reason;
+  };
+  std::vector<Case> cases;
+  cases.push_back({"unknown camera", make([](Paper2DMsg& m) { assign(m.camera_id, "cam9"); }),
+                   DropReason::kUnknownCamera});
+  cases.push_back(
+      {"zero width", make([](Paper2DMsg& m) { m.width_px = 0; }), DropReason::kBadImageSize});
+  cases.push_back({"NaN centre", make([&](Paper2DMsg& m) { first(m).center_px.x = nan; }),
+                   DropReason::kNonFinite});
+  cases.push_back({"NaN dot",
+                   make([&](Paper2DMsg& m) { elements(first(m).dots)[0].center_px.y = nan; }),
+                   DropReason::kNonFinite});
+  cases.push_back({"inf quality", make([&](Paper2DMsg& m) {
+                     first(m).quality = std::numeric_limits<float>::infinity();
+                   }),
+                   DropReason::kNonFinite});
+  cases.push_back(
+      {"unknown id", make([&](Paper2DMsg& m) { first(m).id = 1; }), DropReason::kUnknownMarker});
+  cases.push_back({"duplicate", make([&](Paper2DMsg& m) {
+                     const auto one = first(m);
+                     auto ms = resize(m.markers, 2, kMaxMarkers);  // frees the old dots
+                     ms[0] = one;
+                     ms[0].dots = {};
+                     ms[1] = ms[0];
+                   }),
+                   DropReason::kDuplicateMarker});
+  cases.push_back({"too many dots", make([&](Paper2DMsg& m) {
+                     auto& mk = first(m);
+                     const auto old =
+                         std::vector(elements(mk.dots).begin(), elements(mk.dots).end());
+                     auto dots = resize(mk.dots, old.size() + 1, kMaxDotsPerMarker);
+                     std::copy(old.begin(), old.end(), dots.begin());
+                     dots.back() = old.front();
+                   }),
+                   DropReason::kTooManyDots});
+  cases.push_back({"bad bar", make([&](Paper2DMsg& m) { elements(first(m).dots)[0].bar = 4; }),
+                   DropReason::kBadDot});
+  cases.push_back({"index beyond the bar", make([&](Paper2DMsg& m) {
+                     auto& d = elements(first(m).dots)[0];
+                     d.index = static_cast<std::uint8_t>(layout().markers()[0].code.counts[d.bar]);
+                   }),
+                   DropReason::kBadDot});
+  cases.push_back({"dot twice", make([&](Paper2DMsg& m) {
+                     auto dots = elements(first(m).dots);
+                     dots[1].bar = dots[0].bar;
+                     dots[1].index = dots[0].index;
+                   }),
+                   DropReason::kBadDot});
+  cases.push_back({"outside", make([&](Paper2DMsg& m) { first(m).center_px.x = 5000; }),
+                   DropReason::kOutsideImage});
+
+  for (const auto& c : cases) {
+    EXPECT_EQ(validator.check(*c.msg), c.reason) << c.what;
+    EXPECT_FALSE(validator.accept(*c.msg, counter)) << c.what;
+  }
+  EXPECT_TRUE(validator.accept(*frame_of(std::span(&good, 1)), counter));
+  EXPECT_EQ(counter.total(), cases.size());
+  EXPECT_EQ(counter.count(DropReason::kNonFinite), 3u);
+  EXPECT_EQ(counter.count(DropReason::kBadDot), 3u);
+  EXPECT_EQ(counter.count(DropReason::kUnknownMarker), 1u);
+  EXPECT_NE(counter.summary().find("non_finite=3"), std::string::npos) << counter.summary();
+  EXPECT_EQ(DropCounter().summary(), "none");
+  // Without a camera list every camera is accepted.
+  EXPECT_EQ(Paper2DValidator(layout()).check(*cases[0].msg), std::nullopt);
+}
+
+TEST(DdsConvert, WorldStateRoundTrip) {
+  sim::WorldState w;
+  w.time_s = 12.25;
+  w.table_grey = 80;
+  w.sheet.cols = 3;
+  w.sheet.rows = 3;
+  for (int j = 0; j < 3; ++j)
+    for (int i = 0; i < 3; ++i)
+      w.sheet.nodes_m.emplace_back(i * 0.105, j * 0.1485, 0.01 * i * j);
+  w.hands.push_back(
+      {{{{0, 0, 0.1}, {0, 0.1, 0.1}, 0.01}, {{0, 0.1, 0.1}, {0, 0.2, 0.1}, 0.008}}, 150});
+  w.hands.push_back({{{{0.2, 0, 0.1}, {0.2, 0.1, 0.1}, 0.02}}, 120});
+  papertrack_msg_HandState hand{};
+  hand.hand = 1;
+  hand.gripper_width_m = 0.03;
+  const auto msg = to_world_state(w, 5, std::span(&hand, 1));
+  const auto verts = elements(msg->sheet);
+  ASSERT_EQ(verts.size(), 9u);
+  EXPECT_FLOAT_EQ(verts[8].paper_mm[0], 210.0f);
+  EXPECT_FLOAT_EQ(verts[8].paper_mm[1], 297.0f);
+  EXPECT_EQ(elements(msg->robot_hands)[0].gripper_width_m, 0.03);
+  const auto back = to_sim_world(*msg);
+  EXPECT_EQ(back.time_s, 12.25);
+  EXPECT_EQ(back.table_grey, 80);
+  EXPECT_EQ(back.sheet.nodes_m, w.sheet.nodes_m);
+  ASSERT_EQ(back.hands.size(), 2u);
+  EXPECT_EQ(back.hands[0].parts.size(), 2u);
+  EXPECT_EQ(back.hands[1].parts[0].radius_m, 0.02);
+  EXPECT_EQ(back.hands[1].grey, 120);
+}
+
+TEST(DdsConvert, JsonOfMessages) {
+  const auto good = detection_of(layout().markers()[2]);
+  const auto msg = frame_of(std::span(&good, 1));
+  const auto j = to_json(*msg);
+  EXPECT_EQ(j["camera_id"], "cam0");
+  EXPECT_EQ(j["markers"][0]["id"], good.id);
+  EXPECT_EQ(j["markers"][0]["dots"].size(), static_cast<std::size_t>(good.dot_count));
+  EXPECT_EQ(key_of(*msg), "cam0");
+  Owned<TaskStateMsg> t;
+  assign(t->path, "a/b");
+  EXPECT_EQ(to_json(*t)["path"], "a/b");
+}
+
+}  // namespace
+}  // namespace papertrack::dds
