@@ -10,7 +10,7 @@
 
 #include "papertrack/estimation/pose_estimator.hpp"
 #include "papertrack/models/paper_model.hpp"
-#include "support/pose_truth.hpp"
+#include "pose_truth.hpp"  // same folder: usable without tests/ on the include path
 
 namespace papertrack::testing {
 

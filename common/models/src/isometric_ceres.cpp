@@ -99,7 +99,8 @@ class EdgeCost final : public ceres::SizedCostFunction<1, 3, 3> {
 
 class LinearCost final : public ceres::CostFunction {
  public:
-  explicit LinearCost(const LinearTerm& term) : t_(term) {
+  LinearCost(const LinearTerm& term, const Eigen::Vector3d& reference)
+      : t_(term), reference_(reference) {
     set_num_residuals(3);
     for (int k = 0; k < t_.count; ++k)
       mutable_parameter_block_sizes()->push_back(3);
@@ -110,7 +111,7 @@ class LinearCost final : public ceres::CostFunction {
     for (int k = 0; k < t_.count; ++k)
       r += t_.coefficient[k] * node(parameters, k);
     Eigen::Map<Eigen::Vector3d> out(residuals);
-    out = r;
+    out = r - reference_;
     if (jacobians != nullptr) {
       for (int k = 0; k < t_.count; ++k) {
         if (jacobians[k] == nullptr) continue;
@@ -122,6 +123,7 @@ class LinearCost final : public ceres::CostFunction {
 
  private:
   LinearTerm t_;
+  Eigen::Vector3d reference_;
 };
 
 class PriorCost final : public ceres::SizedCostFunction<3, 3> {
@@ -164,11 +166,14 @@ SolveResult solve_with_ceres(const IsoProblem& p, std::vector<Eigen::Vector3d>& 
   for (const EdgeTerm& e : p.edges)
     problem.AddResidualBlock(new EdgeCost(e.length_m, p.stretch_weight), nullptr, at(e.a), at(e.b));
   std::vector<double*> blocks;
-  for (const LinearTerm& t : p.smoothness) {
+  for (std::size_t i = 0; i < p.smoothness.size(); ++i) {
+    const LinearTerm& t = p.smoothness[i];
     blocks.clear();
     for (int k = 0; k < t.count; ++k)
       blocks.push_back(at(t.node[k]));
-    problem.AddResidualBlock(new LinearCost(t), nullptr, blocks);
+    const Eigen::Vector3d reference =
+        i < p.smoothness_reference.size() ? p.smoothness_reference[i] : Eigen::Vector3d::Zero();
+    problem.AddResidualBlock(new LinearCost(t, reference), nullptr, blocks);
   }
   if (p.prior_weight > 0 && p.prior_m.size() == x.size()) {
     for (std::size_t i = 0; i < x.size(); ++i)

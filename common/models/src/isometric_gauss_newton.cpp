@@ -1,8 +1,9 @@
 // The isometric model's own solver: Gauss-Newton with iteratively reweighted Huber weights. The
 // normal equations are summed straight into a sparse matrix of fixed pattern (3x3 blocks between
 // nodes that share a term: the 8 neighbours of a node and the nodes two steps along its row and
-// column), so the ordering and symbolic factorisation of SimplicialLDLT are made once per mesh and
-// each iteration is one pass over the terms and one numeric factorisation.
+// column, three with third differences), so the ordering and symbolic factorisation of
+// SimplicialLDLT are made once per mesh and each iteration is one pass over the terms and one
+// numeric factorisation.
 
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
@@ -14,14 +15,15 @@
 namespace papertrack::models::detail {
 namespace {
 
-// Neighbour offsets (dc, dr) coupled by some term; a node's key is (dr + 2) * 5 + (dc + 2).
-constexpr int kKeys = 25;
+// Neighbour offsets (dc, dr) coupled by some term; a node's key is (dr + 3) * 7 + (dc + 3).
+constexpr int kKeys = 49;
 constexpr int key_of(int dc, int dr) {
-  return (dr + 2) * 5 + (dc + 2);
+  return (dr + 3) * 7 + (dc + 3);
 }
-bool coupled(int dc, int dr) {
-  return (std::abs(dc) <= 1 && std::abs(dr) <= 1) || (dc == 0 && std::abs(dr) == 2) ||
-         (dr == 0 && std::abs(dc) == 2);
+bool coupled(int dc, int dr, bool third_order) {
+  const int reach = third_order ? 3 : 2;
+  return (std::abs(dc) <= 1 && std::abs(dr) <= 1) || (dc == 0 && std::abs(dr) <= reach) ||
+         (dr == 0 && std::abs(dc) <= reach);
 }
 
 }  // namespace
@@ -34,7 +36,7 @@ struct GaussNewtonSolver::Impl {
   Eigen::VectorXd gradient, step;
   std::vector<Eigen::Vector3d> trial;
 
-  explicit Impl(const IsoMesh& m) : mesh(m) {
+  Impl(const IsoMesh& m, bool third_order) : mesh(m) {
     const int n = mesh.size();
     rank.assign(static_cast<std::size_t>(n) * kKeys, -1);
     std::vector<Eigen::Triplet<double>> entries;
@@ -42,10 +44,11 @@ struct GaussNewtonSolver::Impl {
     for (int b = 0; b < n; ++b) {
       const int cb = b % mesh.cols, rb = b / mesh.cols;
       below.clear();
-      for (int dr = -2; dr <= 2; ++dr) {
-        for (int dc = -2; dc <= 2; ++dc) {
+      for (int dr = -3; dr <= 3; ++dr) {
+        for (int dc = -3; dc <= 3; ++dc) {
           const int c = cb + dc, r = rb + dr;
-          if (!coupled(dc, dr) || c < 0 || r < 0 || c >= mesh.cols || r >= mesh.rows) continue;
+          if (!coupled(dc, dr, third_order) || c < 0 || r < 0 || c >= mesh.cols || r >= mesh.rows)
+            continue;
           const int a = mesh.index(c, r);
           if (a >= b) below.push_back(a);
         }
@@ -133,10 +136,9 @@ struct GaussNewtonSolver::Impl {
       add_gradient(e.a, (p.stretch_weight * r) * u);
       add_gradient(e.b, -(p.stretch_weight * r) * u);
     }
-    for (const LinearTerm& t : p.smoothness) {
-      Eigen::Vector3d r = Eigen::Vector3d::Zero();
-      for (int k = 0; k < t.count; ++k)
-        r += t.coefficient[k] * x[t.node[k]];
+    for (std::size_t term = 0; term < p.smoothness.size(); ++term) {
+      const LinearTerm& t = p.smoothness[term];
+      const Eigen::Vector3d r = smoothness_residual(p, term, x);
       cost += r.squaredNorm();
       for (int i = 0; i < t.count; ++i) {
         add_gradient(t.node[i], t.coefficient[i] * r);
@@ -167,7 +169,8 @@ struct GaussNewtonSolver::Impl {
   }
 };
 
-GaussNewtonSolver::GaussNewtonSolver(const IsoMesh& mesh) : impl_(std::make_unique<Impl>(mesh)) {}
+GaussNewtonSolver::GaussNewtonSolver(const IsoMesh& mesh, bool third_order)
+    : impl_(std::make_unique<Impl>(mesh, third_order)) {}
 GaussNewtonSolver::~GaussNewtonSolver() = default;
 
 SolveResult GaussNewtonSolver::solve(const IsoProblem& problem, std::vector<Eigen::Vector3d>& x,

@@ -35,9 +35,12 @@ void validate(const IsometricOptions& o) {
   check(positive(o.stretch_sigma_m), "stretch_sigma_m must be > 0");
   check(positive(o.curvature_sigma_per_m), "curvature_sigma_per_m must be > 0");
   check(positive(o.prior_sigma_m), "prior_sigma_m must be > 0");
+  check(std::isfinite(o.curvature_change_sigma_per_m2) && o.curvature_change_sigma_per_m2 >= 0,
+        "curvature_change_sigma_per_m2 must be >= 0");
   check(positive(o.initial_prior_sigma_m), "initial_prior_sigma_m must be > 0");
   check(positive(o.initial_blend_sigma_mm), "initial_blend_sigma_mm must be > 0");
   check(positive(o.point_sigma_m), "point_sigma_m must be > 0");
+  check(o.shape_memory >= 0 && o.shape_memory <= 1, "shape_memory must be in [0, 1]");
   check(o.warm_iterations >= 1 && o.cold_iterations >= 1, "iterations must be >= 1");
   check(std::isfinite(o.step_tolerance_m) && o.step_tolerance_m >= 0,
         "step_tolerance_m must be >= 0");
@@ -99,6 +102,8 @@ struct IsometricModel::Impl {
   // Per-update scratch.
   std::vector<const estimation::MarkerPose*> poses;
   std::vector<int> ray_ids;  // marker ids of the rays used
+  // The observed centres of the last good update, by marker id (NaN: not observed).
+  std::vector<Eigen::Vector3d> last_observed;
   std::vector<Eigen::Vector3d> before, model_centres, observed_centres;
 
   Impl(const markers::SheetLayout& l, const IsometricOptions& o) : layout(l), options(o) {
@@ -109,12 +114,15 @@ struct IsometricModel::Impl {
     problem.mesh = {solve_size.x(), solve_size.y(), spec.width_mm, spec.height_mm};
     same_grid = solve_size == out_size;
     area_scale = std::sqrt(problem.mesh.hx_m() * problem.mesh.hy_m() * 1e6 / kReferenceAreaMm2);
-    detail::add_regularisers(problem, area_scale / options.curvature_sigma_per_m);
+    const bool third_order = options.curvature_change_sigma_per_m2 > 0;
+    detail::add_regularisers(
+        problem, area_scale / options.curvature_sigma_per_m,
+        third_order ? area_scale / options.curvature_change_sigma_per_m2 : 0.0);
     problem.huber = options.huber_px;
     problem.stretch_weight = 1.0 / options.stretch_sigma_m;
     problem.point_weight = 1.0 / options.point_sigma_m;
     if (options.solver == IsometricSolver::kGaussNewton)
-      gauss_newton = std::make_unique<detail::GaussNewtonSolver>(problem.mesh);
+      gauss_newton = std::make_unique<detail::GaussNewtonSolver>(problem.mesh, third_order);
     solve_grid = make_paper_grid(spec, solve_size.x(), solve_size.y());
     reset();
   }
@@ -209,14 +217,36 @@ struct IsometricModel::Impl {
     }
   }
 
-  // The previous solution moved rigidly with the observed marker centres.
+  std::size_t marker_slot(int id) const {
+    return static_cast<std::size_t>(
+        std::lower_bound(state.markers.begin(), state.markers.end(), id,
+                         [](const MarkerState& m, int i) { return m.id < i; }) -
+        state.markers.begin());
+  }
+
+  // The previous solution moved rigidly with the observed marker centres: from where the same
+  // markers were observed last time when three or more were, else from where the model had them.
+  // (Observed centres are biased a little off a bent surface; moving the model by their difference
+  // from its own centres would shift the hidden part by that bias at every update.)
   void warm_shape() {
     model_centres.clear();
     observed_centres.clear();
     for (const estimation::MarkerPose* pose : poses) {
-      const markers::PlacedMarker* m = layout.find(pose->marker_id);
-      model_centres.push_back(solve_point(Eigen::Vector2d(m->center_mm.x, m->center_mm.y)));
+      const Eigen::Vector3d& last = last_observed[marker_slot(pose->marker_id)];
+      if (!last.allFinite()) continue;
+      model_centres.push_back(last);
       observed_centres.push_back(pose->center_m());
+    }
+    if (model_centres.size() < 3) {
+      model_centres.clear();
+      observed_centres.clear();
+    }
+    if (model_centres.empty()) {
+      for (const estimation::MarkerPose* pose : poses) {
+        const markers::PlacedMarker* m = layout.find(pose->marker_id);
+        model_centres.push_back(solve_point(Eigen::Vector2d(m->center_mm.x, m->center_mm.y)));
+        observed_centres.push_back(pose->center_m());
+      }
     }
     const Pose3 motion = rigid_alignment(model_centres, observed_centres);
     for (Eigen::Vector3d& x : nodes)
@@ -316,6 +346,7 @@ struct IsometricModel::Impl {
       initial_shape();
     }
     problem.prior_m = nodes;
+    detail::set_smoothness_reference(problem, nodes, warm ? options.shape_memory : 0.0);
     problem.prior_weight =
         area_scale / (warm ? options.prior_sigma_m : options.initial_prior_sigma_m);
     const int iterations = warm ? options.warm_iterations : options.cold_iterations;
@@ -337,6 +368,9 @@ struct IsometricModel::Impl {
       return state;
     }
     have_solution = true;
+    last_observed.assign(state.markers.size(), Eigen::Vector3d::Constant(NAN));
+    for (const estimation::MarkerPose* pose : poses)
+      last_observed[marker_slot(pose->marker_id)] = pose->center_m();
     stats.warm = warm;
     stats.iterations = result.iterations;
     stats.rays_used = static_cast<int>(problem.rays.size());

@@ -31,7 +31,7 @@ RayTerm make_ray_term(const Stencil& at, const Eigen::Vector3d& origin_m,
   return t;
 }
 
-void add_regularisers(IsoProblem& problem, double bending_weight) {
+void add_regularisers(IsoProblem& problem, double bending_weight, double curvature_change_weight) {
   const IsoMesh& m = problem.mesh;
   const double hx = m.hx_m(), hy = m.hy_m(), diag = std::hypot(hx, hy);
   problem.edges.clear();
@@ -68,6 +68,39 @@ void add_regularisers(IsoProblem& problem, double bending_weight) {
       }
     }
   }
+  if (curvature_change_weight <= 0) return;
+  // Third differences: a hidden region continues the curvature it is seen to have (a cylinder goes
+  // on bending) instead of going straight on.
+  const double cx = curvature_change_weight / (hx * hx * hx);
+  const double cy = curvature_change_weight / (hy * hy * hy);
+  for (int r = 0; r < m.rows; ++r) {
+    for (int c = 0; c < m.cols; ++c) {
+      if (c >= 1 && c + 2 < m.cols) {
+        problem.smoothness.push_back(
+            {{m.index(c - 1, r), m.index(c, r), m.index(c + 1, r), m.index(c + 2, r)},
+             {-cx, 3 * cx, -3 * cx, cx},
+             4});
+      }
+      if (r >= 1 && r + 2 < m.rows) {
+        problem.smoothness.push_back(
+            {{m.index(c, r - 1), m.index(c, r), m.index(c, r + 1), m.index(c, r + 2)},
+             {-cy, 3 * cy, -3 * cy, cy},
+             4});
+      }
+    }
+  }
+}
+
+void set_smoothness_reference(IsoProblem& problem, const std::vector<Eigen::Vector3d>& x,
+                              double fraction) {
+  problem.smoothness_reference.clear();
+  if (fraction == 0.0) return;
+  for (const LinearTerm& t : problem.smoothness) {
+    Eigen::Vector3d r = Eigen::Vector3d::Zero();
+    for (int k = 0; k < t.count; ++k)
+      r += t.coefficient[k] * x[t.node[k]];
+    problem.smoothness_reference.push_back(fraction * r);
+  }
 }
 
 double total_cost(const IsoProblem& p, const std::vector<Eigen::Vector3d>& x) {
@@ -86,12 +119,8 @@ double total_cost(const IsoProblem& p, const std::vector<Eigen::Vector3d>& x) {
     const double r = p.stretch_weight * ((x[e.a] - x[e.b]).norm() - e.length_m);
     cost += r * r;
   }
-  for (const LinearTerm& t : p.smoothness) {
-    Eigen::Vector3d r = Eigen::Vector3d::Zero();
-    for (int k = 0; k < t.count; ++k)
-      r += t.coefficient[k] * x[t.node[k]];
-    cost += r.squaredNorm();
-  }
+  for (std::size_t i = 0; i < p.smoothness.size(); ++i)
+    cost += smoothness_residual(p, i, x).squaredNorm();
   if (p.prior_weight > 0 && p.prior_m.size() == x.size()) {
     for (std::size_t i = 0; i < x.size(); ++i)
       cost += p.prior_weight * p.prior_weight * (x[i] - p.prior_m[i]).squaredNorm();

@@ -71,12 +71,12 @@ struct EdgeTerm {
   double length_m = 0.0;
 };
 
-/// Smoothness: weight * sum_k coefficient_k x_node_k (a second difference or the mixed one,
-/// already divided by the node spacings, so a curvature in 1/m times the bending weight).
+/// Smoothness: weight * sum_k coefficient_k x_node_k (a second difference, the mixed one or a
+/// third difference, already divided by the node spacings and multiplied by its weight).
 struct LinearTerm {
   std::array<int, 4> node{};
   std::array<double, 4> coefficient{};
-  int count = 0;  // 3 (second difference) or 4 (mixed)
+  int count = 0;  // 3 (second difference) or 4 (mixed, third difference)
 };
 
 struct IsoProblem {
@@ -84,6 +84,10 @@ struct IsoProblem {
   // Fixed for a mesh.
   std::vector<EdgeTerm> edges;
   std::vector<LinearTerm> smoothness;  // coefficients include the bending weight
+  /// Per smoothness term, the value it is drawn to (its residual is sum_k c_k x_k - reference):
+  /// zero (flat) on a cold start, the previous shape's on a warm one, so that a hidden region
+  /// keeps its bends instead of relaxing towards flat. Empty: all zero.
+  std::vector<Eigen::Vector3d> smoothness_reference;
   // Per update.
   std::vector<RayTerm> rays;
   std::vector<PointTerm> points;
@@ -94,12 +98,28 @@ struct IsoProblem {
   double point_weight = 1.0;
 };
 
-/// The mesh's edges (structural and both diagonals) and smoothness terms.
-void add_regularisers(IsoProblem& problem, double bending_weight);
+/// The mesh's edges (structural and both diagonals) and smoothness terms: second differences
+/// (thin plate) with bending_weight, third differences along rows and columns (change of
+/// curvature) with curvature_change_weight when it is > 0.
+void add_regularisers(IsoProblem& problem, double bending_weight, double curvature_change_weight);
 
 /// Huber loss of a residual norm e with scale k: e^2 inside, 2 k e - k^2 outside (Ceres' rho).
 inline double huber_rho(double e2, double k) {
   return e2 <= k * k ? e2 : 2.0 * k * std::sqrt(e2) - k * k;
+}
+
+/// Sets smoothness_reference to `fraction` of the smoothness terms' values at nodes x.
+void set_smoothness_reference(IsoProblem& problem, const std::vector<Eigen::Vector3d>& x,
+                              double fraction);
+
+inline Eigen::Vector3d smoothness_residual(const IsoProblem& p, std::size_t term,
+                                           const std::vector<Eigen::Vector3d>& x) {
+  const LinearTerm& t = p.smoothness[term];
+  Eigen::Vector3d r = Eigen::Vector3d::Zero();
+  for (int k = 0; k < t.count; ++k)
+    r += t.coefficient[k] * x[t.node[k]];
+  if (term < p.smoothness_reference.size()) r -= p.smoothness_reference[term];
+  return r;
 }
 
 /// 0.5 * sum of rho over every term (the Ceres cost), at nodes x.
@@ -116,7 +136,8 @@ struct SolveResult {
 /// made once, in the constructor.
 class GaussNewtonSolver {
  public:
-  explicit GaussNewtonSolver(const IsoMesh& mesh);
+  /// third_order: the problem has third differences (nodes three apart along rows and columns).
+  GaussNewtonSolver(const IsoMesh& mesh, bool third_order);
   ~GaussNewtonSolver();
   GaussNewtonSolver(const GaussNewtonSolver&) = delete;
   GaussNewtonSolver& operator=(const GaussNewtonSolver&) = delete;

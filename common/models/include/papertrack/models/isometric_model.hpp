@@ -30,7 +30,7 @@ struct IsometricOptions {
   /// Quads per marker pitch of the mesh that is solved for; the output grid (PaperState::surface)
   /// always has grid_size_for(layout, 4) nodes and is interpolated from the solve mesh when it is
   /// coarser.
-  int solve_quads_per_marker = 4;
+  int solve_quads_per_marker = 2;
   /// Data: robust (Huber) loss scale of a dot's reprojection error, pixels.
   double huber_px = 1.0;
   /// Inextensibility: edge length error (structural and both diagonals of every quad), metres.
@@ -38,10 +38,18 @@ struct IsometricOptions {
   /// Bending: the curvature (1/m, from second differences of the nodes) that costs one pixel per
   /// 10 mm x 10 mm of paper. Weak, so that creases and curls follow the dots.
   double curvature_sigma_per_m = 20.0;
+  /// Change of curvature along paper x and y (1/m per m, third differences) that costs one pixel
+  /// per 10 mm x 10 mm; 0 leaves the term out. It makes a hidden region go on bending as the seen
+  /// part next to it does, instead of going on straight.
+  double curvature_change_sigma_per_m2 = 0.0;
   /// Memory: a node's offset from the previous solution (moved rigidly with the observed markers)
   /// that costs one pixel per 10 mm x 10 mm of paper, metres. Weak: it matters only where no dot is
   /// seen.
   double prior_sigma_m = 5e-3;
+  /// How much of the previous solution's bending the bending term keeps on a warm update: 0 draws
+  /// every part towards flat, 1 towards the shape it had (moved rigidly), so that a hidden region
+  /// keeps its bends instead of relaxing a little with every update.
+  double shape_memory = 1.0;
   /// The same on the first frame, towards the initial shape blended from the marker poses.
   double initial_prior_sigma_m = 20e-3;
   /// Gaussian bandwidth of the first frame's soft-max blend of marker poses, millimetres.

@@ -1,0 +1,301 @@
+// The isometric paper model against the synthetic world's exact ground truth (default rig): flat,
+// bent and partly hidden sheets, warm starts, and bad input.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include "papertrack/models/isometric_model.hpp"
+#include "papertrack/models/surface_grid.hpp"
+#include "papertrack/sim/scenario.hpp"
+#include "support/dot_rays.hpp"
+
+namespace papertrack::models {
+namespace {
+
+using testing::model_frame;
+using testing::ModelFrame;
+using testing::standard_layout;
+using testing::surface_rms_error_m;
+using testing::truth_scene;
+
+// Every other marker of each row, shifted by one on alternate rows (half of the 30), or the
+// markers of the lower half of the sheet.
+std::vector<int> checkerboard_half() {
+  std::vector<int> ids;
+  for (const markers::PlacedMarker& m : standard_layout().markers())
+    if ((m.col + m.row) % 2 == 0) ids.push_back(m.id);
+  return ids;
+}
+std::vector<int> lower_half() {
+  std::vector<int> ids;
+  for (const markers::PlacedMarker& m : standard_layout().markers())
+    if (m.row >= standard_layout().spec().rows / 2) ids.push_back(m.id);
+  return ids;
+}
+
+TEST(IsometricModel, FlatSheetWithinAMillimetreAndInextensible) {
+  for (std::uint32_t seed : {1u, 2u, 3u}) {
+    IsometricModel model(standard_layout());
+    const ModelFrame f = model_frame(truth_scene("flat", seed), 0.2, seed);
+    const PaperState& s = model.update(f.input());
+    EXPECT_FALSE(s.stale);
+    EXPECT_TRUE(s.initialised);
+    EXPECT_EQ(s.kind, ModelKind::kIsometric);
+    EXPECT_LE(surface_rms_error_m(s.surface, f.scene.state), 1.0e-3) << seed;
+    EXPECT_LE(testing::max_edge_strain(s.surface), 0.01) << seed;
+  }
+}
+
+TEST(IsometricModel, OutputIsTheFourQuadsPerMarkerGridWithEveryMarker) {
+  IsometricModel model(standard_layout());
+  const ModelFrame f = model_frame(truth_scene("cylinder", 1), 0.2, 1);
+  const PaperState& s = model.update(f.input());
+  const Eigen::Vector2i size = grid_size_for(standard_layout(), 4);
+  EXPECT_EQ(s.surface.cols, size.x());
+  EXPECT_EQ(s.surface.rows, size.y());
+  ASSERT_EQ(s.surface.nodes_m.size(), s.surface.paper_mm.size());
+  ASSERT_EQ(s.surface.normals.size(), s.surface.paper_mm.size());
+  ASSERT_EQ(s.markers.size(), standard_layout().markers().size());
+  int seen = 0;
+  for (const MarkerState& m : s.markers) {
+    const markers::PlacedMarker* placed = standard_layout().find(m.id);
+    ASSERT_NE(placed, nullptr);
+    const geometry::Pose3 truth = testing::true_world_T_marker(f.scene.state, *placed);
+    EXPECT_LE((m.world_T_marker.translation() - truth.translation()).norm(), 2e-3) << m.id;
+    EXPECT_LE(testing::rotation_error_deg(m.world_T_marker.linear(), truth.linear()), 2.0) << m.id;
+    seen += m.seen ? 1 : 0;
+  }
+  EXPECT_EQ(seen, static_cast<int>(f.poses.size()));
+  // The observed centres agree with the model's (the residual figure).
+  EXPECT_GT(s.residual_rms_m, 0.0);
+  EXPECT_LE(s.residual_rms_m, 1e-3);
+  EXPECT_EQ(s.face_up, markers::Face::kFront);
+  EXPECT_GT(s.update_duration_s, 0.0);
+  EXPECT_EQ(s.updates, 1u);
+}
+
+TEST(IsometricModel, FlippedSheetHasItsBackUp) {
+  IsometricModel model(standard_layout());
+  const ModelFrame f = model_frame(truth_scene("flipped", 1), 0.2, 1);
+  const PaperState& s = model.update(f.input());
+  EXPECT_EQ(s.face_up, markers::Face::kBack);
+  EXPECT_LE(surface_rms_error_m(s.surface, f.scene.state), 1.0e-3);
+}
+
+TEST(IsometricModel, BentSheetsWithinTwoMillimetres) {
+  for (const char* scenario : {"cylinder", "s_bend", "hanging"}) {
+    for (std::uint32_t seed : {1u, 2u}) {
+      IsometricModel model(standard_layout());
+      const ModelFrame f = model_frame(truth_scene(scenario, seed), 0.2, seed);
+      const PaperState& s = model.update(f.input());
+      EXPECT_LE(surface_rms_error_m(s.surface, f.scene.state), 2.0e-3) << scenario << seed;
+      EXPECT_LE(testing::max_edge_strain(s.surface), 0.01) << scenario << seed;
+    }
+  }
+}
+
+TEST(IsometricModel, HalfTheMarkersHiddenWithinThreeMillimetres) {
+  // Every other marker hidden from every camera, from the first frame on.
+  for (const char* scenario : {"flat", "cylinder", "s_bend", "hanging"}) {
+    IsometricModel model(standard_layout());
+    const ModelFrame f = model_frame(truth_scene(scenario, 1), 0.2, 1, checkerboard_half());
+    const PaperState& s = model.update(f.input());
+    EXPECT_LE(surface_rms_error_m(s.surface, f.scene.state), 3.0e-3) << scenario;
+    EXPECT_LE(testing::max_edge_strain(s.surface), 0.01) << scenario;
+    int seen = 0;
+    for (const MarkerState& m : s.markers)
+      seen += m.seen ? 1 : 0;
+    EXPECT_LE(seen, 15) << scenario;
+  }
+}
+
+TEST(IsometricModel, KeepsTheShapeWhereMarkersBecomeHidden) {
+  // Seen whole, then the lower half is covered while the sheet slides on: the hidden half keeps
+  // its shape and follows the seen half.
+  const auto scenario = sim::make_scenario("slide", 1);
+  IsometricModel model(standard_layout());
+  double worst = 0.0, worst_without_memory = 0.0;
+  for (int k = 0; k <= 20; ++k) {
+    const double t = scenario->duration_s() * k / 40.0;
+    testing::TruthScene scene;
+    scene.state = scenario->at(t);
+    scene.truth =
+        sim::compute_ground_truth(scene.state, standard_layout(), testing::default_cameras());
+    const bool covered = k > 5;
+    const ModelFrame f = model_frame(scene, 0.2, 10u + static_cast<std::uint32_t>(k),
+                                     covered ? lower_half() : std::vector<int>{});
+    const PaperState& s = model.update(f.input());
+    ASSERT_FALSE(s.stale);
+    if (!covered) continue;
+    worst = std::max(worst, surface_rms_error_m(s.surface, f.scene.state));
+    IsometricModel fresh(standard_layout());
+    worst_without_memory = std::max(
+        worst_without_memory, surface_rms_error_m(fresh.update(f.input()).surface, f.scene.state));
+  }
+  std::printf("slide, lower half covered: worst %.3f mm with memory, %.3f mm from scratch\n",
+              worst * 1e3, worst_without_memory * 1e3);
+  EXPECT_LE(worst, 3.0e-3);
+
+  // A bent sheet: its covered half cannot be guessed from the seen half alone (the cold start
+  // continues it flat), but the model remembers it.
+  const ModelFrame whole = model_frame(truth_scene("cylinder", 1), 0.2, 1);
+  IsometricModel remembering(standard_layout());
+  remembering.update(whole.input());
+  const ModelFrame half = model_frame(truth_scene("cylinder", 1), 0.2, 2, lower_half());
+  double remembered = 0.0;
+  for (int k = 0; k < 10; ++k)
+    remembered = surface_rms_error_m(remembering.update(half.input()).surface, half.scene.state);
+  IsometricModel fresh(standard_layout());
+  const double guessed = surface_rms_error_m(fresh.update(half.input()).surface, half.scene.state);
+  std::printf("cylinder, lower half covered: %.3f mm remembered, %.3f mm from scratch\n",
+              remembered * 1e3, guessed * 1e3);
+  EXPECT_LE(remembered, 1.0e-3);
+  EXPECT_GT(guessed, 3.0 * remembered);
+}
+
+TEST(IsometricModel, WarmStartConvergesAndTracksMotion) {
+  const auto scenario = sim::make_scenario("bend_grow", 2);
+  IsometricModel model(standard_layout());
+  for (int k = 0; k <= 12; ++k) {
+    const double t = scenario->duration_s() * k / 12.0;
+    testing::TruthScene scene;
+    scene.state = scenario->at(t);
+    scene.truth =
+        sim::compute_ground_truth(scene.state, standard_layout(), testing::default_cameras());
+    const ModelFrame f = model_frame(scene, 0.2, 20u + static_cast<std::uint32_t>(k));
+    const PaperState& s = model.update(f.input());
+    EXPECT_EQ(model.last_solve().warm, k > 0);
+    EXPECT_LE(model.last_solve().final_cost, model.last_solve().initial_cost);
+    EXPECT_LE(model.last_solve().iterations, model.options().warm_iterations + (k == 0 ? 100 : 0));
+    EXPECT_LE(surface_rms_error_m(s.surface, f.scene.state), 1.5e-3) << t;
+    EXPECT_LE(model.last_solve().data_rms_px, 1.0) << t;
+  }
+  // Updates on one frame converge: each moves the nodes less than the one before, to a standstill.
+  const ModelFrame f = model_frame(truth_scene("cylinder", 3), 0.2, 3);
+  IsometricModel still(standard_layout());
+  std::vector<Eigen::Vector3d> last = still.update(f.input()).surface.nodes_m;
+  double previous_move = INFINITY;
+  for (int i = 0; i < 6; ++i) {
+    const std::vector<Eigen::Vector3d>& now = still.update(f.input()).surface.nodes_m;
+    double move = 0.0;
+    for (std::size_t k = 0; k < now.size(); ++k)
+      move = std::max(move, (now[k] - last[k]).norm());
+    EXPECT_LE(move, previous_move * 1.01 + 1e-7) << i;
+    previous_move = move;
+    last = now;
+  }
+  EXPECT_LE(previous_move, 0.05e-3);
+  EXPECT_LE(still.last_solve().data_rms_px, 0.5);
+}
+
+TEST(IsometricModel, CeresFindsTheSameSolution) {
+  const ModelFrame f = model_frame(truth_scene("s_bend", 1), 0.2, 1);
+  IsometricModel own(standard_layout());
+  IsometricOptions o;
+  o.solver = IsometricSolver::kCeres;
+  IsometricModel ceres(standard_layout(), o);
+  for (int i = 0; i < 3; ++i) {
+    own.update(f.input());
+    ceres.update(f.input());
+  }
+  const PaperState& a = own.state();
+  const PaperState& b = ceres.state();
+  ASSERT_FALSE(b.stale);
+  double worst = 0.0;
+  for (std::size_t i = 0; i < a.surface.nodes_m.size(); ++i)
+    worst = std::max(worst, (a.surface.nodes_m[i] - b.surface.nodes_m[i]).norm());
+  EXPECT_LE(worst, 0.1e-3);
+  EXPECT_LE(surface_rms_error_m(b.surface, f.scene.state), 2.0e-3);
+}
+
+TEST(IsometricModel, PosesAloneAreEnough) {
+  // Without rays the poses' dots are the data.
+  ModelFrame f = model_frame(truth_scene("cylinder", 2), 0.2, 2);
+  f.rays.clear();
+  IsometricModel model(standard_layout());
+  const PaperState& s = model.update(f.input());
+  EXPECT_FALSE(s.stale);
+  EXPECT_GT(model.last_solve().points_used, 0);
+  EXPECT_LE(surface_rms_error_m(s.surface, f.scene.state), 2.0e-3);
+}
+
+TEST(IsometricModel, BadInputKeepsTheLastStateAndSaysStale) {
+  IsometricModel model(standard_layout());
+  // Nothing yet: stale and not initialised.
+  EXPECT_TRUE(model.update({}).stale);
+  EXPECT_FALSE(model.state().initialised);
+
+  const ModelFrame f = model_frame(truth_scene("cylinder", 1), 0.2, 1);
+  model.update(f.input());
+  ASSERT_FALSE(model.state().stale);
+  const std::vector<Eigen::Vector3d> good = model.state().surface.nodes_m;
+  const auto unchanged = [&] {
+    const PaperState& s = model.state();
+    EXPECT_TRUE(s.stale);
+    EXPECT_TRUE(s.initialised);
+    EXPECT_EQ(s.updates, 1u);
+    ASSERT_EQ(s.surface.nodes_m.size(), good.size());
+    for (std::size_t i = 0; i < good.size(); ++i)
+      EXPECT_EQ(s.surface.nodes_m[i], good[i]);
+  };
+
+  model.update({});  // no data
+  unchanged();
+
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  std::vector<estimation::MarkerPose> poses = f.poses;
+  std::vector<DotRay> rays = f.rays;
+  for (auto& p : poses)
+    p.world_T_marker.translation().x() = nan;
+  for (auto& r : rays)
+    r.direction.y() = nan;
+  model.update({1.0, poses, rays});  // NaN everywhere
+  unchanged();
+
+  poses = f.poses;
+  rays = f.rays;
+  for (auto& p : poses)
+    p.marker_id = 100000 + p.marker_id;
+  for (auto& r : rays)
+    r.marker_id = -1 - r.marker_id;
+  model.update({1.0, poses, rays});  // unknown ids
+  unchanged();
+  EXPECT_EQ(model.last_solve().rays_rejected, static_cast<int>(rays.size()));
+
+  rays = f.rays;
+  for (auto& r : rays) {
+    r.focal_px = 0.0;  // a degenerate camera
+    r.paper_mm = {1e9, 1e9};
+  }
+  model.update({1.0, {}, rays});
+  unchanged();
+
+  // Good data again: fresh, not stale.
+  EXPECT_FALSE(model.update(f.input()).stale);
+  EXPECT_EQ(model.state().updates, 2u);
+
+  model.reset();
+  EXPECT_FALSE(model.state().initialised);
+  EXPECT_FALSE(model.update(f.input()).stale);
+}
+
+TEST(IsometricModel, OptionsOutOfRangeAreRefused) {
+  IsometricOptions o;
+  o.solve_quads_per_marker = 0;
+  EXPECT_THROW(IsometricModel(standard_layout(), o), std::invalid_argument);
+  o = {};
+  o.huber_px = 0.0;
+  EXPECT_THROW(IsometricModel(standard_layout(), o), std::invalid_argument);
+  o = {};
+  o.stretch_sigma_m = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(IsometricModel(standard_layout(), o), std::invalid_argument);
+  o = {};
+  o.warm_iterations = 0;
+  EXPECT_THROW(IsometricModel(standard_layout(), o), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace papertrack::models
