@@ -46,3 +46,9 @@ foreach(src ${tool_cpp_tests})
     PAPERTRACK_BINARY_DIR="${PROJECT_BINARY_DIR}" PAPERTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST PROPERTIES LABELS tool)
 endforeach()
+
+# Tests with real processes over real DDS on loopback (label "integration").
+file(GLOB integration_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/integration/*.cmake)
+foreach(script ${integration_tests})
+  include(${script})
+endforeach()

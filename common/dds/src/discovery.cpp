@@ -2,6 +2,7 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <map>
 
 #include "papertrack/dds/error.hpp"
 
@@ -45,6 +46,26 @@ std::string prop(const dds_qos_t* qos, const char* name) {
   std::string s = value;
   dds_free(value);
   return s;
+}
+
+// "key=value" lines of a participant's USER_DATA (domain.cpp writes them).
+std::map<std::string, std::string> user_data_fields(const dds_qos_t* qos) {
+  std::map<std::string, std::string> fields;
+  void* data = nullptr;
+  size_t size = 0;
+  if (!qos || !dds_qget_userdata(qos, &data, &size) || !data) return fields;
+  const std::string text(static_cast<const char*>(data), size);
+  dds_free(data);
+  std::size_t at = 0;
+  while (at < text.size()) {
+    std::size_t end = text.find('\n', at);
+    if (end == std::string::npos) end = text.size();
+    const std::string line = text.substr(at, end - at);
+    if (const auto eq = line.find('='); eq != std::string::npos)
+      fields[line.substr(0, eq)] = line.substr(eq + 1);
+    at = end + 1;
+  }
+  return fields;
 }
 
 template <class F>
@@ -121,15 +142,18 @@ SystemSnapshot Discovery::snapshot() {
     const auto& p = *static_cast<const dds_builtintopic_participant_t*>(sample);
     ParticipantInfo info;
     info.guid = to_string(p.key);
-    auto either = [&](const char* cyclone, const char* ours) {
+    const auto ours = user_data_fields(p.qos);
+    auto either = [&](const char* cyclone, const char* key) {
       auto v = prop(p.qos, cyclone);
-      return v.empty() ? prop(p.qos, ours) : v;
+      if (!v.empty()) return v;
+      const auto it = ours.find(key);
+      return it == ours.end() ? std::string() : it->second;
     };
     info.hostname = either("__Hostname", "papertrack.hostname");
     info.process_name = either("__ProcessName", "papertrack.process");
     const std::string pid = either("__Pid", "papertrack.pid");
     info.pid = pid.empty() ? 0 : std::strtoll(pid.c_str(), nullptr, 10);
-    info.service = prop(p.qos, "papertrack.service");
+    info.service = either("papertrack.service", "papertrack.service");
     info.self = info.guid == self;
     snap.participants.push_back(std::move(info));
   });

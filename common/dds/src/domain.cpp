@@ -118,18 +118,17 @@ Participant::Participant(std::shared_ptr<Domain> domain, const std::string& serv
     : state_(std::make_shared<State>()) {
   if (!domain) throw std::invalid_argument("Participant: no domain");
   state_->domain = std::move(domain);
-  // Cyclone adds __Hostname, __Pid and __ProcessName for remote participants only; ours say it
-  // themselves, so that participants of this process are named too (discovery.cpp).
+  // Who we are, for the monitor: Cyclone 0.10 sends neither its __Hostname/__Pid/__ProcessName
+  // nor user properties to other processes, but USER_DATA travels with discovery, so the names
+  // go there as "key=value" lines (discovery.cpp reads them back).
   char host[256] = {};
   ::gethostname(host, sizeof host - 1);
   std::string process;
   if (std::ifstream comm("/proc/self/comm"); comm) std::getline(comm, process);
   Qos q;
-  q.property("papertrack.service", service)
-      .property("papertrack.hostname", host)
-      .property("papertrack.pid", std::to_string(::getpid()))
-      .property("papertrack.process", process)
-      .entity_name(service);
+  q.entity_name(service).user_data(
+      "papertrack.service=" + service + "\npapertrack.hostname=" + host +
+      "\npapertrack.pid=" + std::to_string(::getpid()) + "\npapertrack.process=" + process + "\n");
   state_->handle = check(
       dds_create_participant(static_cast<dds_domainid_t>(state_->domain->id()), q.get(), nullptr),
       "creating a participant in domain " + std::to_string(state_->domain->id()));

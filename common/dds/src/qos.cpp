@@ -61,6 +61,11 @@ Qos& Qos::entity_name(const std::string& name) {
   return *this;
 }
 
+Qos& Qos::user_data(const std::string& bytes) {
+  dds_qset_userdata(qos_, bytes.data(), bytes.size());
+  return *this;
+}
+
 bool Qos::is_reliable() const {
   dds_reliability_kind_t kind;
   return dds_qget_reliability(qos_, &kind, nullptr) && kind == DDS_RELIABILITY_RELIABLE;

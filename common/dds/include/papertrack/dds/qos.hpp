@@ -32,6 +32,8 @@ class Qos {
   /// A property (e.g. on a participant, shown by the monitor).
   Qos& property(const std::string& name, const std::string& value);
   Qos& entity_name(const std::string& name);
+  /// USER_DATA: bytes sent with discovery to every other participant.
+  Qos& user_data(const std::string& bytes);
 
   bool is_reliable() const;
   bool is_transient_local() const;

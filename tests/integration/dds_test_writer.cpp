@@ -1,0 +1,70 @@
+// A stand-in publisher for the integration tests (not installed): publishes Paper2D or Paper3D
+// at a rate until --duration or SIGTERM, on the loopback configuration of --domain.
+//   dds_test_writer --domain D --topic Paper2D|Paper3D [--rate HZ] [--camera ID] [--duration S]
+
+#include <iostream>
+
+#include "papertrack/cli/args.hpp"
+#include "papertrack/dds/convert.hpp"
+#include "papertrack/dds/shutdown.hpp"
+#include "papertrack/dds/topic.hpp"
+#include "papertrack/dds/waitset.hpp"
+
+using namespace papertrack;
+
+int main(int argc, char** argv) {
+  return cli::run_main("dds_test_writer", [&] {
+    const cli::Args args(argc, argv,
+                         {"--domain", "--topic", "--rate", "--camera", "--duration", "--config"});
+    const int domain = args.integer("--domain", 0, 0, dds::kMaxDomainId);
+    const std::string topic = args.value("--topic").value_or("Paper2D");
+    const double rate = args.number("--rate", 30, 0.1, 1000);
+    const std::string camera = args.value("--camera").value_or("cam0");
+    const double duration = args.number("--duration", 60, 0.1, 3600);
+    auto participant = dds::Participant::create(
+        dds::DomainConfig::resolve(domain, args.value("--config")), "dds-test-writer");
+    dds::WaitsetLoop loop(participant);
+    dds::SignalShutdown shutdown(loop);
+    const auto period = std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / rate));
+    std::uint64_t n = 0;
+    if (topic == "Paper2D") {
+      dds::Topic<dds::Paper2DMsg> t(participant);
+      dds::Writer<dds::Paper2DMsg> w(participant, t);
+      const auto layout = markers::SheetLayout::make({});
+      vision::DetectedMarker m;
+      const auto& placed = layout.markers()[0];
+      m.id = placed.id;
+      m.code = placed.code;
+      m.quality = 0.9;
+      m.center_px = {300, 200};
+      for (const auto& d : placed.dots)
+        m.dot_storage[m.dot_count++] = {d.bar, d.index, {300, 200}};
+      loop.every(period, [&] {
+        const auto now = dds::now_ns();
+        auto msg = dds::to_paper2d({camera, ++n, now, 1280, 960, 1.0}, std::span(&m, 1));
+        w.write(*msg, now);
+      });
+      loop.run_for(std::chrono::nanoseconds(static_cast<std::int64_t>(duration * 1e9)));
+    } else if (topic == "Paper3D") {
+      dds::Topic<dds::Paper3DMsg> t(participant);
+      dds::Writer<dds::Paper3DMsg> w(participant, t);
+      models::PaperState s;
+      s.surface.cols = 21;
+      s.surface.rows = 25;
+      for (int i = 0; i < 21 * 25; ++i) {
+        s.surface.paper_mm.emplace_back(0, 0);
+        s.surface.nodes_m.emplace_back(i * 1e-3, 0, 0);
+        s.surface.normals.emplace_back(0, 0, 1);
+      }
+      loop.every(period, [&] {
+        s.updates = ++n;
+        s.data_time_s = dds::to_seconds(dds::now_ns() - 1'000'000);  // "captured" 1 ms ago
+        w.write(*dds::to_paper3d(s));
+      });
+      loop.run_for(std::chrono::nanoseconds(static_cast<std::int64_t>(duration * 1e9)));
+    } else {
+      throw cli::UsageError("unknown --topic " + topic);
+    }
+    return 0;
+  });
+}
