@@ -221,6 +221,65 @@ TEST(GroundTruth, GrazingViewsAreFlagged) {
     EXPECT_FALSE(v.flags & kGrazing);
 }
 
+// Readability: a sheet facing a camera straight on images one unit to f * unit / distance pixels
+// along both axes; turned away from it, the gaps along the tilt shrink by the cosine, and past
+// the 2 px limit a fully visible marker is no longer readable. Markers across the crease's fold
+// are bent beyond 30 degrees.
+TEST(GroundTruth, ReadableMarkersHaveWideEnoughGapsAndLittleBend) {
+  const geometry::PinholeCamera& base = rig()[0];
+  geometry::CameraIntrinsics k = base.intrinsics();
+  k.distortion = {};  // no lens distortion: the expected size is f * unit / distance exactly
+  WorldState w;
+  w.sheet = flat_mesh(210, 297, 54, 76, table_placement(210, 297, 0, 0, 0, markers::Face::kFront));
+  const double unit_m = layout().unit_mm() * 1e-3;
+  for (const double tilt_deg : {0.0, 60.0, 80.0}) {
+    const double tilt = tilt_deg * M_PI / 180, distance = 0.6;
+    const Eigen::Vector3d eye(0.0, -distance * std::sin(tilt), distance * std::cos(tilt));
+    const geometry::PinholeCamera cam(
+        "tilted", k, geometry::look_at(eye, {0.0, 0.0, 0.0}, Eigen::Vector3d::UnitY()));
+    GroundTruthOptions lenient;
+    lenient.max_view_angle_rad = 1.55;  // let the 80 degree view count as fully visible
+    const FrameTruth t = compute_ground_truth(w, layout(), {cam}, lenient);
+    int fully = 0, readable = 0;
+    for (std::size_t m = 0; m < t.markers.size(); ++m) {
+      const MarkerView& v = t.cameras[0].markers[m];
+      if (!v.fully_visible) continue;
+      ++fully;
+      readable += v.readable;
+      EXPECT_NEAR(v.bend_rad, 0.0, 1e-6);
+      const Eigen::Vector3d centre = t.points[t.markers[m].first_point].world_m;
+      const double along_view = (centre - eye).norm();
+      // Foreshortened by about cos(tilt), at the marker's own distance (perspective varies it a
+      // little across the marker and the sheet).
+      const double expected = k.fx * unit_m / along_view * std::cos(tilt);
+      EXPECT_NEAR(v.min_gap_px, expected, 0.25 * expected + 0.05) << tilt_deg;
+      EXPECT_EQ(v.readable, v.min_gap_px >= lenient.min_readable_gap_px);
+    }
+    EXPECT_GT(fully, 20) << tilt_deg;
+    if (tilt_deg == 0) {
+      EXPECT_EQ(readable, fully);
+    }
+    if (tilt_deg > 70) {
+      EXPECT_EQ(readable, 0) << tilt_deg;
+    }
+  }
+  // The crease folds some markers by about 90 degrees: fully visible, perhaps, but not readable.
+  const FrameTruth crease =
+      compute_ground_truth(make_scenario("crease", 1)->at(0), layout(), rig());
+  int bent = 0;
+  for (const CameraTruth& c : crease.cameras)
+    for (const MarkerView& v : c.markers) {
+      if (v.bend_rad > GroundTruthOptions{}.max_readable_bend_rad) {
+        ++bent;
+        EXPECT_FALSE(v.readable);
+      }
+      if (v.readable) {
+        EXPECT_TRUE(v.fully_visible);
+      }
+    }
+  EXPECT_GT(bent, 0);
+}
+
 // Occlusion by hands, checked another way: the signed distance to a capsule along a line of sight
 // is convex, so a ternary search finds its minimum and bisection the entry into the capsule. A
 // point is flagged hidden exactly when some capsule's minimum is negative (lines of sight within
@@ -446,6 +505,9 @@ TEST(GroundTruthJson, RoundTripsToItsRounding) {
         EXPECT_EQ(ma.visible_points, mb.visible_points);
         EXPECT_EQ(ma.face, mb.face);
         EXPECT_NEAR(ma.height_px, mb.height_px, pixel);
+        EXPECT_NEAR(ma.min_gap_px, mb.min_gap_px, pixel);
+        EXPECT_NEAR(ma.bend_rad, mb.bend_rad, 0.5e-3 * M_PI / 180 + 1e-12);
+        EXPECT_EQ(ma.readable, mb.readable);
       }
     }
   }

@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
+#include "papertrack/markers/marker_geometry.hpp"
 #include "papertrack/sim/hands.hpp"
 #include "papertrack/sim/sheet_raycast.hpp"
 
@@ -60,6 +62,38 @@ FrameTruth place_truth_points(const WorldState& state, const markers::SheetLayou
   return truth;
 }
 
+namespace {
+
+// The narrowest imaged one-unit strip along the marker's axes, over its points: at each point the
+// image Jacobian J = [Jx Jy] of one marker unit along paper x and y (central differences of half
+// a unit), and the width of a strip running along y, |det J| / |Jy|, and along x, |det J| / |Jx|.
+double narrowest_gap_px(const SheetMesh& sheet, const geometry::PinholeCamera& camera,
+                        const FrameTruth& truth, const MarkerTruth& mt,
+                        const markers::SheetLayout& layout) {
+  const markers::PlacedMarker* m = layout.find(mt.marker_id);
+  if (m == nullptr) return 0.0;
+  const double ux = m->width_mm / markers::kMarkerWidthUnits;
+  const double uy = m->height_mm / markers::kMarkerHeightUnits;
+  auto pixel = [&](double x_mm, double y_mm) {
+    return camera.project(sheet.point_m(std::clamp(x_mm, 0.0, sheet.width_mm),
+                                        std::clamp(y_mm, 0.0, sheet.height_mm)));
+  };
+  double narrowest = std::numeric_limits<double>::infinity();
+  for (std::size_t k = mt.first_point; k < mt.first_point + mt.point_count; ++k) {
+    const markers::Point2 p = truth.points[k].paper_mm;
+    const auto x0 = pixel(p.x - 0.5 * ux, p.y), x1 = pixel(p.x + 0.5 * ux, p.y);
+    const auto y0 = pixel(p.x, p.y - 0.5 * uy), y1 = pixel(p.x, p.y + 0.5 * uy);
+    if (!x0 || !x1 || !y0 || !y1) return 0.0;
+    const Eigen::Vector2d jx = *x1 - *x0, jy = *y1 - *y0;
+    const double det = std::abs(jx.x() * jy.y() - jx.y() * jy.x());
+    if (!(jx.norm() > 0) || !(jy.norm() > 0)) return 0.0;
+    narrowest = std::min({narrowest, det / jx.norm(), det / jy.norm()});
+  }
+  return std::isfinite(narrowest) ? narrowest : 0.0;
+}
+
+}  // namespace
+
 FrameTruth compute_ground_truth(const WorldState& state, const markers::SheetLayout& layout,
                                 const std::vector<geometry::PinholeCamera>& cameras,
                                 const GroundTruthOptions& options) {
@@ -114,6 +148,15 @@ FrameTruth compute_ground_truth(const WorldState& state, const markers::SheetLay
         if (ct.points[k].face != centre.face) same_face = false;
       }
       mv.fully_visible = same_face && mv.visible_points == static_cast<int>(mt.point_count);
+      mv.min_gap_px = narrowest_gap_px(state.sheet, camera, truth, mt, layout);
+      const Eigen::Vector3d centre_normal = truth.points[mt.first_point].front_normal;
+      for (std::size_t k = mt.first_point; k < mt.first_point + mt.point_count; ++k) {
+        const double cos_bend =
+            std::clamp(centre_normal.dot(truth.points[k].front_normal), -1.0, 1.0);
+        mv.bend_rad = std::max(mv.bend_rad, std::acos(cos_bend));
+      }
+      mv.readable = mv.fully_visible && mv.min_gap_px >= options.min_readable_gap_px &&
+                    mv.bend_rad <= options.max_readable_bend_rad;
       const PointView* c = &ct.points[mt.first_point + 1];
       if (!((c[0].flags | c[1].flags | c[2].flags | c[3].flags) & kBehind)) {
         mv.height_px =
@@ -249,6 +292,9 @@ out_json frame_json(const TruthFrame& frame) {
       mj["face"] = markers::to_string(v.face);
       mj["visible_points"] = v.visible_points;
       mj["height_px"] = q(v.height_px, kPixel);
+      mj["min_gap_px"] = q(v.min_gap_px, kPixel);
+      mj["bend_deg"] = q(v.bend_rad * 180.0 / kPi, kAngle);
+      mj["readable"] = v.readable;
       mj["center"] = view_json(c.points[m.first_point]);
       out_json corners = out_json::array(), dots = out_json::array();
       for (std::size_t k = 1; k < m.point_count; ++k) {
@@ -427,6 +473,11 @@ TruthFrame frame_from(const json& j, const std::string& where) {
       mv.face = face_of(field(m, "face", wm), wm + ".face");
       mv.visible_points = integer(field(m, "visible_points", wm), wm + ".visible_points");
       mv.height_px = number(field(m, "height_px", wm), wm + ".height_px");
+      mv.min_gap_px = number(field(m, "min_gap_px", wm), wm + ".min_gap_px");
+      mv.bend_rad = number(field(m, "bend_deg", wm), wm + ".bend_deg") * kPi / 180.0;
+      const json& readable = field(m, "readable", wm);
+      if (!readable.is_boolean()) fail(wm + ".readable", "expected true or false");
+      mv.readable = readable.get<bool>();
       ct.points[mt.first_point] = view_from(field(m, "center", wm), wm + ".center");
       const json& corners = array(field(m, "corners", wm), wm + ".corners", 4);
       const json& dots = array(field(m, "dots", wm), wm + ".dots");

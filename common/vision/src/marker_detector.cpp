@@ -15,6 +15,12 @@ namespace papertrack::vision {
 namespace {
 
 using markers::kBarCount;
+
+// Bar-spacing limits, in marker units (see evaluate()).
+constexpr double kMaxBarThirdDifference = 1.0;
+constexpr double kMaxBarSecondDifference = 1.5;
+constexpr double kMaxBarAcrossAsymmetry = 0.6;
+constexpr double kMaxBarSagitta = 1.2;
 using Clock = std::chrono::steady_clock;
 
 double ms_since(Clock::time_point start) {
@@ -397,8 +403,28 @@ int DetectionStats::*MarkerDetector::Impl::evaluate(
   const Vec2 ey = (b[3] - b[0]) * (1.0 / 12.0);
   const double unit_y = ey.norm();
   if (unit_y < 0.5) return &S::bar_spacing;
-  for (int i = 1; i <= 2; ++i)
-    if ((b[i] - (b[0] + ey * (4.0 * i))).norm() > 0.6 * unit_y) return &S::bar_spacing;
+  // The bar centres of a plane marker under perspective, or of a gently curved one, are not at
+  // equal steps on a straight line. Along the axis, a smooth distortion is a quadratic in the bar
+  // index to within the third difference (zero for a quadratic, a fraction of a unit for
+  // perspective); across it, a bend puts both middle bars to the same side by about the same
+  // amount (an arc), while a region that merely happens to nest four regions does neither.
+  {
+    const Vec2 axis = ey * (1.0 / unit_y), across{-axis.y, axis.x};
+    std::array<double, kBarCount> s_units{}, a_units{};
+    for (int i = 0; i < kBarCount; ++i) {
+      s_units[i] = (b[i] - b[0]).dot(axis) / unit_y;
+      a_units[i] = (b[i] - b[0]).dot(across) / unit_y;
+    }
+    const double second_a = s_units[2] - 2 * s_units[1] + s_units[0];
+    const double second_b = s_units[3] - 2 * s_units[2] + s_units[1];
+    if (std::abs(second_b - second_a) > kMaxBarThirdDifference ||
+        std::abs(second_a) > kMaxBarSecondDifference ||
+        std::abs(second_b) > kMaxBarSecondDifference)
+      return &S::bar_spacing;
+    if (std::abs(a_units[1] - a_units[2]) > kMaxBarAcrossAsymmetry ||
+        std::abs(a_units[1]) > kMaxBarSagitta || std::abs(a_units[2]) > kMaxBarSagitta)
+      return &S::bar_spacing;
+  }
   Sym2 mean_cov;
   for (const Moments& m : bar_moments)
     mean_cov = mean_cov + m.covariance() * 0.25;

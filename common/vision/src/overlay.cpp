@@ -1,7 +1,9 @@
 #include "papertrack/vision/overlay.hpp"
 
 #include <opencv2/imgproc.hpp>
+#include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace papertrack::vision {
 namespace {
@@ -47,6 +49,66 @@ cv::Mat draw_detections(const cv::Mat& grey, std::span<const DetectedMarker> mar
                 cv::FONT_HERSHEY_SIMPLEX, font, colour, 1, cv::LINE_AA);
   }
   return out;
+}
+
+}  // namespace papertrack::vision
+
+namespace papertrack::vision {
+
+cv::Mat tile_mosaic(std::span<const cv::Mat> tiles, const MosaicOptions& options) {
+  if (tiles.empty()) throw std::invalid_argument("tile_mosaic: no tiles");
+  if (options.columns < 1) throw std::invalid_argument("tile_mosaic: columns must be >= 1");
+  if (!(options.scale > 0 && options.scale <= 1))
+    throw std::invalid_argument("tile_mosaic: scale must be in (0, 1]");
+  if (options.gap_px < 0 || options.background < 0 || options.background > 255)
+    throw std::invalid_argument("tile_mosaic: gap_px >= 0 and background in 0..255");
+  bool colour = false;
+  cv::Size cell;
+  std::vector<cv::Mat> scaled;
+  for (const cv::Mat& tile : tiles) {
+    if (tile.empty() || (tile.type() != CV_8UC1 && tile.type() != CV_8UC3))
+      throw std::invalid_argument("tile_mosaic: tiles must be non-empty CV_8UC1 or CV_8UC3");
+    colour = colour || tile.type() == CV_8UC3;
+    cv::Mat small;
+    cv::resize(tile, small, cv::Size(), options.scale, options.scale, cv::INTER_AREA);
+    cell.width = std::max(cell.width, small.cols);
+    cell.height = std::max(cell.height, small.rows);
+    scaled.push_back(std::move(small));
+  }
+  const int columns = std::min(options.columns, static_cast<int>(tiles.size()));
+  const int rows = (static_cast<int>(tiles.size()) + columns - 1) / columns;
+  const int gap = options.gap_px;
+  cv::Mat out(gap + rows * (cell.height + gap), gap + columns * (cell.width + gap),
+              colour ? CV_8UC3 : CV_8UC1, cv::Scalar::all(options.background));
+  for (std::size_t k = 0; k < scaled.size(); ++k) {
+    const int col = static_cast<int>(k) % columns, row = static_cast<int>(k) / columns;
+    const cv::Point at(gap + col * (cell.width + gap), gap + row * (cell.height + gap));
+    cv::Mat tile = scaled[k];
+    if (colour && tile.type() == CV_8UC1) cv::cvtColor(tile, tile, cv::COLOR_GRAY2BGR);
+    tile.copyTo(out(cv::Rect(at, tile.size())));
+    if (k < options.labels.size() && !options.labels[k].empty()) {
+      const cv::Point text = at + cv::Point(4, 14);
+      cv::putText(out, options.labels[k], text, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar::all(0),
+                  3, cv::LINE_AA);
+      cv::putText(out, options.labels[k], text, cv::FONT_HERSHEY_SIMPLEX, 0.45,
+                  cv::Scalar::all(255), 1, cv::LINE_AA);
+    }
+  }
+  return out;
+}
+
+cv::Mat detection_mosaic(std::span<const cv::Mat> views,
+                         std::span<const std::span<const DetectedMarker>> detections,
+                         const MosaicOptions& options) {
+  if (views.size() != detections.size())
+    throw std::invalid_argument("detection_mosaic: one list of detections per view");
+  std::vector<cv::Mat> drawn;
+  for (std::size_t k = 0; k < views.size(); ++k) {
+    if (views[k].empty() || views[k].type() != CV_8UC1)
+      throw std::invalid_argument("detection_mosaic: views must be non-empty CV_8UC1");
+    drawn.push_back(draw_detections(views[k], detections[k]));
+  }
+  return tile_mosaic(drawn, options);
 }
 
 }  // namespace papertrack::vision

@@ -11,7 +11,11 @@
 //   hand        the segment camera -> point passes through a hand's capsule;
 //   sheet       the segment crosses the sheet itself farther than a few cells from the point.
 // A point is visible when none of these hold. A marker is fully visible from a camera when its
-// centre, its four corners and all its dots are visible on one and the same face.
+// centre, its four corners and all its dots are visible on one and the same face. Fully visible
+// is not yet readable: a marker seen edge-on or folded may have every point in view and still
+// not be imaged well enough to read. A fully visible marker is **readable** when its narrowest
+// imaged one-unit gap is at least min_readable_gap_px and its surface bends by at most
+// max_readable_bend_rad (docs/sim.md, "Readable markers"); detection figures count those.
 
 #include <Eigen/Core>
 #include <cstdint>
@@ -68,6 +72,14 @@ struct MarkerView {
   /// Mean length of the imaged left and right edges of the marker's rectangle (0 when a corner is
   /// behind the camera): its height in the image.
   double height_px = 0.0;
+  /// The narrowest image of a one-unit-wide strip of the marker along either of its axes (the
+  /// gaps between bars and between dots), over the marker's points, pixels; 0 when a point is
+  /// behind the camera.
+  double min_gap_px = 0.0;
+  /// Largest angle between the surface normal at the marker's centre and at any of its points.
+  double bend_rad = 0.0;
+  /// Fully visible, min_gap_px >= min_readable_gap_px and bend_rad <= max_readable_bend_rad.
+  bool readable = false;
 };
 
 struct CameraTruth {
@@ -97,6 +109,11 @@ struct GroundTruthOptions {
   /// Sheet hits within this many cell diagonals (paper distance) of the point are the point's own
   /// surface, not an occluder.
   double self_exclusion_cells = 1.5;
+  /// A one-unit gap narrower than this in the image is closed by the optics (blur ~0.6 px) and
+  /// the pixel grid: 2 px is the sampling limit of a bright-dark-bright pattern.
+  double min_readable_gap_px = 2.0;
+  /// A marker whose surface turns more than this within it is no longer one plane to look at.
+  double max_readable_bend_rad = 0.5235987755982988;  // 30 degrees
 };
 
 /// The marker points of a layout, placed on the sheet (no cameras).
