@@ -1,3 +1,3 @@
 papertrack_executable(papertrack-sim
-  SOURCES main.cpp render_sequence.cpp
-  DEPS papertrack::cli papertrack::sim papertrack::geometry papertrack::markers opencv_imgcodecs)
+  SOURCES main.cpp render_sequence.cpp mosaic.cpp
+  DEPS papertrack::cli papertrack::sim papertrack::vision papertrack::geometry papertrack::markers opencv_imgcodecs)

@@ -1,15 +1,17 @@
 // papertrack-sim: the synthetic world offline (docs/services/sim.md). `list` names the scenarios;
 // `render` films one with every camera of a rig and writes the frames, the rig, the layout and the
-// ground truth.
+// ground truth; `mosaic` writes one moment as every camera sees it, side by side, in one PNG.
 //
 // Exit codes: 0 success, 1 runtime failure (bad rig or layout file, cannot write), 2 usage error.
 
 #include <algorithm>
 #include <cstdio>
+#include <initializer_list>
 #include <iostream>
 #include <limits>
 #include <string>
 
+#include "mosaic.hpp"
 #include "papertrack/cli/args.hpp"
 #include "papertrack/sim/scenario.hpp"
 #include "render_sequence.hpp"
@@ -24,6 +26,9 @@ constexpr const char* kUsage =
     "Usage: papertrack-sim list\n"
     "       papertrack-sim render --scenario NAME --out DIR [--frames N] [--seed S] [--rig DIR]\n"
     "                             [--layout FILE] [--hands] [--hide FRACTION] [--fps HZ]\n"
+    "       papertrack-sim mosaic --scenario NAME --out FILE.png [--seed S] [--time T]\n"
+    "                             [--camera ID] [--scale F] [--columns N] [--detections]\n"
+    "                             [--noise] [--hands] [--rig DIR] [--layout FILE]\n"
     "list    the scenarios, one a line: name and what it shows\n"
     "render  films the scenario with every camera of the rig at the rig's frame rate (frame k\n"
     "        at t = k / rate) and writes DIR/<camera>/<frame:06d>.png, DIR/rig/ (the rig's\n"
@@ -39,7 +44,23 @@ constexpr const char* kUsage =
     "  --hands          add the scenario's own hands (docs/sim.md, \"Hands\")\n"
     "  --hide FRACTION  add hands that hide this share (0..1) of the markers some camera sees\n"
     "  --fps HZ         frame rate instead of the rig's\n"
+    "mosaic  renders the scenario at one time with every camera of the rig (or one, --camera) and\n"
+    "        writes the views side by side, scaled, as one PNG (docs/sim.md, \"Pictures\")\n"
+    "  --time T         seconds into the scenario (default: the middle of a timed one, else 0)\n"
+    "  --camera ID      only this camera's view\n"
+    "  --scale F        each view's scale, 0.05..1 (default 0.25)\n"
+    "  --columns N      views per row, 1..10 (default 3)\n"
+    "  --detections     run the detector and draw what it finds (a colour picture)\n"
+    "  --noise          keep the cameras' sensor noise (off by default: smaller files)\n"
     "  --help           this text\n";
+
+// Each command takes its own flags only; the parser knows the union of them.
+void reject_flags(const cli::Args& args, const std::string& command,
+                  std::initializer_list<const char*> flags) {
+  for (const char* flag : flags)
+    if (args.has(flag))
+      throw cli::UsageError(std::string(flag) + " is not an option of " + command);
+}
 
 int list(const cli::Args& args) {
   if (args.positional().size() > 1) {
@@ -62,6 +83,8 @@ int render(const cli::Args& args) {
   if (args.positional().size() > 1) {
     throw cli::UsageError("unexpected argument '" + args.positional()[1] + "'");
   }
+  reject_flags(args, "render",
+               {"--time", "--camera", "--scale", "--columns", "--detections", "--noise"});
   tool::RenderJob job;
   job.scenario = args.required("--scenario");
   const auto names = sim::scenario_names();
@@ -98,22 +121,67 @@ int render(const cli::Args& args) {
   return 0;
 }
 
+int mosaic(const cli::Args& args) {
+  if (args.positional().size() > 1) {
+    throw cli::UsageError("unexpected argument '" + args.positional()[1] + "'");
+  }
+  reject_flags(args, "mosaic", {"--frames", "--hide", "--fps"});
+  tool::MosaicJob job;
+  job.scenario = args.required("--scenario");
+  const auto names = sim::scenario_names();
+  if (std::find(names.begin(), names.end(), job.scenario) == names.end()) {
+    throw cli::UsageError("unknown scenario '" + job.scenario + "' (" + known_scenarios() + ")");
+  }
+  job.out = args.required("--out");
+  if (job.out.empty() || job.out.extension() != ".png")
+    throw cli::UsageError("--out needs a file name ending in .png");
+  job.seed =
+      static_cast<std::uint32_t>(args.integer("--seed", 1, 0, std::numeric_limits<int>::max()));
+  if (args.has("--time")) job.time_s = args.number("--time", 0.0, 0.0, 1e6);
+  if (const auto camera = args.value("--camera")) {
+    if (camera->empty()) throw cli::UsageError("--camera needs a camera id");
+    job.camera = *camera;
+  }
+  job.scale = args.number("--scale", 0.25, 0.05, 1.0);
+  job.columns = args.integer("--columns", 3, 1, 10);
+  if (const auto rig = args.value("--rig")) {
+    if (rig->empty()) throw cli::UsageError("--rig needs a folder name");
+    job.rig = *rig;
+  }
+  if (const auto layout = args.value("--layout")) {
+    if (layout->empty()) throw cli::UsageError("--layout needs a file name");
+    job.layout = *layout;
+  }
+  job.hands = args.has("--hands");
+  job.detections = args.has("--detections");
+  job.noise = args.has("--noise");
+  const tool::MosaicSummary s = tool::render_mosaic(job);
+  std::printf("papertrack-sim: %s (seed %u) at t = %g s: %d views -> %s (%dx%d, %.0f KB)",
+              job.scenario.c_str(), job.seed, s.time_s, s.views, job.out.string().c_str(),
+              s.width_px, s.height_px, static_cast<double>(s.bytes) / 1e3);
+  if (job.detections) std::printf(", %d markers found", s.markers_found);
+  std::printf("\n");
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   return cli::run_main("papertrack-sim", [&] {
-    const cli::Args args(
-        argc, argv,
-        {"--scenario", "--frames", "--seed", "--out", "--rig", "--layout", "--hide", "--fps"},
-        {"--hands"});
+    const cli::Args args(argc, argv,
+                         {"--scenario", "--frames", "--seed", "--out", "--rig", "--layout",
+                          "--hide", "--fps", "--time", "--camera", "--scale", "--columns"},
+                         {"--hands", "--detections", "--noise"});
     if (args.help()) {
       std::cout << kUsage;
       return 0;
     }
-    if (args.positional().empty()) throw cli::UsageError("expected a command: list or render");
+    if (args.positional().empty())
+      throw cli::UsageError("expected a command: list, render or mosaic");
     const std::string& command = args.positional().front();
     if (command == "list") return list(args);
     if (command == "render") return render(args);
-    throw cli::UsageError("unknown command '" + command + "' (list or render)");
+    if (command == "mosaic") return mosaic(args);
+    throw cli::UsageError("unknown command '" + command + "' (list, render or mosaic)");
   });
 }

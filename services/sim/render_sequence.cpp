@@ -40,28 +40,6 @@ void write_text(const fs::path& path, const std::string& text) {
   if (!file) throw std::runtime_error(path.string() + ": cannot write");
 }
 
-markers::SheetLayout load_layout(const RenderJob& job) {
-  if (!job.layout) return markers::SheetLayout::make({});
-  try {
-    return markers::SheetLayout::from_json(read_text(*job.layout));
-  } catch (const std::exception& e) {
-    throw std::runtime_error(job.layout->string() + ": " + e.what());
-  }
-}
-
-geometry::CameraRig load_rig(const RenderJob& job, std::string& source) {
-  if (job.rig) {
-    source = job.rig->string();
-    return geometry::load_rig(*job.rig);
-  }
-  if (fs::is_directory(kCommittedRig)) {
-    source = kCommittedRig;
-    return geometry::load_rig(kCommittedRig);
-  }
-  source = "the built-in default rig";
-  return geometry::make_default_rig();
-}
-
 double frame_rate(const geometry::CameraRig& rig, const std::optional<double>& fps) {
   if (fps) return *fps;
   const double rate = rig[0].frame_rate_hz();
@@ -105,11 +83,33 @@ std::string frame_file_name(int frame) {
 
 }  // namespace
 
+markers::SheetLayout load_layout(const std::optional<fs::path>& layout) {
+  if (!layout) return markers::SheetLayout::make({});
+  try {
+    return markers::SheetLayout::from_json(read_text(*layout));
+  } catch (const std::exception& e) {
+    throw std::runtime_error(layout->string() + ": " + e.what());
+  }
+}
+
+geometry::CameraRig load_rig(const std::optional<fs::path>& rig, std::string& source) {
+  if (rig) {
+    source = rig->string();
+    return geometry::load_rig(*rig);
+  }
+  if (fs::is_directory(kCommittedRig)) {
+    source = kCommittedRig;
+    return geometry::load_rig(kCommittedRig);
+  }
+  source = "the built-in default rig";
+  return geometry::make_default_rig();
+}
+
 RenderSummary render_sequence(const RenderJob& job) {
   const auto started = std::chrono::steady_clock::now();
   RenderSummary summary;
-  const markers::SheetLayout layout = load_layout(job);
-  const geometry::CameraRig rig = load_rig(job, summary.rig_source);
+  const markers::SheetLayout layout = load_layout(job.layout);
+  const geometry::CameraRig rig = load_rig(job.rig, summary.rig_source);
   summary.rate_hz = frame_rate(rig, job.fps);
   summary.cameras = static_cast<int>(rig.size());
 

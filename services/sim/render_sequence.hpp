@@ -7,6 +7,9 @@
 #include <optional>
 #include <string>
 
+#include "papertrack/geometry/camera_rig.hpp"
+#include "papertrack/markers/sheet_layout.hpp"
+
 namespace papertrack::sim_tool {
 
 struct RenderJob {
@@ -33,6 +36,13 @@ struct RenderSummary {
   std::uintmax_t gt_bytes = 0;
   double seconds = 0.0;
 };
+
+/// The layout file, or the standard A4 5 x 6 sheet when none is given. Throws std::runtime_error
+/// naming the file.
+markers::SheetLayout load_layout(const std::optional<std::filesystem::path>& layout);
+/// The rig folder; none: deploy/rig/default if it exists here, else the built-in default rig.
+/// `source` receives where it came from.
+geometry::CameraRig load_rig(const std::optional<std::filesystem::path>& rig, std::string& source);
 
 /// Renders the job. Throws std::runtime_error (or a subclass: geometry::CalibrationError,
 /// camera::FrameSourceError, std::filesystem::filesystem_error) on a bad rig or layout file, a

@@ -171,9 +171,46 @@ TEST_F(SimCli, RenderWithHandsHidingMarkers) {
   EXPECT_GT(hidden_by_hand, 0);
 }
 
+TEST_F(SimCli, MosaicWritesEveryViewSideBySide) {
+  const fs::path grey = dir_ / "rig.png";
+  auto r = run({"mosaic", "--scenario", "flat", "--out", grey.string(), "--rig", kRig});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("5 views"), std::string::npos) << r.out;
+  const cv::Mat picture = cv::imread(grey.string(), cv::IMREAD_UNCHANGED);
+  // Five 1280 x 960 views at a quarter, three to a row with 4 px gaps.
+  ASSERT_EQ(picture.size(), cv::Size(4 + 3 * (320 + 4), 4 + 2 * (240 + 4)));
+  EXPECT_EQ(picture.channels(), 1);
+  // The fifth cell holds a view, the sixth is background.
+  const cv::Rect fifth(4 + 324, 4 + 244, 320, 240), sixth(4 + 648, 4 + 244, 320, 240);
+  EXPECT_LT(cv::mean(picture(fifth))[0], 250.0);
+  EXPECT_NEAR(cv::mean(picture(sixth))[0], 255.0, 1e-6);
+
+  const fs::path drawn = dir_ / "cam2.png";
+  r = run({"mosaic", "--scenario", "flat", "--out", drawn.string(), "--rig", kRig, "--camera",
+           "cam2", "--detections", "--scale", "0.5"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const cv::Mat one = cv::imread(drawn.string(), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(one.size(), cv::Size(4 + 640 + 4, 4 + 480 + 4));
+  EXPECT_EQ(one.channels(), 3);
+  const auto at = r.out.find(" markers found");
+  ASSERT_NE(at, std::string::npos) << r.out;
+  EXPECT_GE(std::stoi(r.out.substr(r.out.rfind(", ", at) + 2)), 10) << r.out;
+
+  expect_failure({"mosaic", "--scenario", "flat", "--out", (dir_ / "x.png").string(), "--rig", kRig,
+                  "--camera", "cam9"},
+                 1, "no camera 'cam9'");
+  expect_failure({"mosaic", "--scenario", "flat", "--out", (dir_ / "x.jpg").string()}, 2,
+                 "ending in .png");
+  expect_failure(
+      {"mosaic", "--scenario", "flat", "--out", (dir_ / "x.png").string(), "--frames", "2"}, 2,
+      "--frames is not an option of mosaic");
+  expect_failure({"render", "--scenario", "flat", "--out", (dir_ / "y").string(), "--scale", "0.5"},
+                 2, "--scale is not an option of render");
+}
+
 TEST_F(SimCli, BadCommandLinesAreUsageErrors) {
   const std::string out = (dir_ / "x").string();
-  expect_failure({}, 2, "expected a command: list or render");
+  expect_failure({}, 2, "expected a command: list, render or mosaic");
   expect_failure({"draw"}, 2, "unknown command 'draw'");
   expect_failure({"list", "extra"}, 2, "unexpected argument 'extra'");
   expect_failure({"render", "--out", out}, 2, "--scenario is required");
