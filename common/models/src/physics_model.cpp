@@ -190,11 +190,25 @@ struct PhysicsModel::Impl {
       }
     }
     if (options.bending_distance >= 2) {
+      // Bending links along the grid's rows, columns and both diagonals, spanning
+      // bending_distance cells: a straight line of nodes resists folding. Cheaper than Bullet's
+      // generateBendingConstraints (every pair within the distance in the link graph, ~2x the
+      // links, and the link solver is most of an update's time).
       btSoftBody::Material* bending = sheet->appendMaterial();
       bending->m_kLST = static_cast<btScalar>(options.bending_stiffness);
       bending->m_kAST = 0;
       bending->m_kVST = 0;
-      sheet->generateBendingConstraints(options.bending_distance, bending);
+      const int k = options.bending_distance;
+      for (int r = 0; r < rows(); ++r) {
+        for (int c = 0; c < cols(); ++c) {
+          if (c + k < cols()) sheet->appendLink(id(c, r), id(c + k, r), bending);
+          if (r + k < rows()) sheet->appendLink(id(c, r), id(c, r + k), bending);
+          if (c + k < cols() && r + k < rows()) {
+            sheet->appendLink(id(c, r), id(c + k, r + k), bending);
+            sheet->appendLink(id(c + k, r), id(c, r + k), bending);
+          }
+        }
+      }
     }
     btSoftBody::Config& cfg = sheet->m_cfg;
     cfg.piterations = options.position_iterations;
@@ -206,6 +220,11 @@ struct PhysicsModel::Impl {
     cfg.collisions = btSoftBody::fCollision::SDF_RS;
     sheet->getCollisionShape()->setMargin(static_cast<btScalar>(options.margin_m * kUnitsPerMetre));
     sheet->setActivationState(DISABLE_DEACTIVATION);
+    // Bullet takes rest lengths from the nodes' positions at the first step after links were
+    // added (m_bUpdateRtCst); make them now, from the flat paper, so that the initial shape
+    // placed before that step does not become the rest shape.
+    sheet->updateConstants();
+    sheet->m_bUpdateRtCst = false;
   }
 
   /// Puts every node at `nodes_m` at rest (never below the table).

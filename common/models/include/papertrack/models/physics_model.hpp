@@ -32,13 +32,20 @@ struct PhysicsOptions {
   int substeps = 10;               // N of the paper
   double update_period_s = 0.025;  // simulated time per update (the paper's 40 Hz)
   double gain_dt = 0.9;            // Kp * dt, dt = update_period_s / substeps; in (0, 1]
-  ControlPoints control = ControlPoints::kMarkerCentres;
+  /// Patches by default: with centres only, a bent sheet buckles between the pulled centres
+  /// (cylinder: 8 mm RMS against 0.5 mm, docs/models.md).
+  ControlPoints control = ControlPoints::kMarkerPatches;
   double mass_kg = 0.005;          // A4, 80 g/m^2
-  double gravity_m_s2 = 9.81;      // along world -z
+  /// Along world -z. Off by default: Bullet's position-based bending links are far softer than
+  /// paper, so that at 9.81 the free border strips and the gaps between markers sag by 2-6 mm
+  /// (docs/models.md has the measured table); without gravity hidden parts keep their shape.
+  double gravity_m_s2 = 0.0;
   double margin_m = 0.0005;        // soft body collision margin; the table surface sits at z = 0
-  int position_iterations = 4;     // Bullet piterations (link solver sweeps per substep)
+  int position_iterations = 2;     // Bullet piterations (link solver sweeps per substep)
   double stretch_stiffness = 1.0;  // kLST of the grid's edges and diagonals, [0, 1]
-  int bending_distance = 2;        // links between nodes this many edges apart; 0: none
+  /// Bending links between nodes this many cells apart along rows, columns and diagonals; 0 or 1:
+  /// none.
+  int bending_distance = 2;
   double bending_stiffness = 0.5;  // their kLST, [0, 1]
   double damping = 0.05;           // kDP, [0, 1]
   double friction = 0.5;           // kDF with the table (whose friction is 1), [0, 1]
