@@ -96,12 +96,15 @@ class Modeller {
       return false;
     }
     infos_.insert_or_assign(id, info);
-    rebuild();
+    // Rebuilt before the next delivery: the calibrations a (re)started modeller receives arrive
+    // together, and one tracker for all of them is built once.
+    dirty_ = true;
     return true;
   }
 
   /// One camera's frame; the state to publish when the tracker ran.
   const models::PaperState* on_paper2d(const dds::Paper2DMsg& message) {
+    if (dirty_) rebuild();
     if (!validator_.accept(message, drops_)) return nullptr;
     if (!tracker_) {
       drops_.add(dds::DropReason::kUnknownCamera);
@@ -151,12 +154,14 @@ class Modeller {
     tracker_.emplace(std::move(cameras), layout_, options_);
     validator_ = dds::Paper2DValidator(layout_, std::set<std::string>(ids.begin(), ids.end()));
     ++rebuilds_;
+    dirty_ = false;
   }
 
   markers::SheetLayout layout_;
   tracking::TrackerOptions options_;
   dds::Paper2DValidator validator_;
   bool fixed_ = false;
+  bool dirty_ = false;  // calibrations changed since the tracker was built
   std::map<std::string, geometry::PinholeCamera> cameras_;
   std::map<std::string, dds::CameraInfoMsg> infos_;
   std::map<std::string, std::size_t> index_;

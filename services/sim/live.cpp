@@ -65,6 +65,7 @@ int run_live(const cli::Args& args) {
   const double duration_s = args.number("--duration", 0.0, 0.0, 1e9);
   const double status_period_s = args.number("--status-period", 5.0, 0.0, 3600.0);
   const service::DdsFlags flags = service::dds_flags(args);
+  const bool loop = args.has("--loop");
   const markers::SheetLayout layout = service::load_layout(args.value("--layout"));
   const geometry::CameraRig rig = service::load_rig(args.value("--rig"));
 
@@ -110,7 +111,14 @@ int run_live(const cli::Args& args) {
     const auto now = Clock::now();
     const double t_s = std::chrono::duration<double>(now - start).count();
     if (duration_s > 0 && t_s >= duration_s) break;
-    const sim::WorldState world = scenario->at(t_s);
+    // --loop: a timed scenario runs forwards, then backwards, and again (no jump at its ends).
+    double world_t_s = t_s;
+    if (loop && scenario->duration_s() > 0) {
+      const double d = scenario->duration_s();
+      world_t_s = d - std::abs(std::fmod(t_s, 2 * d) - d);
+    }
+    sim::WorldState world = scenario->at(world_t_s);
+    world.time_s = t_s;
     writer.write(*dds::to_world_state(world, step));
     ++step;
     ++period_steps;

@@ -9,12 +9,14 @@ namespace papertrack::sim_tool {
 
 inline constexpr const char* kLiveUsage =
     "       papertrack-sim run --scenario NAME [--seed S] [--rate HZ] [--duration S]\n"
-    "                          [--hands] [--hide FRACTION] [--rig DIR] [--layout FILE]\n"
+    "                          [--loop] [--hands] [--hide FRACTION] [--rig DIR] [--layout FILE]\n"
     "                          [--domain N] [--config FILE] [--partition P] [--status-period S]\n";
 inline constexpr const char* kLiveHelp =
     "run     steps the scenario in real time (t = seconds since start; a timed scenario stays\n"
     "        at its end) and publishes WorldState on DDS until Ctrl-C, SIGTERM or --duration\n"
     "  --rate HZ        world states per second (default 30)\n"
+    "  --loop           a timed scenario runs forwards, backwards, and again, instead of\n"
+    "                   staying at its end\n"
     "  --duration S     stop after S seconds (default: run until stopped)\n"
     "  --domain N       DDS domain id, 0..232 (default 0)\n"
     "  --config FILE    Cyclone DDS configuration (default $CYCLONEDDS_URI, else the built-in\n"

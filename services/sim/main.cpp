@@ -11,6 +11,7 @@
 #include <limits>
 #include <string>
 
+#include "live.hpp"
 #include "mosaic.hpp"
 #include "papertrack/cli/args.hpp"
 #include "papertrack/sim/scenario.hpp"
@@ -170,18 +171,21 @@ int main(int argc, char** argv) {
   return cli::run_main("papertrack-sim", [&] {
     const cli::Args args(argc, argv,
                          {"--scenario", "--frames", "--seed", "--out", "--rig", "--layout",
-                          "--hide", "--fps", "--time", "--camera", "--scale", "--columns"},
-                         {"--hands", "--detections", "--noise"});
+                          "--hide", "--fps", "--time", "--camera", "--scale", "--columns",
+                          "--rate", "--duration", "--domain", "--config", "--partition",
+                          "--status-period"},
+                         {"--hands", "--detections", "--noise", "--loop"});
     if (args.help()) {
-      std::cout << kUsage;
+      std::cout << kUsage << tool::kLiveUsage << tool::kLiveHelp;
       return 0;
     }
     if (args.positional().empty())
-      throw cli::UsageError("expected a command: list, render or mosaic");
+      throw cli::UsageError("expected a command: list, render, mosaic or run");
     const std::string& command = args.positional().front();
     if (command == "list") return list(args);
     if (command == "render") return render(args);
     if (command == "mosaic") return mosaic(args);
-    throw cli::UsageError("unknown command '" + command + "' (list, render or mosaic)");
+    if (command == "run") return tool::run_live(args);
+    throw cli::UsageError("unknown command '" + command + "' (list, render, mosaic or run)");
   });
 }
