@@ -18,7 +18,7 @@ endif()
 add_executable(pose_accuracy pose_accuracy.cpp)
 target_compile_options(pose_accuracy PRIVATE ${PAPERTRACK_WARNINGS})
 target_link_libraries(pose_accuracy PRIVATE papertrack_all)
-foreach(target pose_bench pose_accuracy)
+foreach(target pose_bench pose_accuracy models_bench)
   target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 endforeach()
 
@@ -29,3 +29,14 @@ target_link_libraries(detector_accuracy PRIVATE papertrack_all)
 add_executable(world_detection_accuracy world_detection_accuracy.cpp)
 target_compile_options(world_detection_accuracy PRIVATE ${PAPERTRACK_WARNINGS})
 target_link_libraries(world_detection_accuracy PRIVATE papertrack_all)
+
+# The paper models over every scenario and occlusion level (docs/accuracy.md, "Paper models").
+add_executable(model_accuracy model_accuracy.cpp)
+target_compile_options(model_accuracy PRIVATE ${PAPERTRACK_WARNINGS})
+target_link_libraries(model_accuracy PRIVATE papertrack_all papertrack::tracking opencv_imgcodecs)
+
+# DDS round trips through papertrack::dds beside ddsperf (cyclonedds-tools), same config and size.
+add_executable(dds_latency dds_latency.cpp)
+target_compile_options(dds_latency PRIVATE ${PAPERTRACK_WARNINGS})
+target_link_libraries(dds_latency PRIVATE papertrack::dds papertrack::cli papertrack::process)
+target_compile_definitions(dds_latency PRIVATE PAPERTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,0 +1,4 @@
+papertrack_executable(papertrack-reconstruct
+  SOURCES main.cpp frame_sets.cpp state_json.cpp
+  DEPS papertrack::cli papertrack::geometry papertrack::vision papertrack::estimation_vision
+       papertrack::tracking nlohmann_json::nlohmann_json)

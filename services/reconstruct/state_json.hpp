@@ -1,0 +1,16 @@
+#pragma once
+// A paper model's state as the JSON of issue 4's contract (docs/services/reconstruct.md):
+// world frame of the rig, metres, rotation matrices row-major.
+
+#include <nlohmann/json.hpp>
+
+#include "papertrack/models/paper_model.hpp"
+
+namespace papertrack::reconstruct {
+
+/// {"markers":[{"id","seen","pose":{"R":[9],"t_m":[3]},"center_m":[3]}],
+///  "surface":{"grid":[cols,rows],"nodes_m":[[x,y,z]...],"paper_mm":[[x,y]...]},
+///  "frame":{"R":[9],"t_m":[3]},"face_up":"front"|"back","stale":bool}
+nlohmann::json state_to_json(const models::PaperState& state);
+
+}  // namespace papertrack::reconstruct
