@@ -32,8 +32,8 @@ struct PhysicsOptions {
   int substeps = 10;               // N of the paper
   double update_period_s = 0.025;  // simulated time per update (the paper's 40 Hz)
   double gain_dt = 0.9;            // Kp * dt, dt = update_period_s / substeps; in (0, 1]
-  /// Patches by default: with centres only, a bent sheet buckles between the pulled centres
-  /// (cylinder: 8 mm RMS against 0.5 mm, docs/models.md).
+  /// Patches by default: they fix each seen marker's tilt too, which halves the error where the
+  /// sheet hangs or curls (hanging 2.1 against 4.2 mm RMS, docs/models.md).
   ControlPoints control = ControlPoints::kMarkerPatches;
   double mass_kg = 0.005;          // A4, 80 g/m^2
   /// Along world -z. Off by default: Bullet's position-based bending links are far softer than
