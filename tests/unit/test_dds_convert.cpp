@@ -162,8 +162,8 @@ TEST(DdsConvert, MalformedPaper3DGivesNoGrid) {
   Owned<Paper3DMsg> m;
   m->grid_cols = 10;
   m->grid_rows = 10;
-  resize(m->nodes_m, 50, kMaxNodes);  // fewer than 100
-  resize(m->normals, 50, kMaxNodes);
+  resize(m->nodes_m, 150, kMaxNodeCoords);  // 50 nodes, fewer than 100
+  resize(m->normals, 150, kMaxNodeCoords);
   const auto s = to_paper_state(*m);
   EXPECT_EQ(s.surface.cols, 0);
   EXPECT_TRUE(s.surface.nodes_m.empty());
@@ -193,8 +193,7 @@ TEST(DdsConvert, ValidationDropsMalformedSamplesWithCountedReasons) {
       {"zero width", make([](Paper2DMsg& m) { m.width_px = 0; }), DropReason::kBadImageSize});
   cases.push_back({"NaN centre", make([&](Paper2DMsg& m) { first(m).center_px.x = nan; }),
                    DropReason::kNonFinite});
-  cases.push_back({"NaN dot",
-                   make([&](Paper2DMsg& m) { elements(first(m).dots)[0].center_px.y = nan; }),
+  cases.push_back({"NaN dot", make([&](Paper2DMsg& m) { first(m).dot_center_px[1] = nan; }),
                    DropReason::kNonFinite});
   cases.push_back({"inf quality", make([&](Paper2DMsg& m) {
                      first(m).quality = std::numeric_limits<float>::infinity();
@@ -206,30 +205,29 @@ TEST(DdsConvert, ValidationDropsMalformedSamplesWithCountedReasons) {
                      const auto one = first(m);
                      auto ms = resize(m.markers, 2, kMaxMarkers);  // frees the old dots
                      ms[0] = one;
-                     ms[0].dots = {};
+
                      ms[1] = ms[0];
                    }),
                    DropReason::kDuplicateMarker});
   cases.push_back({"too many dots", make([&](Paper2DMsg& m) {
                      auto& mk = first(m);
-                     const auto old =
-                         std::vector(elements(mk.dots).begin(), elements(mk.dots).end());
-                     auto dots = resize(mk.dots, old.size() + 1, kMaxDotsPerMarker);
-                     std::copy(old.begin(), old.end(), dots.begin());
-                     dots.back() = old.front();
+                     mk.dot_bar[mk.dot_count] = mk.dot_bar[0];
+                     mk.dot_index[mk.dot_count] = mk.dot_index[0];
+                     ++mk.dot_count;
                    }),
                    DropReason::kTooManyDots});
-  cases.push_back({"bad bar", make([&](Paper2DMsg& m) { elements(first(m).dots)[0].bar = 4; }),
-                   DropReason::kBadDot});
+  cases.push_back(
+      {"bad bar", make([&](Paper2DMsg& m) { first(m).dot_bar[0] = 4; }), DropReason::kBadDot});
   cases.push_back({"index beyond the bar", make([&](Paper2DMsg& m) {
-                     auto& d = elements(first(m).dots)[0];
-                     d.index = static_cast<std::uint8_t>(layout().markers()[0].code.counts[d.bar]);
+                     auto& mk = first(m);
+                     mk.dot_index[0] = static_cast<std::uint8_t>(
+                         layout().markers()[0].code.counts[mk.dot_bar[0]]);
                    }),
                    DropReason::kBadDot});
   cases.push_back({"dot twice", make([&](Paper2DMsg& m) {
-                     auto dots = elements(first(m).dots);
-                     dots[1].bar = dots[0].bar;
-                     dots[1].index = dots[0].index;
+                     auto& mk = first(m);
+                     mk.dot_bar[1] = mk.dot_bar[0];
+                     mk.dot_index[1] = mk.dot_index[0];
                    }),
                    DropReason::kBadDot});
   cases.push_back({"outside", make([&](Paper2DMsg& m) { first(m).center_px.x = 5000; }),
@@ -266,10 +264,11 @@ TEST(DdsConvert, WorldStateRoundTrip) {
   hand.hand = 1;
   hand.gripper_width_m = 0.03;
   const auto msg = to_world_state(w, 5, std::span(&hand, 1));
-  const auto verts = elements(msg->sheet);
-  ASSERT_EQ(verts.size(), 9u);
-  EXPECT_FLOAT_EQ(verts[8].paper_mm[0], 210.0f);
-  EXPECT_FLOAT_EQ(verts[8].paper_mm[1], 297.0f);
+  const auto paper = elements(msg->sheet_paper_mm);
+  ASSERT_EQ(paper.size(), 18u);
+  EXPECT_FLOAT_EQ(paper[16], 210.0f);
+  EXPECT_FLOAT_EQ(paper[17], 297.0f);
+  EXPECT_EQ(elements(msg->sheet_world_m).size(), 27u);
   EXPECT_EQ(elements(msg->robot_hands)[0].gripper_width_m, 0.03);
   const auto back = to_sim_world(*msg);
   EXPECT_EQ(back.time_s, 12.25);

@@ -416,16 +416,17 @@ TEST(DdsLayer, EntitiesOutliveNothingAndLeakNothing) {
     Reader<Paper3DMsg> reader(*p, topic);
     p.reset();  // the writer and reader keep the participant alive
     Owned<Paper3DMsg> m;
-    resize(m->nodes_m, 100, kMaxNodes);
+    resize(m->nodes_m, 300, kMaxNodeCoords);
     writer.write(*m);
     auto got = reader.take_one(2s);
     ASSERT_TRUE(got.has_value());
-    EXPECT_EQ(elements(got->sample->nodes_m).size(), 100u);
+    EXPECT_EQ(elements(got->sample->nodes_m).size(), 300u);
     Owned<Paper3DMsg> moved = std::move(got->sample);
-    EXPECT_EQ(elements(moved->nodes_m).size(), 100u);
+    EXPECT_EQ(elements(moved->nodes_m).size(), 300u);
     EXPECT_EQ(elements(got->sample->nodes_m).size(), 0u);
   }
-  EXPECT_THROW(resize(Owned<Paper3DMsg>()->nodes_m, kMaxNodes + 1, kMaxNodes), std::length_error);
+  EXPECT_THROW(resize(Owned<Paper3DMsg>()->nodes_m, kMaxNodeCoords + 1, kMaxNodeCoords),
+               std::length_error);
   Owned<TaskStateMsg> t;
   EXPECT_THROW(assign(t->task_id, std::string(64, 'x')), std::length_error);
   EXPECT_NO_THROW(assign(t->task_id, std::string(63, 'x')));

@@ -70,11 +70,12 @@ papertrack_msg_Vec3 to_vec3(const Eigen::Vector3d& v) {
 Eigen::Vector3d from_vec3(const papertrack_msg_Vec3& v) {
   return {v.x, v.y, v.z};
 }
-papertrack_msg_Vec3f to_vec3f(const Eigen::Vector3d& v) {
-  return {static_cast<float>(v.x()), static_cast<float>(v.y()), static_cast<float>(v.z())};
+void put3f(std::span<float> out, std::size_t i, const Eigen::Vector3d& v) {
+  for (int k = 0; k < 3; ++k)
+    out[3 * i + k] = static_cast<float>(v[k]);
 }
-Eigen::Vector3d from_vec3f(const papertrack_msg_Vec3f& v) {
-  return {v.x, v.y, v.z};
+Eigen::Vector3d get3f(std::span<const float> in, std::size_t i) {
+  return {in[3 * i], in[3 * i + 1], in[3 * i + 2]};
 }
 }  // namespace
 
@@ -151,11 +152,13 @@ Owned<Paper2DMsg> to_paper2d(const Paper2DHeader& header,
     for (int b = 0; b < markers::kBarCount; ++b)
       o.bars_px[b] = to_vec2(d.bars_px[b]);
     const auto dots = d.dots();
-    auto od = resize(o.dots, std::min(dots.size(), kMaxDotsPerMarker), kMaxDotsPerMarker);
-    for (std::size_t j = 0; j < od.size(); ++j) {
-      od[j].bar = static_cast<std::uint8_t>(dots[j].bar);
-      od[j].index = static_cast<std::uint8_t>(dots[j].index);
-      od[j].center_px = to_vec2(dots[j].center_px);
+    const std::size_t n = std::min(dots.size(), kMaxDotsPerMarker);
+    o.dot_count = static_cast<std::uint8_t>(n);
+    for (std::size_t j = 0; j < n; ++j) {
+      o.dot_bar[j] = static_cast<std::uint8_t>(dots[j].bar);
+      o.dot_index[j] = static_cast<std::uint8_t>(dots[j].index);
+      o.dot_center_px[2 * j] = dots[j].center_px.x;
+      o.dot_center_px[2 * j + 1] = dots[j].center_px.y;
     }
   }
   return m;
@@ -181,12 +184,11 @@ std::vector<vision::DetectedMarker> to_detected_markers(const Paper2DMsg& m) {
     d.center_px = from_vec2(o.center_px);
     for (int b = 0; b < markers::kBarCount; ++b)
       d.bars_px[b] = from_vec2(o.bars_px[b]);
-    const auto dots = elements(o.dots);
-    d.dot_count = static_cast<int>(std::min<std::size_t>(dots.size(), d.dot_storage.size()));
+    d.dot_count = std::min<int>(o.dot_count, static_cast<int>(kMaxDotsPerMarker));
     for (int j = 0; j < d.dot_count; ++j) {
-      d.dot_storage[j].bar = dots[j].bar;
-      d.dot_storage[j].index = dots[j].index;
-      d.dot_storage[j].center_px = from_vec2(dots[j].center_px);
+      d.dot_storage[j].bar = o.dot_bar[j];
+      d.dot_storage[j].index = o.dot_index[j];
+      d.dot_storage[j].center_px = {o.dot_center_px[2 * j], o.dot_center_px[2 * j + 1]};
     }
     result.push_back(d);
   }
@@ -215,11 +217,12 @@ Owned<Paper3DMsg> to_paper3d(const models::PaperState& s) {
     m->paper_width_mm = g.paper_mm.back().x();
     m->paper_height_mm = g.paper_mm.back().y();
   }
-  auto nodes = resize(m->nodes_m, n, kMaxNodes);
-  auto normals = resize(m->normals, n, kMaxNodes);
+  if (n > kMaxNodes) throw std::length_error("to_paper3d: more than kMaxNodes nodes");
+  auto nodes = resize(m->nodes_m, 3 * n, kMaxNodeCoords);
+  auto normals = resize(m->normals, 3 * n, kMaxNodeCoords);
   for (std::size_t i = 0; i < n; ++i) {
-    nodes[i] = to_vec3f(g.nodes_m[i]);
-    normals[i] = to_vec3f(g.normals[i]);
+    put3f(nodes, i, g.nodes_m[i]);
+    put3f(normals, i, g.normals[i]);
   }
   auto ms = resize(m->markers, s.markers.size(), kMaxMarkers);
   for (std::size_t i = 0; i < ms.size(); ++i) {
@@ -247,15 +250,15 @@ models::PaperState to_paper_state(const Paper3DMsg& m) {
   const auto nodes = elements(m.nodes_m);
   const auto normals = elements(m.normals);
   const std::size_t n =
-      std::min({static_cast<std::size_t>(g.cols) * g.rows, nodes.size(), normals.size()});
+      std::min({static_cast<std::size_t>(g.cols) * g.rows, nodes.size() / 3, normals.size() / 3});
   if (n != static_cast<std::size_t>(g.cols) * g.rows) g.cols = g.rows = 0;  // malformed: no grid
   for (int r = 0; r < g.rows; ++r)
     for (int c = 0; c < g.cols; ++c)
       g.paper_mm.emplace_back(g.cols > 1 ? c * m.paper_width_mm / (g.cols - 1) : 0.0,
                               g.rows > 1 ? r * m.paper_height_mm / (g.rows - 1) : 0.0);
   for (std::size_t i = 0; i < g.paper_mm.size(); ++i) {
-    g.nodes_m.push_back(from_vec3f(nodes[i]));
-    g.normals.push_back(from_vec3f(normals[i]));
+    g.nodes_m.push_back(get3f(nodes, i));
+    g.normals.push_back(get3f(normals, i));
   }
   for (const auto& mk : elements(m.markers))
     s.markers.push_back({mk.id, mk.seen, from_msg(mk.world_T_marker)});
@@ -279,13 +282,16 @@ Owned<WorldStateMsg> to_world_state(const sim::WorldState& w, std::uint64_t step
     throw std::invalid_argument("to_world_state: malformed sheet mesh");
   m->sheet_cols = static_cast<std::uint16_t>(sh.cols);
   m->sheet_rows = static_cast<std::uint16_t>(sh.rows);
-  auto vs = resize(m->sheet, sh.nodes_m.size(), kMaxNodes);
+  if (sh.nodes_m.size() > kMaxNodes) throw std::length_error("to_world_state: too many nodes");
+  auto paper = resize(m->sheet_paper_mm, 2 * sh.nodes_m.size(), kMaxNodePaperCoords);
+  auto world = resize(m->sheet_world_m, 3 * sh.nodes_m.size(), kMaxNodeCoords);
   for (int j = 0; j < sh.rows; ++j)
     for (int i = 0; i < sh.cols; ++i) {
-      auto& v = vs[static_cast<std::size_t>(j) * sh.cols + i];
-      v.paper_mm[0] = static_cast<float>(sh.cols > 1 ? i * sh.width_mm / (sh.cols - 1) : 0.0);
-      v.paper_mm[1] = static_cast<float>(sh.rows > 1 ? j * sh.height_mm / (sh.rows - 1) : 0.0);
-      v.world_m = to_vec3(sh.node(i, j));
+      const std::size_t k = static_cast<std::size_t>(j) * sh.cols + i;
+      paper[2 * k] = static_cast<float>(sh.cols > 1 ? i * sh.width_mm / (sh.cols - 1) : 0.0);
+      paper[2 * k + 1] = static_cast<float>(sh.rows > 1 ? j * sh.height_mm / (sh.rows - 1) : 0.0);
+      for (int c = 0; c < 3; ++c)
+        world[3 * k + c] = sh.node(i, j)[c];
     }
   std::size_t capsules = 0;
   for (const auto& h : w.hands)
@@ -312,12 +318,12 @@ sim::WorldState to_sim_world(const WorldStateMsg& m) {
   w.time_s = to_seconds(m.time_ns);
   w.sheet.width_mm = m.sheet_width_mm;
   w.sheet.height_mm = m.sheet_height_mm;
-  const auto vs = elements(m.sheet);
-  if (vs.size() == static_cast<std::size_t>(m.sheet_cols) * m.sheet_rows) {
+  const auto world = elements(m.sheet_world_m);
+  if (world.size() == 3 * static_cast<std::size_t>(m.sheet_cols) * m.sheet_rows) {
     w.sheet.cols = m.sheet_cols;
     w.sheet.rows = m.sheet_rows;
-    for (const auto& v : vs)
-      w.sheet.nodes_m.push_back(from_vec3(v.world_m));
+    for (std::size_t k = 0; k < world.size(); k += 3)
+      w.sheet.nodes_m.emplace_back(world[k], world[k + 1], world[k + 2]);
   }
   for (const auto& c : elements(m.occluders)) {
     if (c.occluder >= kMaxCapsules) continue;  // a malformed index: no hand

@@ -1,5 +1,7 @@
 #include "papertrack/dds/message_json.hpp"
 
+#include <algorithm>
+
 #include "papertrack/dds/sample.hpp"
 
 namespace papertrack::dds {
@@ -13,8 +15,18 @@ json j(const papertrack_msg_Vec2& v) {
 json j(const papertrack_msg_Vec3& v) {
   return json::array({v.x, v.y, v.z});
 }
-json j(const papertrack_msg_Vec3f& v) {
-  return json::array({v.x, v.y, v.z});
+// Interleaved coordinates as [[x, y, z], ...].
+template <class Seq>
+json tuples(const Seq& seq, std::size_t arity) {
+  json a = json::array();
+  const auto e = elements(seq);
+  for (std::size_t i = 0; i + arity <= e.size(); i += arity) {
+    json t = json::array();
+    for (std::size_t k = 0; k < arity; ++k)
+      t.push_back(e[i + k]);
+    a.push_back(t);
+  }
+  return a;
 }
 json j(const papertrack_msg_Pose& p) {
   return {{"rotation", std::vector<double>(p.rotation, p.rotation + 9)},
@@ -79,9 +91,15 @@ nlohmann::json to_json(const Paper2DMsg& m) {
                  {"quality", mk.quality},
                  {"center_px", j(mk.center_px)},
                  {"bars_px", bars},
-                 {"dots", array_of(mk.dots, [](const papertrack_msg_Dot2D& d) {
-                    return json{{"bar", d.bar}, {"index", d.index}, {"center_px", j(d.center_px)}};
-                  })}};
+                 {"dots", [&mk] {
+                    json dots = json::array();
+                    for (int k = 0; k < std::min<int>(mk.dot_count, 20); ++k)
+                      dots.push_back(
+                          {{"bar", mk.dot_bar[k]},
+                           {"index", mk.dot_index[k]},
+                           {"center_px", {mk.dot_center_px[2 * k], mk.dot_center_px[2 * k + 1]}}});
+                    return dots;
+                  }()}};
            })}};
 }
 
@@ -103,36 +121,31 @@ nlohmann::json to_json(const Paper3DMsg& m) {
                                })},
           {"grid_cols", m.grid_cols},
           {"grid_rows", m.grid_rows},
-          {"nodes_m", array_of(m.nodes_m, [](const papertrack_msg_Vec3f& v) { return j(v); })},
-          {"normals", array_of(m.normals, [](const papertrack_msg_Vec3f& v) { return j(v); })},
+          {"nodes_m", tuples(m.nodes_m, 3)},
+          {"normals", tuples(m.normals, 3)},
           {"residual_rms_m", m.residual_rms_m},
           {"update_duration_s", m.update_duration_s}};
 }
 
 nlohmann::json to_json(const WorldStateMsg& m) {
-  return {
-      {"time_ns", m.time_ns},
-      {"step", m.step},
-      {"sheet_width_mm", m.sheet_width_mm},
-      {"sheet_height_mm", m.sheet_height_mm},
-      {"sheet_cols", m.sheet_cols},
-      {"sheet_rows", m.sheet_rows},
-      {"sheet",
-       array_of(
-           m.sheet,
-           [](const papertrack_msg_SheetVertex& v) {
-             return json{{"paper_mm", {v.paper_mm[0], v.paper_mm[1]}}, {"world_m", j(v.world_m)}};
-           })},
-      {"occluders", array_of(m.occluders,
-                             [](const papertrack_msg_OccluderCapsule& c) {
-                               return json{{"occluder", c.occluder},
-                                           {"a_m", j(c.a_m)},
-                                           {"b_m", j(c.b_m)},
-                                           {"radius_m", c.radius_m},
-                                           {"grey", c.grey}};
-                             })},
-      {"table_grey", m.table_grey},
-      {"robot_hands", array_of(m.robot_hands, hand)}};
+  return {{"time_ns", m.time_ns},
+          {"step", m.step},
+          {"sheet_width_mm", m.sheet_width_mm},
+          {"sheet_height_mm", m.sheet_height_mm},
+          {"sheet_cols", m.sheet_cols},
+          {"sheet_rows", m.sheet_rows},
+          {"sheet_paper_mm", tuples(m.sheet_paper_mm, 2)},
+          {"sheet_world_m", tuples(m.sheet_world_m, 3)},
+          {"occluders", array_of(m.occluders,
+                                 [](const papertrack_msg_OccluderCapsule& c) {
+                                   return json{{"occluder", c.occluder},
+                                               {"a_m", j(c.a_m)},
+                                               {"b_m", j(c.b_m)},
+                                               {"radius_m", c.radius_m},
+                                               {"grey", c.grey}};
+                                 })},
+          {"table_grey", m.table_grey},
+          {"robot_hands", array_of(m.robot_hands, hand)}};
 }
 
 nlohmann::json to_json(const RobotCommandMsg& m) {

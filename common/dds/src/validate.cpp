@@ -1,5 +1,6 @@
 #include "papertrack/dds/validate.hpp"
 
+#include <algorithm>
 #include <bitset>
 #include <cmath>
 
@@ -70,25 +71,28 @@ std::optional<DropReason> Paper2DValidator::check(const Paper2DMsg& m) const {
     if (!std::isfinite(mk.quality) || !finite(mk.center_px)) return DropReason::kNonFinite;
     for (const auto& b : mk.bars_px)
       if (!finite(b)) return DropReason::kNonFinite;
-    for (const auto& d : elements(mk.dots))
-      if (!finite(d.center_px)) return DropReason::kNonFinite;
+    for (int k = 0; k < std::min<int>(mk.dot_count, markers::kBarCount * markers::kMaxDotsPerBar);
+         ++k)
+      if (!std::isfinite(mk.dot_center_px[2 * k]) || !std::isfinite(mk.dot_center_px[2 * k + 1]))
+        return DropReason::kNonFinite;
   }
   for (const auto& mk : elements(m.markers)) {
     const markers::PlacedMarker* placed = layout_.find(mk.id);
     if (!placed) return DropReason::kUnknownMarker;
     if (seen[mk.id]) return DropReason::kDuplicateMarker;
     seen[mk.id] = true;
-    const auto dots = elements(mk.dots);
-    if (static_cast<int>(dots.size()) > placed->code.total_dots()) return DropReason::kTooManyDots;
+    if (mk.dot_count > placed->code.total_dots()) return DropReason::kTooManyDots;
     if (!inside(mk.center_px)) return DropReason::kOutsideImage;
     std::bitset<markers::kBarCount * markers::kMaxDotsPerBar> identities;
-    for (const auto& d : dots) {
-      if (d.bar >= markers::kBarCount || d.index >= placed->code.counts[d.bar])
+    for (int k = 0; k < mk.dot_count; ++k) {
+      const int bar = mk.dot_bar[k], index = mk.dot_index[k];
+      if (bar >= markers::kBarCount || index >= placed->code.counts[bar])
         return DropReason::kBadDot;
-      const std::size_t key = d.bar * std::size_t{markers::kMaxDotsPerBar} + d.index;
+      const std::size_t key = bar * std::size_t{markers::kMaxDotsPerBar} + index;
       if (identities[key]) return DropReason::kBadDot;
       identities[key] = true;
-      if (!inside(d.center_px)) return DropReason::kOutsideImage;
+      if (!inside({mk.dot_center_px[2 * k], mk.dot_center_px[2 * k + 1]}))
+        return DropReason::kOutsideImage;
     }
   }
   return std::nullopt;

@@ -35,6 +35,7 @@ class Topic {
                       "creating topic " + name)) {}
   dds_entity_t handle() const { return entity_.handle(); }
   const std::string& name() const { return name_; }
+  const Entity& entity() const { return entity_; }
 
  private:
   std::string name_;
@@ -76,13 +77,15 @@ template <class T>
 class Writer {
  public:
   Writer(const Publisher& publisher, const Topic<T>& topic, const Qos& qos = TopicTraits<T>::qos())
-      : entity_(publisher.participant(),
+      : topic_(topic.entity()),
+        entity_(publisher.participant(),
                 check(dds_create_writer(publisher.handle(), topic.handle(), qos.get(), nullptr),
                       "creating a writer of " + topic.name())) {}
   /// A writer in the default partition.
   Writer(const Participant& participant, const Topic<T>& topic,
          const Qos& qos = TopicTraits<T>::qos())
-      : entity_(participant,
+      : topic_(topic.entity()),
+        entity_(participant,
                 check(dds_create_writer(participant.handle(), topic.handle(), qos.get(), nullptr),
                       "creating a writer of " + topic.name())) {}
 
@@ -102,6 +105,7 @@ class Writer {
   dds_entity_t handle() const { return entity_.handle(); }
 
  private:
+  Entity topic_;  // kept alive while the writer lives (declared first: deleted last)
   Entity entity_;
 };
 
@@ -110,13 +114,15 @@ class Reader {
  public:
   Reader(const Subscriber& subscriber, const Topic<T>& topic,
          const Qos& qos = TopicTraits<T>::qos())
-      : entity_(subscriber.participant(),
+      : topic_(topic.entity()),
+        entity_(subscriber.participant(),
                 check(dds_create_reader(subscriber.handle(), topic.handle(), qos.get(), nullptr),
                       "creating a reader of " + topic.name())) {}
   /// A reader in the default partition.
   Reader(const Participant& participant, const Topic<T>& topic,
          const Qos& qos = TopicTraits<T>::qos())
-      : entity_(participant,
+      : topic_(topic.entity()),
+        entity_(participant,
                 check(dds_create_reader(participant.handle(), topic.handle(), qos.get(), nullptr),
                       "creating a reader of " + topic.name())) {}
 
@@ -223,6 +229,7 @@ class Reader {
   static SampleInfo info_of(const dds_sample_info_t& info, std::int64_t arrival) {
     return {info.source_timestamp, arrival, info.instance_handle, info.publication_handle};
   }
+  Entity topic_;  // kept alive while the reader lives (declared first: deleted last)
   Entity entity_;
 };
 

@@ -18,6 +18,9 @@ namespace papertrack::dds {
 inline constexpr std::size_t kMaxMarkers = papertrack_msg_kMaxMarkers;
 inline constexpr std::size_t kMaxDotsPerMarker = papertrack_msg_kMaxDotsPerMarker;
 inline constexpr std::size_t kMaxNodes = papertrack_msg_kMaxNodes;
+inline constexpr std::size_t kMaxNodeCoords = papertrack_msg_kMaxNodeCoords;  // 3 per node
+inline constexpr std::size_t kMaxNodePaperCoords =
+    papertrack_msg_kMaxNodePaperCoords;  // 2 per node
 inline constexpr std::size_t kMaxCapsules = papertrack_msg_kMaxCapsules;
 inline constexpr std::size_t kMaxHands = papertrack_msg_kMaxHands;
 
