@@ -129,6 +129,7 @@ class Modeller {
   const dds::DropCounter& drops() const { return drops_; }
   std::uint64_t deliveries() const { return deliveries_; }
   std::uint64_t rebuilds() const { return rebuilds_; }
+  double last_build_s() const { return last_build_s_; }
   /// Mean tracker time per delivery since the last call, ms.
   double take_mean_update_ms() {
     const double mean = deliveries_ > reported_
@@ -151,7 +152,9 @@ class Modeller {
       index_[id] = cameras.size();
       cameras.push_back(cameras_.at(id));
     }
+    const auto start = std::chrono::steady_clock::now();
     tracker_.emplace(std::move(cameras), layout_, options_);
+    last_build_s_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     validator_ = dds::Paper2DValidator(layout_, std::set<std::string>(ids.begin(), ids.end()));
     ++rebuilds_;
     dirty_ = false;
@@ -169,9 +172,11 @@ class Modeller {
   dds::DropCounter drops_;
   std::uint64_t deliveries_ = 0, reported_ = 0, rebuilds_ = 0, bad_camera_infos_ = 0;
   double update_s_ = 0;
+  double last_build_s_ = 0;
 };
 
 int run(const cli::Args& args) {
+  const auto started = std::chrono::steady_clock::now();
   if (!args.positional().empty())
     throw cli::UsageError("unexpected argument '" + args.positional()[0] + "'");
   const std::string model_name = args.value("--model").value_or("physics");
@@ -215,6 +220,11 @@ int run(const cli::Args& args) {
     const models::PaperState* state = modeller.on_paper2d(message);
     if (state == nullptr) return;
     paper3d_writer.write(*dds::to_paper3d(*state));
+    if (published == 0)
+      std::printf(
+          "papertrack-modeller: first Paper3D %.3f s after start (tracker built in %.3f s)\n",
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count(),
+          modeller.last_build_s());
     ++published;
     ++period_published;
   });

@@ -263,7 +263,11 @@ int run_demo(const cli::Args& args) {
     cameras[c.id()];
   std::uint64_t paper3d_samples = 0, period_first_update = 0, last_update = 0;
   bool period_has_update = false;
-  std::optional<dds::Owned<dds::Paper3DMsg>> last_paper3d;
+  struct Tracked {
+    models::PaperState state;
+    std::int64_t data_time_ns = 0;
+  };
+  std::optional<Tracked> last_paper3d;  // the newest initialised Paper3D
   std::int64_t last_paper3d_arrival_ns = 0;
   std::optional<double> first_paper3d_s;
   std::vector<double> latencies_ms, period_latencies_ms;
@@ -305,19 +309,8 @@ int run_demo(const cli::Args& args) {
       period_has_update = true;
     }
     last_update = m.update_number;
-    // Keep a copy of the newest (the loaned sample goes when the handler returns).
-    dds::Owned<dds::Paper3DMsg> copy;
-    *copy = m;
-    copy->markers = {};
-    copy->nodes_m = {};
-    copy->normals = {};
-    auto mk = dds::resize(copy->markers, m.markers._length, dds::kMaxMarkers);
-    std::copy_n(m.markers._buffer, m.markers._length, mk.begin());
-    auto nodes = dds::resize(copy->nodes_m, m.nodes_m._length, dds::kMaxNodes);
-    std::copy_n(m.nodes_m._buffer, m.nodes_m._length, nodes.begin());
-    auto normals = dds::resize(copy->normals, m.normals._length, dds::kMaxNodes);
-    std::copy_n(m.normals._buffer, m.normals._length, normals.begin());
-    last_paper3d = std::move(copy);
+    // The newest, converted (the loaned sample goes when the handler returns).
+    last_paper3d = Tracked{dds::to_paper_state(m), m.data_time_ns};
     last_paper3d_arrival_ns = info.arrival_ns;
   });
 
@@ -330,9 +323,9 @@ int run_demo(const cli::Args& args) {
   };
   auto current_error = [&]() -> std::optional<evaluation::ModelError> {
     if (!last_paper3d) return std::nullopt;
-    const sim::WorldState* truth = world_for((*last_paper3d)->data_time_ns);
+    const sim::WorldState* truth = world_for(last_paper3d->data_time_ns);
     if (truth == nullptr) return std::nullopt;
-    const models::PaperState state = dds::to_paper_state(**last_paper3d);
+    const models::PaperState& state = last_paper3d->state;
     if (state.surface.nodes_m.empty()) return std::nullopt;
     try {
       return evaluation::model_error(state, truth->sheet, layout);
@@ -445,8 +438,8 @@ int run_demo(const cli::Args& args) {
     std::printf("  pictures: %s (the %zu views, %d markers detected)",
                 (out / "cameras.png").c_str(), rig.size(), found);
     if (last_paper3d) {
-      const models::PaperState state = dds::to_paper_state(**last_paper3d);
-      const sim::WorldState* truth = world_for((*last_paper3d)->data_time_ns);
+      const models::PaperState& state = last_paper3d->state;
+      const sim::WorldState* truth = world_for(last_paper3d->data_time_ns);
       if (!state.surface.nodes_m.empty() && truth != nullptr) {
         write_model_picture(*truth, state, layout, renderer, model, out / "model_vs_truth.png");
         std::printf(", %s", (out / "model_vs_truth.png").c_str());
@@ -455,7 +448,7 @@ int run_demo(const cli::Args& args) {
     std::printf("\n");
   }
 
-  const bool tracked = last_paper3d && (*last_paper3d)->initialised && stale_s < 1.0;
+  const bool tracked = last_paper3d && stale_s < 1.0;
   if (!every_camera || !tracked) {
     std::fprintf(stderr, "papertrack demo: the pipeline did not track: %s (see %s)\n",
                  !every_camera   ? "a camera delivered nothing"
