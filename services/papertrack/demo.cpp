@@ -209,7 +209,7 @@ int run_demo(const cli::Args& args) {
   if (!args.positional().empty())
     throw cli::UsageError("unexpected argument " + args.positional()[0]);
   const fs::path out = args.value("--out").value_or("out/demo");
-  const double duration_s = args.number("--duration", 10.0, 1.0, 86400.0);
+  const double duration_s = args.number("--duration", 15.0, 1.0, 86400.0);
   const std::string scenario = args.value("--scenario").value_or("bend_grow");
   const auto names = sim::scenario_names();
   if (std::find(names.begin(), names.end(), scenario) == names.end())

@@ -21,7 +21,7 @@ demo runs the whole system on the synthetic world over loopback DDS: papertrack-
 world), one papertrack-capture per camera of the default rig (synthetic, rendering the live
 world) and papertrack-modeller, prints a status line every second (per-camera frame rate and
 markers seen, model rate, end-to-end latency from capture to Paper3D, surface error against the
-world's truth), stops after S seconds (default 10) or on Ctrl-C, and writes DIR/cameras.png (the
+world's truth), stops after S seconds (default 15) or on Ctrl-C, and writes DIR/cameras.png (the
 camera views with the detections drawn) and DIR/model_vs_truth.png (the tracked model beside the
 ground truth, and its error per node). DIR defaults to ./out/demo; the services' logs go to
 DIR/logs. Defaults: scenario bend_grow, model physics, 15 Hz, domain 0, the built-in loopback
