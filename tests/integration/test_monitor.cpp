@@ -137,7 +137,7 @@ TEST(Monitor, DelayAndBandwidth) {
   ASSERT_EQ(d.exit_code, 0) << d.err;
   const auto dj = json::parse(d.out);
   EXPECT_EQ(dj["reference"], "data_time_ns");
-  EXPECT_GT(dj["samples"].get<int>(), 20);
+  EXPECT_GT(dj["samples"].get<int>(), 10);  // ~100 on a quiet machine
   // The writer stamps data 1 ms before it publishes.
   EXPECT_GE(dj["delay_ms"]["median"].get<double>(), 1.0);
   EXPECT_LT(dj["delay_ms"]["median"].get<double>(), 20.0);

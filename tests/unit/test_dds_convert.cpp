@@ -191,7 +191,7 @@ TEST(DdsConvert, ValidationDropsMalformedSamplesWithCountedReasons) {
                    DropReason::kUnknownCamera});
   cases.push_back(
       {"zero width", make([](Paper2DMsg& m) { m.width_px = 0; }), DropReason::kBadImageSize});
-  cases.push_back({"NaN centre", make([&](Paper2DMsg& m) { first(m).center_px.x = nan; }),
+  cases.push_back({"NaN centre", make([&](Paper2DMsg& m) { first(m).center_px[0] = nan; }),
                    DropReason::kNonFinite});
   cases.push_back({"NaN dot", make([&](Paper2DMsg& m) { first(m).dot_center_px[1] = nan; }),
                    DropReason::kNonFinite});
@@ -230,7 +230,7 @@ TEST(DdsConvert, ValidationDropsMalformedSamplesWithCountedReasons) {
                      mk.dot_index[1] = mk.dot_index[0];
                    }),
                    DropReason::kBadDot});
-  cases.push_back({"outside", make([&](Paper2DMsg& m) { first(m).center_px.x = 5000; }),
+  cases.push_back({"outside", make([&](Paper2DMsg& m) { first(m).center_px[0] = 5000; }),
                    DropReason::kOutsideImage});
 
   for (const auto& c : cases) {

@@ -302,6 +302,20 @@ TEST(DdsLayer, RunForEndsAfterItsDuration) {
   EXPECT_LT(elapsed, 2s);
 }
 
+TEST(DdsLayer, TickLongerThanItsPeriodKeepsTheLoopRunning) {
+  // A tick that overruns its period must neither throw (a negative wait) nor starve the loop.
+  auto domain = loopback_domain(115);
+  Participant a(domain, "a");
+  WaitsetLoop loop(a);
+  int ticks = 0;
+  loop.every(2ms, [&] {
+    ++ticks;
+    std::this_thread::sleep_for(5ms);
+  });
+  EXPECT_NO_THROW(loop.run_for(200ms));
+  EXPECT_GE(ticks, 10);
+}
+
 TEST(DdsLayer, SignalShutdownStopsTheLoop) {
   auto domain = loopback_domain(107);
   Participant a(domain, "a");

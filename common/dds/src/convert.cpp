@@ -58,12 +58,6 @@ models::ModelKind from_msg(papertrack_msg_ModelKind kind) {
 }
 
 namespace {
-papertrack_msg_Vec2 to_vec2(const markers::Point2& p) {
-  return {p.x, p.y};
-}
-markers::Point2 from_vec2(const papertrack_msg_Vec2& v) {
-  return {v.x, v.y};
-}
 papertrack_msg_Vec3 to_vec3(const Eigen::Vector3d& v) {
   return {v.x(), v.y(), v.z()};
 }
@@ -148,9 +142,12 @@ Owned<Paper2DMsg> to_paper2d(const Paper2DHeader& header,
     o.id = static_cast<std::uint16_t>(d.id);
     o.face = to_msg(d.face);
     o.quality = static_cast<float>(d.quality);
-    o.center_px = to_vec2(d.center_px);
-    for (int b = 0; b < markers::kBarCount; ++b)
-      o.bars_px[b] = to_vec2(d.bars_px[b]);
+    o.center_px[0] = d.center_px.x;
+    o.center_px[1] = d.center_px.y;
+    for (int b = 0; b < markers::kBarCount; ++b) {
+      o.bars_px[2 * b] = d.bars_px[b].x;
+      o.bars_px[2 * b + 1] = d.bars_px[b].y;
+    }
     const auto dots = d.dots();
     const std::size_t n = std::min(dots.size(), kMaxDotsPerMarker);
     o.dot_count = static_cast<std::uint8_t>(n);
@@ -181,9 +178,9 @@ std::vector<vision::DetectedMarker> to_detected_markers(const Paper2DMsg& m) {
     d.code = markers::code_of_id(std::min<int>(o.id, 1295));
     d.face = from_msg(o.face);
     d.quality = o.quality;
-    d.center_px = from_vec2(o.center_px);
+    d.center_px = {o.center_px[0], o.center_px[1]};
     for (int b = 0; b < markers::kBarCount; ++b)
-      d.bars_px[b] = from_vec2(o.bars_px[b]);
+      d.bars_px[b] = {o.bars_px[2 * b], o.bars_px[2 * b + 1]};
     d.dot_count = std::min<int>(o.dot_count, static_cast<int>(kMaxDotsPerMarker));
     for (int j = 0; j < d.dot_count; ++j) {
       d.dot_storage[j].bar = o.dot_bar[j];

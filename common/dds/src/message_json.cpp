@@ -9,9 +9,6 @@ namespace {
 
 using nlohmann::json;
 
-json j(const papertrack_msg_Vec2& v) {
-  return json::array({v.x, v.y});
-}
 json j(const papertrack_msg_Vec3& v) {
   return json::array({v.x, v.y, v.z});
 }
@@ -83,13 +80,13 @@ nlohmann::json to_json(const Paper2DMsg& m) {
           {"detect_duration_ms", m.detect_duration_ms},
           {"markers", array_of(m.markers, [](const papertrack_msg_Marker2D& mk) {
              json bars = json::array();
-             for (const auto& b : mk.bars_px)
-               bars.push_back(j(b));
+             for (int b = 0; b < 4; ++b)
+               bars.push_back({mk.bars_px[2 * b], mk.bars_px[2 * b + 1]});
              return json{
                  {"id", mk.id},
                  {"face", face(mk.face)},
                  {"quality", mk.quality},
-                 {"center_px", j(mk.center_px)},
+                 {"center_px", {mk.center_px[0], mk.center_px[1]}},
                  {"bars_px", bars},
                  {"dots", [&mk] {
                     json dots = json::array();

@@ -59,18 +59,16 @@ std::optional<DropReason> Paper2DValidator::check(const Paper2DMsg& m) const {
   const double x_max = m.width_px - 0.5 + kImageMarginPx,
                y_max = m.height_px - 0.5 + kImageMarginPx;
   const double lo = -0.5 - kImageMarginPx;
-  auto finite = [](const papertrack_msg_Vec2& p) {
-    return std::isfinite(p.x) && std::isfinite(p.y);
-  };
-  auto inside = [&](const papertrack_msg_Vec2& p) {
-    return p.x >= lo && p.y >= lo && p.x <= x_max && p.y <= y_max;
+  auto finite = [](const double* xy) { return std::isfinite(xy[0]) && std::isfinite(xy[1]); };
+  auto inside = [&](const double* xy) {
+    return xy[0] >= lo && xy[1] >= lo && xy[0] <= x_max && xy[1] <= y_max;
   };
   std::bitset<1296> seen;
   // Non-finite values are checked first over the whole sample: they are the most dangerous.
   for (const auto& mk : elements(m.markers)) {
     if (!std::isfinite(mk.quality) || !finite(mk.center_px)) return DropReason::kNonFinite;
-    for (const auto& b : mk.bars_px)
-      if (!finite(b)) return DropReason::kNonFinite;
+    for (int b = 0; b < markers::kBarCount; ++b)
+      if (!finite(mk.bars_px + 2 * b)) return DropReason::kNonFinite;
     for (int k = 0; k < std::min<int>(mk.dot_count, markers::kBarCount * markers::kMaxDotsPerBar);
          ++k)
       if (!std::isfinite(mk.dot_center_px[2 * k]) || !std::isfinite(mk.dot_center_px[2 * k + 1]))
@@ -91,8 +89,7 @@ std::optional<DropReason> Paper2DValidator::check(const Paper2DMsg& m) const {
       const std::size_t key = bar * std::size_t{markers::kMaxDotsPerBar} + index;
       if (identities[key]) return DropReason::kBadDot;
       identities[key] = true;
-      if (!inside({mk.dot_center_px[2 * k], mk.dot_center_px[2 * k + 1]}))
-        return DropReason::kOutsideImage;
+      if (!inside(mk.dot_center_px + 2 * k)) return DropReason::kOutsideImage;
     }
   }
   return std::nullopt;

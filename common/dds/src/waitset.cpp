@@ -70,7 +70,9 @@ bool WaitsetLoop::dispatch_until(std::chrono::steady_clock::time_point end) {
     auto wake = end;
     for (const auto& t : timers_)
       wake = std::min(wake, t.next);
-    const auto wait = std::chrono::duration_cast<std::chrono::nanoseconds>(wake - now);
+    // A tick may have run past its successor's time: never a negative timeout.
+    const auto wait = std::max(std::chrono::nanoseconds(0),
+                               std::chrono::duration_cast<std::chrono::nanoseconds>(wake - now));
     const dds_duration_t timeout =
         wake == std::chrono::steady_clock::time_point::max() ? DDS_INFINITY : wait.count();
     const dds_return_t n = check(
