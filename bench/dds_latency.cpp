@@ -3,7 +3,7 @@
 // (docs/benchmarks.md, "DDS transport"). Two processes each: this program pings, a child of it
 // (--pong) echoes on the waitset thread; ddsperf ping/pong in waitset mode likewise.
 //
-//   dds_latency [--round-trips N] [--domain D] [--ddsperf PATH]
+//   dds_latency [--round-trips N] [--seconds S] [--repeat R] [--domain D] [--ddsperf PATH]
 //
 // Nothing leaves the machine: both use deploy/dds/loopback.xml. Domains D (ours) and D + 1.
 
@@ -152,6 +152,8 @@ Figures ping(const dds::Participant& p, const std::string& name, const T& sample
 }
 
 // ddsperf ping/pong on the same configuration; figures of its per-second reports after the first.
+// ddsperf reports half the round trip ((now - ping's source timestamp) / 2, its "latency"): the
+// figures are doubled here into round trips, like ours.
 Figures ddsperf(const std::string& program, int domain, std::uint32_t size_bytes, double seconds,
                 const std::filesystem::path& dir) {
   const std::vector<std::pair<std::string, std::string>> env = {
@@ -195,19 +197,20 @@ Figures ddsperf(const std::string& program, int domain, std::uint32_t size_bytes
     f.count += s.count;
   }
   const double n = static_cast<double>(f.count);
-  f.median_us /= n;
-  f.p90_us /= n;
-  f.p99_us /= n;
+  f.median_us *= 2 / n;
+  f.p90_us *= 2 / n;
+  f.p99_us *= 2 / n;
   return f;
 }
 
 int run(int argc, char** argv) {
-  const cli::Args args(argc, argv, {"--round-trips", "--domain", "--ddsperf", "--seconds"},
-                       {"--pong"});
+  const cli::Args args(
+      argc, argv, {"--round-trips", "--domain", "--ddsperf", "--seconds", "--repeat"}, {"--pong"});
   const int domain = args.integer("--domain", 198, 0, dds::kMaxDomainId - 1);
   if (args.has("--pong")) return run_pong(domain);
   const int round_trips = args.integer("--round-trips", 5000, 10, 10'000'000);
   const double seconds = args.number("--seconds", 4, 2, 600);
+  const int repeats = args.integer("--repeat", 3, 1, 100);
   const std::string ddsperf_program = args.value("--ddsperf").value_or("/usr/bin/ddsperf");
   const auto dir =
       std::filesystem::temp_directory_path() / ("dds_latency_" + std::to_string(::getpid()));
@@ -228,33 +231,47 @@ int run(int argc, char** argv) {
     std::uint32_t bytes = 0;
     Figures ours, theirs;
   };
+  // Ours and ddsperf alternate, payload by payload, so that both see the same load.
   std::vector<Row> rows;
-  {
-    Row r;
-    r.payload = "Paper2D (30 markers, all dots)";
-    r.ours = ping(p, "2d", *sheet_frame(), round_trips, r.bytes);
-    rows.push_back(r);
-  }
-  {
-    Row r;
-    r.payload = "Paper3D (21x25 nodes, 30 poses)";
-    r.ours = ping(p, "3d", *sheet_model(), round_trips, r.bytes);
-    rows.push_back(r);
+  for (int rep = 0; rep < repeats; ++rep) {
+    for (int kind = 0; kind < 2; ++kind) {
+      Row r;
+      if (kind == 0) {
+        r.payload = "Paper2D (30 markers, all dots)";
+        r.ours = ping(p, "2d", *sheet_frame(), round_trips, r.bytes);
+      } else {
+        r.payload = "Paper3D (21x25 nodes, 30 poses)";
+        r.ours = ping(p, "3d", *sheet_model(), round_trips, r.bytes);
+      }
+      r.theirs = ddsperf(ddsperf_program, domain + 1, r.bytes, seconds, dir);
+      rows.push_back(r);
+    }
   }
   pong_proc.stop();
-  for (auto& r : rows)
-    r.theirs = ddsperf(ddsperf_program, domain + 1, r.bytes, seconds, dir);
   std::filesystem::remove_all(dir);
 
+  std::printf("Round trips in us (ddsperf prints half a round trip; doubled here).\n");
   std::printf(
       "| payload | bytes | papertrack::dds median / p90 / p99 (us) | ddsperf median / p90 / p99 "
       "(us) | ratio (median) |\n");
   std::printf("|---|---:|---:|---:|---:|\n");
-  for (const auto& r : rows)
+  std::vector<double> ratios[2];
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const auto& r = rows[i];
+    const double ratio = r.theirs.median_us > 0 ? r.ours.median_us / r.theirs.median_us : 0.0;
+    ratios[i % 2].push_back(ratio);
     std::printf("| %s | %u | %.1f / %.1f / %.1f (n=%zu) | %.1f / %.1f / %.1f (n=%zu) | %.2f |\n",
                 r.payload.c_str(), r.bytes, r.ours.median_us, r.ours.p90_us, r.ours.p99_us,
                 r.ours.count, r.theirs.median_us, r.theirs.p90_us, r.theirs.p99_us, r.theirs.count,
-                r.theirs.median_us > 0 ? r.ours.median_us / r.theirs.median_us : 0.0);
+                ratio);
+  }
+  for (int k = 0; k < 2; ++k) {
+    auto v = ratios[k];
+    std::sort(v.begin(), v.end());
+    if (!v.empty())
+      std::printf("median ratio %s over %zu runs: %.2f\n", k == 0 ? "Paper2D" : "Paper3D", v.size(),
+                  v[v.size() / 2]);
+  }
   return 0;
 }
 
