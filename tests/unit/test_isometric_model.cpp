@@ -156,6 +156,77 @@ TEST(IsometricModel, KeepsTheShapeWhereMarkersBecomeHidden) {
   EXPECT_GT(guessed, 3.0 * remembered);
 }
 
+// The markers whose true centre is more than `height_m` above the table.
+std::vector<int> raised_markers(const testing::TruthScene& scene, double height_m) {
+  std::vector<int> ids;
+  for (const markers::PlacedMarker& m : standard_layout().markers())
+    if (testing::true_world_T_marker(scene.state, m).translation().z() > height_m)
+      ids.push_back(m.id);
+  return ids;
+}
+
+TEST(IsometricModel, ReseedsARegionFirstGuessedWhileHidden) {
+  // The pipeline's hanging sheet: the first camera to deliver sees only the part on the table, so
+  // the cold start guesses the raised part flat on the table (tens of mm off); then every camera
+  // sees it. The rays of the raised part are then hundreds of pixels off, where the Huber loss
+  // gives them almost no weight against the memory of the guess: without re-seeding the model
+  // crept ~1 mm per update and was still 50 mm off after 40 updates (bench/model_accuracy).
+  for (std::uint32_t seed : {1u, 2u}) {
+    const testing::TruthScene scene = truth_scene("hanging", seed);
+    const std::vector<int> raised = raised_markers(scene, 0.01);
+    ASSERT_GE(raised.size(), 6u) << seed;
+    const ModelFrame on_table = model_frame(scene, 0.2, seed, raised);
+    const ModelFrame whole = model_frame(scene, 0.2, seed + 10);
+    IsometricOptions no_reseed;
+    no_reseed.reseed_px = 1e9;
+    no_reseed.reseed_distance_m = 1e9;
+    IsometricModel model(standard_layout());
+    IsometricModel stuck(standard_layout(), no_reseed);
+    const double guessed = surface_rms_error_m(model.update(on_table.input()).surface, scene.state);
+    stuck.update(on_table.input());
+    EXPECT_GT(guessed, 20e-3) << seed;  // the cold start cannot know the raised part
+    double error = 0.0, stuck_error = 0.0;
+    for (int k = 0; k < 5; ++k) {
+      error = surface_rms_error_m(model.update(whole.input()).surface, scene.state);
+      if (k == 0) {
+        EXPECT_GE(model.last_solve().markers_reseeded, 3) << seed;
+      }
+      stuck_error = surface_rms_error_m(stuck.update(whole.input()).surface, scene.state);
+    }
+    EXPECT_EQ(model.last_solve().markers_reseeded, 0) << seed;  // converged: memory again
+    EXPECT_LE(error, 1.5e-3) << seed;
+    EXPECT_LE(testing::max_edge_strain(model.state().surface), 0.01) << seed;
+    EXPECT_GT(stuck_error, 5.0 * error) << seed;
+  }
+}
+
+TEST(IsometricModel, NoNodeBelowTheTable) {
+  // Sheets resting on the table with half the markers hidden and noisy dots: without the table
+  // term nodes sink below it; with it they do not, and the fit is no worse. (Not the crease: its
+  // 5 mm fold is sharper than the solve mesh, whose nodes next to it dip below the table to bend
+  // the bilinear surface through the dots; docs/isometric.md.)
+  for (const char* scenario : {"flat", "cylinder", "s_bend", "hanging"}) {
+    const ModelFrame f = model_frame(truth_scene(scenario, 3), 0.5, 3, checkerboard_half());
+    IsometricModel model(standard_layout());
+    IsometricOptions o;
+    o.table_plane = false;
+    IsometricModel free_model(standard_layout(), o);
+    const PaperState& s = model.update(f.input());
+    free_model.update(f.input());
+    double lowest = INFINITY, lowest_free = INFINITY;
+    for (const Eigen::Vector3d& x : s.surface.nodes_m)
+      lowest = std::min(lowest, x.z());
+    for (const Eigen::Vector3d& x : free_model.state().surface.nodes_m)
+      lowest_free = std::min(lowest_free, x.z());
+    std::printf("%s: lowest node %.3f mm (%.3f mm without the table)\n", scenario, lowest * 1e3,
+                lowest_free * 1e3);
+    EXPECT_GE(lowest, -0.1e-3) << scenario;
+    EXPECT_LE(surface_rms_error_m(s.surface, f.scene.state),
+              surface_rms_error_m(free_model.state().surface, f.scene.state) + 0.02e-3)
+        << scenario;
+  }
+}
+
 TEST(IsometricModel, WarmStartConvergesAndTracksMotion) {
   const auto scenario = sim::make_scenario("bend_grow", 2);
   IsometricModel model(standard_layout());

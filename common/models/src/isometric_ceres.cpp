@@ -143,6 +143,25 @@ class PriorCost final : public ceres::SizedCostFunction<3, 3> {
   double w_;
 };
 
+// One-sided: zero (and a zero Jacobian) on or above the plane.
+class TableCost final : public ceres::SizedCostFunction<1, 3> {
+ public:
+  TableCost(double z_m, double weight) : z_(z_m), w_(weight) {}
+  bool Evaluate(const double* const* parameters, double* residuals,
+                double** jacobians) const override {
+    const double below = parameters[0][2] < z_ ? 1.0 : 0.0;
+    residuals[0] = below * w_ * (parameters[0][2] - z_);
+    if (jacobians != nullptr && jacobians[0] != nullptr) {
+      jacobians[0][0] = jacobians[0][1] = 0.0;
+      jacobians[0][2] = below * w_;
+    }
+    return true;
+  }
+
+ private:
+  double z_, w_;
+};
+
 }  // namespace
 
 SolveResult solve_with_ceres(const IsoProblem& p, std::vector<Eigen::Vector3d>& x,
@@ -175,9 +194,16 @@ SolveResult solve_with_ceres(const IsoProblem& p, std::vector<Eigen::Vector3d>& 
         i < p.smoothness_reference.size() ? p.smoothness_reference[i] : Eigen::Vector3d::Zero();
     problem.AddResidualBlock(new LinearCost(t, reference), nullptr, blocks);
   }
-  if (p.prior_weight > 0 && p.prior_m.size() == x.size()) {
+  if (p.prior_m.size() == x.size() && p.prior_weight.size() == x.size()) {
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      if (p.prior_weight[i] > 0)
+        problem.AddResidualBlock(new PriorCost(p.prior_m[i], p.prior_weight[i]), nullptr,
+                                 x[i].data());
+    }
+  }
+  if (p.table) {
     for (std::size_t i = 0; i < x.size(); ++i)
-      problem.AddResidualBlock(new PriorCost(p.prior_m[i], p.prior_weight), nullptr, x[i].data());
+      problem.AddResidualBlock(new TableCost(p.table_z_m, p.table_weight), nullptr, x[i].data());
   }
   ceres::Solver::Options options;
   options.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;

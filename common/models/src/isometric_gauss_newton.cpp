@@ -147,13 +147,24 @@ struct GaussNewtonSolver::Impl {
                     Eigen::Matrix3d::Identity() * (t.coefficient[i] * t.coefficient[j]));
       }
     }
-    if (p.prior_weight > 0 && p.prior_m.size() == x.size()) {
-      const double w2 = p.prior_weight * p.prior_weight;
+    if (p.prior_m.size() == x.size() && p.prior_weight.size() == x.size()) {
       for (std::size_t i = 0; i < x.size(); ++i) {
+        const double w2 = p.prior_weight[i] * p.prior_weight[i];
         const Eigen::Vector3d d = x[i] - p.prior_m[i];
         cost += w2 * d.squaredNorm();
         add_diagonal(static_cast<int>(i), w2);
         add_gradient(static_cast<int>(i), w2 * d);
+      }
+    }
+    if (p.table) {
+      Eigen::Matrix3d h = Eigen::Matrix3d::Zero();
+      h(2, 2) = p.table_weight * p.table_weight;
+      for (std::size_t i = 0; i < x.size(); ++i) {
+        const double r = table_residual(p, x[i]);
+        if (r == 0.0) continue;
+        cost += r * r;
+        add_block(static_cast<int>(i), static_cast<int>(i), h);
+        add_gradient(static_cast<int>(i), Eigen::Vector3d(0, 0, p.table_weight * r));
       }
     }
     // A trace of Marquardt damping keeps the factorisation definite where a term degenerates.

@@ -40,6 +40,10 @@ void validate(const IsometricOptions& o) {
   check(positive(o.initial_prior_sigma_m), "initial_prior_sigma_m must be > 0");
   check(positive(o.initial_blend_sigma_mm), "initial_blend_sigma_mm must be > 0");
   check(positive(o.point_sigma_m), "point_sigma_m must be > 0");
+  check(positive(o.reseed_distance_m), "reseed_distance_m must be > 0");
+  check(positive(o.reseed_px), "reseed_px must be > 0");
+  check(std::isfinite(o.table_z_m), "table_z_m must be finite");
+  check(positive(o.table_sigma_m), "table_sigma_m must be > 0");
   check(o.shape_memory >= 0 && o.shape_memory <= 1, "shape_memory must be in [0, 1]");
   check(o.warm_iterations >= 1 && o.cold_iterations >= 1, "iterations must be >= 1");
   check(std::isfinite(o.step_tolerance_m) && o.step_tolerance_m >= 0,
@@ -105,6 +109,16 @@ struct IsometricModel::Impl {
   // The observed centres of the last good update, by marker id (NaN: not observed).
   std::vector<Eigen::Vector3d> last_observed;
   std::vector<Eigen::Vector3d> before, model_centres, observed_centres;
+  std::vector<Eigen::Vector3d> blend;
+  std::vector<double> fresh;     // per node: 1 starts afresh from the poses, 0 from memory
+  std::vector<double> memory;    // per node: shape memory of the bending term
+  std::vector<bool> surprising;  // per pose: far from the previous shape
+  // Per node: a dot ray has constrained it (through its cell) since the node last started afresh.
+  // Nodes never observed keep only a weak memory: their shape is the regularisers' guess.
+  std::vector<char> observed;
+  std::vector<double> marker_error_px2;
+  std::vector<int> marker_rays;
+  std::vector<double> d2;
 
   Impl(const markers::SheetLayout& l, const IsometricOptions& o) : layout(l), options(o) {
     validate(options);
@@ -121,6 +135,9 @@ struct IsometricModel::Impl {
     problem.huber = options.huber_px;
     problem.stretch_weight = 1.0 / options.stretch_sigma_m;
     problem.point_weight = 1.0 / options.point_sigma_m;
+    problem.table = options.table_plane;
+    problem.table_z_m = options.table_z_m;
+    problem.table_weight = area_scale / options.table_sigma_m;
     if (options.solver == IsometricSolver::kGaussNewton)
       gauss_newton = std::make_unique<detail::GaussNewtonSolver>(problem.mesh, third_order);
     solve_grid = make_paper_grid(spec, solve_size.x(), solve_size.y());
@@ -129,6 +146,7 @@ struct IsometricModel::Impl {
 
   void reset() {
     have_solution = false;
+    observed.clear();
     nodes.clear();
     state = PaperState{};
     state.kind = ModelKind::kIsometric;
@@ -187,14 +205,16 @@ struct IsometricModel::Impl {
     return rejected;
   }
 
-  // The first frame's shape: every node the Gaussian-weighted blend of the observed marker planes
-  // (the soft-max model's idea), so that Gauss-Newton starts near the sheet.
-  void initial_shape() {
+  // The Gaussian-weighted blend (sigma initial_blend_sigma_mm) of the observed marker planes at
+  // every node (the soft-max model's idea), into `blend`; with `only` given, also each node's share
+  // of the weight of the poses it marks, into `fresh`.
+  void blend_of_poses(const std::vector<bool>* only) {
     const int n = problem.mesh.size();
-    nodes.assign(static_cast<std::size_t>(n), Eigen::Vector3d::Zero());
+    blend.assign(static_cast<std::size_t>(n), Eigen::Vector3d::Zero());
+    fresh.assign(static_cast<std::size_t>(n), only == nullptr ? 1.0 : 0.0);
     const double inv_2s2 =
         1.0 / (2.0 * options.initial_blend_sigma_mm * options.initial_blend_sigma_mm);
-    std::vector<double> d2(poses.size());
+    d2.resize(poses.size());
     for (int i = 0; i < n; ++i) {
       const Eigen::Vector2d p = problem.mesh.paper_mm(i);
       double nearest = INFINITY;
@@ -204,7 +224,7 @@ struct IsometricModel::Impl {
         nearest = std::min(nearest, d2[k]);
       }
       Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-      double total = 0.0;
+      double total = 0.0, marked = 0.0;
       for (std::size_t k = 0; k < poses.size(); ++k) {
         const markers::PlacedMarker* m = layout.find(poses[k]->marker_id);
         const double w = std::exp(-(d2[k] - nearest) * inv_2s2);
@@ -212,9 +232,70 @@ struct IsometricModel::Impl {
                                     (p.y() - m->center_mm.y) * 1e-3, 0.0);
         sum += w * (poses[k]->world_T_marker * local);
         total += w;
+        if (only != nullptr && (*only)[k]) marked += w;
       }
-      nodes[static_cast<std::size_t>(i)] = sum / total;
+      const auto slot = static_cast<std::size_t>(i);
+      blend[slot] = sum / total;
+      if (only != nullptr) fresh[slot] = marked / total;
     }
+  }
+
+  // The first frame's shape: the blend of the marker poses, so that Gauss-Newton starts near the
+  // sheet.
+  void initial_shape() {
+    blend_of_poses(nullptr);
+    nodes = blend;
+  }
+
+  // After warm_shape: the observed markers the moved previous shape disagrees with (their rays'
+  // reprojection error, or without rays their pose's centre), and the nodes near them blended
+  // towards the poses, by their share of those markers' kernel weight (fresh). The number of such
+  // markers.
+  int reseed() {
+    // Per marker slot: sum of squared reprojection errors (px^2) of its rays, and their count.
+    marker_error_px2.assign(state.markers.size(), 0.0);
+    marker_rays.assign(state.markers.size(), 0);
+    for (std::size_t j = 0; j < problem.rays.size(); ++j) {
+      const detail::RayTerm& t = problem.rays[j];
+      const Eigen::Vector3d v = detail::point_of(t.at, nodes) - t.origin_m;
+      const double depth = t.direction.dot(v);
+      const std::size_t slot = marker_slot(ray_ids[j]);
+      // Behind the camera or at it: as wrong as it gets.
+      const double e2 = depth > detail::kMinRayDepthM
+                            ? t.focal_px * t.focal_px *
+                                  (std::pow(t.u1.dot(v), 2) + std::pow(t.u2.dot(v), 2)) /
+                                  (depth * depth)
+                            : INFINITY;
+      marker_error_px2[slot] += e2;
+      ++marker_rays[slot];
+    }
+    surprising.assign(poses.size(), false);
+    int count = 0;
+    for (std::size_t k = 0; k < poses.size(); ++k) {
+      const std::size_t slot = marker_slot(poses[k]->marker_id);
+      bool off = false;
+      if (marker_rays[slot] > 0) {
+        off =
+            !(marker_error_px2[slot] <= options.reseed_px * options.reseed_px * marker_rays[slot]);
+      } else {
+        const markers::PlacedMarker* m = layout.find(poses[k]->marker_id);
+        off =
+            !((solve_point(Eigen::Vector2d(m->center_mm.x, m->center_mm.y)) - poses[k]->center_m())
+                  .norm() <= options.reseed_distance_m);
+      }
+      if (off) {
+        surprising[k] = true;
+        ++count;
+      }
+    }
+    if (count == 0) {
+      fresh.assign(nodes.size(), 0.0);
+      return 0;
+    }
+    blend_of_poses(&surprising);
+    for (std::size_t i = 0; i < nodes.size(); ++i)
+      nodes[i] = (1.0 - fresh[i]) * nodes[i] + fresh[i] * blend[i];
+    return count;
   }
 
   std::size_t marker_slot(int id) const {
@@ -340,16 +421,28 @@ struct IsometricModel::Impl {
     }
     before = nodes;
     const bool warm = have_solution;
+    int reseeded = 0;
     if (warm) {
       warm_shape();
+      reseeded = reseed();
     } else {
       initial_shape();
     }
+    // Memory where the previous shape holds; a weak pull to the blend of the poses where the
+    // nodes start afresh (all of them on the first frame).
     problem.prior_m = nodes;
-    detail::set_smoothness_reference(problem, nodes, warm ? options.shape_memory : 0.0);
-    problem.prior_weight =
-        area_scale / (warm ? options.prior_sigma_m : options.initial_prior_sigma_m);
-    const int iterations = warm ? options.warm_iterations : options.cold_iterations;
+    problem.prior_weight.resize(nodes.size());
+    memory.resize(nodes.size());
+    observed.resize(nodes.size(), 0);
+    for (std::size_t i = 0; i < nodes.size(); ++i) {
+      const double kept = observed[i] ? 1.0 - fresh[i] : 0.0;
+      problem.prior_weight[i] = area_scale * (kept / options.prior_sigma_m +
+                                              (1.0 - kept) / options.initial_prior_sigma_m);
+      memory[i] = options.shape_memory * kept;
+    }
+    detail::set_smoothness_reference(problem, nodes, memory);
+    const int iterations =
+        warm && reseeded == 0 ? options.warm_iterations : options.cold_iterations;
     const Clock::time_point solve_start = Clock::now();
     detail::SolveResult result;
     try {
@@ -368,10 +461,22 @@ struct IsometricModel::Impl {
       return state;
     }
     have_solution = true;
+    for (std::size_t i = 0; i < nodes.size(); ++i) {
+      if (fresh[i] > 0.5) observed[i] = 0;
+    }
+    for (const detail::RayTerm& t : problem.rays) {
+      for (int k = 0; k < 4; ++k)
+        if (t.at.weight[k] > 0.25) observed[static_cast<std::size_t>(t.at.node[k])] = 1;
+    }
+    for (const detail::PointTerm& t : problem.points) {
+      for (int k = 0; k < 4; ++k)
+        if (t.at.weight[k] > 0.25) observed[static_cast<std::size_t>(t.at.node[k])] = 1;
+    }
     last_observed.assign(state.markers.size(), Eigen::Vector3d::Constant(NAN));
     for (const estimation::MarkerPose* pose : poses)
       last_observed[marker_slot(pose->marker_id)] = pose->center_m();
     stats.warm = warm;
+    stats.markers_reseeded = reseeded;
     stats.iterations = result.iterations;
     stats.rays_used = static_cast<int>(problem.rays.size());
     stats.rays_rejected = rejected;

@@ -92,13 +92,17 @@ void add_regularisers(IsoProblem& problem, double bending_weight, double curvatu
 }
 
 void set_smoothness_reference(IsoProblem& problem, const std::vector<Eigen::Vector3d>& x,
-                              double fraction) {
+                              const std::vector<double>& node_fraction) {
   problem.smoothness_reference.clear();
-  if (fraction == 0.0) return;
+  if (std::all_of(node_fraction.begin(), node_fraction.end(), [](double f) { return f == 0.0; }))
+    return;
   for (const LinearTerm& t : problem.smoothness) {
     Eigen::Vector3d r = Eigen::Vector3d::Zero();
-    for (int k = 0; k < t.count; ++k)
+    double fraction = 1.0;
+    for (int k = 0; k < t.count; ++k) {
       r += t.coefficient[k] * x[t.node[k]];
+      fraction = std::min(fraction, node_fraction[t.node[k]]);
+    }
     problem.smoothness_reference.push_back(fraction * r);
   }
 }
@@ -121,9 +125,13 @@ double total_cost(const IsoProblem& p, const std::vector<Eigen::Vector3d>& x) {
   }
   for (std::size_t i = 0; i < p.smoothness.size(); ++i)
     cost += smoothness_residual(p, i, x).squaredNorm();
-  if (p.prior_weight > 0 && p.prior_m.size() == x.size()) {
+  if (p.prior_m.size() == x.size() && p.prior_weight.size() == x.size()) {
     for (std::size_t i = 0; i < x.size(); ++i)
-      cost += p.prior_weight * p.prior_weight * (x[i] - p.prior_m[i]).squaredNorm();
+      cost += p.prior_weight[i] * p.prior_weight[i] * (x[i] - p.prior_m[i]).squaredNorm();
+  }
+  if (p.table) {
+    for (const Eigen::Vector3d& node : x)
+      cost += std::pow(table_residual(p, node), 2);
   }
   return 0.5 * cost;
 }

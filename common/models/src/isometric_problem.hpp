@@ -92,8 +92,12 @@ struct IsoProblem {
   std::vector<RayTerm> rays;
   std::vector<PointTerm> points;
   std::vector<Eigen::Vector3d> prior_m;  // one per node
-  double prior_weight = 0.0;             // per node
-  double huber = 1.0;                    // on rays (px) and points (point_weight units)
+  std::vector<double> prior_weight;      // one per node (empty: no prior)
+  /// One-sided table plane: residual table_weight * (z - table_z_m) for every node below it.
+  bool table = false;
+  double table_z_m = 0.0;
+  double table_weight = 1.0;
+  double huber = 1.0;  // on rays (px) and points (point_weight units)
   double stretch_weight = 1.0;
   double point_weight = 1.0;
 };
@@ -108,9 +112,15 @@ inline double huber_rho(double e2, double k) {
   return e2 <= k * k ? e2 : 2.0 * k * std::sqrt(e2) - k * k;
 }
 
-/// Sets smoothness_reference to `fraction` of the smoothness terms' values at nodes x.
+/// Sets smoothness_reference to a fraction of the smoothness terms' values at nodes x: per term,
+/// the smallest node_fraction of its nodes (all zero: flat, the cold start).
 void set_smoothness_reference(IsoProblem& problem, const std::vector<Eigen::Vector3d>& x,
-                              double fraction);
+                              const std::vector<double>& node_fraction);
+
+/// The table term's residual of a node (zero on or above the plane).
+inline double table_residual(const IsoProblem& p, const Eigen::Vector3d& x) {
+  return p.table && x.z() < p.table_z_m ? p.table_weight * (x.z() - p.table_z_m) : 0.0;
+}
 
 inline Eigen::Vector3d smoothness_residual(const IsoProblem& p, std::size_t term,
                                            const std::vector<Eigen::Vector3d>& x) {

@@ -54,6 +54,19 @@ struct IsometricOptions {
   double initial_prior_sigma_m = 20e-3;
   /// Gaussian bandwidth of the first frame's soft-max blend of marker poses, millimetres.
   double initial_blend_sigma_mm = 30.0;
+  /// Re-seeding on a warm update: where an observed marker's dots reproject on the moved previous
+  /// shape with an RMS error above reseed_px (or, without rays, its pose's centre is farther than
+  /// reseed_distance_m from the shape's), the previous shape is wrong there (a region first
+  /// guessed while hidden, a fast deformation): the nodes near such markers start afresh from the
+  /// blend of the marker poses, without memory, for up to cold_iterations. Without it the
+  /// Huber-weighted rays, far off, cannot pull the shape out of its memory (docs/isometric.md).
+  double reseed_px = 8.0;
+  double reseed_distance_m = 10e-3;
+  /// The table plane (world z = table_z_m, docs/sim.md: z = 0, z up): no node below it, by a
+  /// one-sided residual (node z below the plane, sigma table_sigma_m per 10 mm x 10 mm).
+  bool table_plane = true;
+  double table_z_m = 0.0;
+  double table_sigma_m = 0.1e-3;
   /// Data from marker poses alone (no rays in the input): a dot's 3D point error, metres.
   double point_sigma_m = 0.5e-3;
   /// Iterations of a warm-started update and of the first (cold) one; an update stops earlier
@@ -65,7 +78,8 @@ struct IsometricOptions {
 
 /// What the last solve did (for tests, benchmarks and docs).
 struct IsometricSolveStats {
-  bool warm = false;  // started from the previous solution
+  bool warm = false;         // started from the previous solution
+  int markers_reseeded = 0;  // observed markers far from the previous shape (reseed_distance_m)
   int iterations = 0;
   int rays_used = 0;
   int rays_rejected = 0;  // unknown id, off the paper, not finite, or behind the camera
