@@ -383,6 +383,16 @@ int run_demo(const cli::Args& args) {
       last_paper3d ? static_cast<double>(dds::now_ns() - last_paper3d_arrival_ns) * 1e-9 : 1e9;
   supervisor.poll();
   const auto statuses = supervisor.status();
+  std::string cpu_line;  // CPU per service over its life (about the run), percent of one core
+  for (const auto& s : statuses) {
+    if (!s.running) continue;
+    if (const auto cpu = process::cpu_time_s(s.pid)) {
+      char item[96];
+      std::snprintf(item, sizeof item, "%s%s %.0f %%", cpu_line.empty() ? "" : ", ", s.name.c_str(),
+                    100.0 * *cpu / ran_s);
+      cpu_line += item;
+    }
+  }
   supervisor.stop();
   loop.stop();
 
@@ -412,6 +422,7 @@ int run_demo(const cli::Args& args) {
         percentile(latencies_ms, 0.99),
         latencies_ms.empty() ? 0.0 : *std::max_element(latencies_ms.begin(), latencies_ms.end()),
         latencies_ms.size());
+  if (!cpu_line.empty()) std::printf("  CPU per service (%% of one core): %s\n", cpu_line.c_str());
   const std::optional<evaluation::ModelError> final_error = current_error();
   if (final_error) {
     const auto& e = *final_error;

@@ -108,6 +108,21 @@ TEST(ChildProcess, AProgramThatCannotRunIsAClearError) {
   EXPECT_THROW(ChildProcess::spawn(options), SpawnError);
 }
 
+TEST(CpuTime, GrowsWithWorkAndIsNothingForNoProcess) {
+  auto busy = shell("i=0; while [ $i -lt 200000 ]; do i=$((i+1)); done; sleep 60");
+  std::optional<double> t;
+  for (int k = 0; k < 100; ++k) {
+    t = cpu_time_s(busy.pid());
+    if (t && *t >= 0.05) break;
+    std::this_thread::sleep_for(50ms);
+  }
+  ASSERT_TRUE(t.has_value());
+  EXPECT_GE(*t, 0.05);
+  EXPECT_LT(*t, 60.0);
+  busy.stop();
+  EXPECT_FALSE(cpu_time_s(busy.pid()).has_value());
+}
+
 TEST(FindProgram, PathsNamesAndMisses) {
   EXPECT_EQ(find_program("/bin/sh"), fs::path("/bin/sh"));
   EXPECT_TRUE(find_program("sh").has_value());

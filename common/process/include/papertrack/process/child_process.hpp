@@ -74,3 +74,11 @@ class ChildProcess {
 std::optional<std::filesystem::path> find_program(const std::string& name);
 
 }  // namespace papertrack::process
+
+namespace papertrack::process {
+
+/// CPU time (user + system) a process has used so far, seconds, from /proc/PID/stat; nothing when
+/// there is no such process. For the CPU per service that the demo and the benchmarks report.
+std::optional<double> cpu_time_s(pid_t pid);
+
+}  // namespace papertrack::process
