@@ -14,6 +14,7 @@ add_subdirectory(evaluation)
 
 # Everything, for tests and tools that use the whole stack.
 add_library(papertrack_all INTERFACE)
-target_link_libraries(papertrack_all INTERFACE papertrack::cli papertrack::process papertrack::markers papertrack::geometry papertrack::vision
+target_link_libraries(papertrack_all INTERFACE papertrack::cli papertrack::process papertrack::markers papertrack::markers_files
+  papertrack::geometry papertrack::vision papertrack::vision_io
   papertrack::camera papertrack::sim papertrack::estimation papertrack::estimation_vision
   papertrack::models papertrack::tracking papertrack::evaluation papertrack::dds)

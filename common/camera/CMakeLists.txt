@@ -1,15 +1,15 @@
 # Camera sources for the capture service (docs/sim.md, "Camera sources").
-# camera: the FrameSource interface, specs, pacing and image folders; light, in papertrack_all.
-# camera_devices: video files and V4L2 devices through OpenCV's videoio, and make_frame_source.
+# camera: the FrameSource interface, specs and pacing; light, in papertrack_all.
+# camera_devices: image folders (imgcodecs), video files and V4L2 devices (videoio), and
+# make_frame_source.
 # videoio brings FFmpeg, GStreamer and more (some 220 shared libraries, ~0.5 s at every process
 # start), so only the programs and tests that open real sources link it.
 papertrack_library(camera
-  SOURCES src/frame_source.cpp src/pacing.cpp src/image_folder_source.cpp
-  DEPS opencv_core
-  PRIVATE_DEPS papertrack::vision papertrack::geometry)
+  SOURCES src/frame_source.cpp src/pacing.cpp
+  DEPS opencv_core)
 
 find_package(OpenCV 4 REQUIRED COMPONENTS videoio)
 papertrack_library(camera_devices
-  SOURCES src/video_capture_source.cpp src/make_frame_source.cpp
+  SOURCES src/image_folder_source.cpp src/video_capture_source.cpp src/make_frame_source.cpp
   DEPS papertrack::camera
-  PRIVATE_DEPS papertrack::vision opencv_videoio)
+  PRIVATE_DEPS papertrack::vision_io papertrack::geometry opencv_videoio)

@@ -5,17 +5,24 @@
 // test's full name (Suite.Test), never by a counter or a fixed name that two processes share.
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <string>
 
 namespace papertrack::testing {
 
-/// `<build>/test_scratch/<Suite.Test>/<name>`, emptied and created.
+/// `<build>/test_scratch/<Suite.Test>/<name>`, emptied and created. Outside a test (in
+/// SetUpTestSuite) `<Suite>.pid<pid>`: every test of the suite runs in a process of its own and
+/// sets the suite up again.
 inline std::filesystem::path scratch_dir(const std::string& name) {
-  const ::testing::TestInfo* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  const std::string test =
-      info ? std::string(info->test_suite_name()) + "." + info->name() : "no_test";
+  auto* unit = ::testing::UnitTest::GetInstance();
+  const ::testing::TestInfo* info = unit->current_test_info();
+  const ::testing::TestSuite* suite = unit->current_test_suite();
+  const std::string test = info ? std::string(info->test_suite_name()) + "." + info->name()
+                           : suite
+                               ? std::string(suite->name()) + ".pid" + std::to_string(::getpid())
+                               : "pid" + std::to_string(::getpid());
   std::string safe = test;
   for (char& c : safe)
     if (c == '/') c = '_';  // parameterised tests have '/' in their names
