@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cstdio>
 #include <csignal>
 #include <filesystem>
 #include <memory>
@@ -230,11 +231,13 @@ TEST_F(Pipeline, RestartedModellerResumesTrackingWithinOneSecond) {
   const auto resumed = Clock::now() - restarted;
   RecordProperty("modeller_resume_ms",
                  std::to_string(std::chrono::duration<double, std::milli>(resumed).count()));
-  // The target is 1 s. Measured here 1.0-1.1 s with the machine's 2 cores at load average
-  // 7-8 from other builds: ~0.5 s is the dynamic loader (OpenCV's imgcodecs brings in GDAL and
-  // some 150 shared libraries), ~0.2 s from main() to the first Paper3D (participant, discovery,
-  // the tracker built once). The assertion allows for that load; the figure is recorded.
-  EXPECT_LT(resumed, 2000ms);
+  // The target is 1 s. Measured 0.15-0.45 s at load average 5 (the modeller no longer
+  // loads imgcodecs: 49 shared libraries, 0.08 s to main(); then participant, discovery, the
+  // tracker built once). The assertion leaves room for a loaded CI machine; the figure is
+  // printed and recorded.
+  std::printf("modeller resumed tracking %.0f ms after its restart\n",
+              std::chrono::duration<double, std::milli>(resumed).count());
+  EXPECT_LT(resumed, 1500ms);
   EXPECT_NE(after->info.publication, before->info.publication);
 }
 
