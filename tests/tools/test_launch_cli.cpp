@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "papertrack/process/child_process.hpp"
+#include "papertrack/process/launch_plan.hpp"
 #include "support/run_program.hpp"
 
 namespace papertrack {
@@ -106,6 +107,42 @@ TEST(LaunchCli, BadPlansAndCommandLines) {
   r = testing::run_program(kPapertrack, {"launch", (dir / "broken.json").string()}, dir);
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("\"services\" must be a non-empty array"), std::string::npos) << r.err;
+}
+
+TEST(LaunchPlans, TheDeployedPlansParseAndNameBuiltPrograms) {
+  int plans = 0;
+  for (const auto& entry :
+       fs::directory_iterator(fs::path(PAPERTRACK_SOURCE_DIR) / "deploy/launch")) {
+    if (entry.path().extension() != ".json") continue;
+    ++plans;
+    const auto plan = process::read_launch_plan(entry.path());
+    EXPECT_FALSE(plan.services.empty()) << entry.path();
+    for (const auto& service : plan.services) {
+      const std::string folder = service.program.substr(std::string("papertrack-").size());
+      EXPECT_TRUE(
+          fs::exists(fs::path(PAPERTRACK_BINARY_DIR) / "services" / folder / service.program))
+          << entry.path() << ": " << service.name << " runs " << service.program
+          << ", which the build does not make";
+      for (const auto& arg : service.args) {
+        if (arg.find("deploy/") != std::string::npos || arg.find("/../") != std::string::npos) {
+          EXPECT_TRUE(fs::exists(arg)) << entry.path() << ": " << service.name << ": " << arg;
+        }
+      }
+    }
+  }
+  EXPECT_GE(plans, 2);
+}
+
+TEST(LaunchPlans, TheDemoPlanRunsOnLoopback) {
+  const fs::path dir = testing::scratch_dir("demo_plan");
+  const auto r = testing::run_program(
+      kPapertrack,
+      {"launch", std::string(PAPERTRACK_SOURCE_DIR) + "/deploy/launch/demo.json", "--duration", "4",
+       "--log-dir", dir.string()},
+      dir);
+  EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("started modeller"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("exited"), std::string::npos) << "a service died:\n" << r.out;
 }
 
 }  // namespace
