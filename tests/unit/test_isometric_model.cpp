@@ -200,6 +200,28 @@ TEST(IsometricModel, ReseedsARegionFirstGuessedWhileHidden) {
   }
 }
 
+TEST(IsometricModel, AStillSheetStaysStillWithFewMarkersSeen) {
+  // Seen whole, then only the two rows of markers at one end for ten updates of fresh noise: the
+  // rigid motion of the remembered shape is fitted to all the rays, so the hidden part does not
+  // swing with the noise of the few observed centres (0.63 mm from the centres alone here, 1-3 mm
+  // in the pipeline's flat sheet with 75 % hidden: docs/isometric.md).
+  for (const char* scenario : {"flat", "cylinder"}) {
+    const testing::TruthScene scene = truth_scene(scenario, 4);
+    std::vector<int> hidden;
+    for (const markers::PlacedMarker& m : standard_layout().markers())
+      if (m.row >= 2) hidden.push_back(m.id);  // 20 of 30
+    IsometricModel model(standard_layout());
+    model.update(model_frame(scene, 0.5, 40).input());
+    double worst = 0.0;
+    for (std::uint32_t k = 0; k < 10; ++k) {
+      const ModelFrame f = model_frame(scene, 0.5, 41 + k, hidden);
+      worst = std::max(worst, surface_rms_error_m(model.update(f.input()).surface, scene.state));
+    }
+    std::printf("%s, 20 of 30 markers hidden: worst %.3f mm\n", scenario, worst * 1e3);
+    EXPECT_LE(worst, 0.55e-3) << scenario;
+  }
+}
+
 TEST(IsometricModel, NoNodeBelowTheTable) {
   // Sheets resting on the table with half the markers hidden and noisy dots: without the table
   // term nodes sink below it; with it they do not, and the fit is no worse. (Not the crease: its

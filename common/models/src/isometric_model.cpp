@@ -42,6 +42,7 @@ void validate(const IsometricOptions& o) {
   check(positive(o.point_sigma_m), "point_sigma_m must be > 0");
   check(positive(o.reseed_distance_m), "reseed_distance_m must be > 0");
   check(positive(o.reseed_px), "reseed_px must be > 0");
+  check(o.motion_iterations >= 0, "motion_iterations must be >= 0");
   check(std::isfinite(o.table_z_m), "table_z_m must be finite");
   check(positive(o.table_sigma_m), "table_sigma_m must be > 0");
   check(o.shape_memory >= 0 && o.shape_memory <= 1, "shape_memory must be in [0, 1]");
@@ -51,7 +52,7 @@ void validate(const IsometricOptions& o) {
 }
 
 // The rigid motion that best maps points a onto b (Kabsch); translation only for fewer than three
-// or collinear points. Identity when it fits worse than not moving at all.
+// or nearly collinear points. Identity when it fits worse than not moving at all.
 Pose3 rigid_alignment(const std::vector<Eigen::Vector3d>& a,
                       const std::vector<Eigen::Vector3d>& b) {
   Pose3 best = Pose3::Identity();
@@ -71,12 +72,19 @@ Pose3 rigid_alignment(const std::vector<Eigen::Vector3d>& a,
   mb /= static_cast<double>(a.size());
   Pose3 candidate = Pose3::Identity();
   candidate.translation() = mb - ma;
-  if (a.size() >= 3) {
+  // Rotation only when the points span a plane well beyond their noise: about the line of nearly
+  // collinear points (one row of markers) it is noise, and once was 140 degrees.
+  Eigen::Matrix3d spread = Eigen::Matrix3d::Zero();
+  for (const Eigen::Vector3d& p : a)
+    spread += (p - ma) * (p - ma).transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> axes(spread / static_cast<double>(a.size()));
+  constexpr double kMinSpreadM = 10e-3;  // RMS across the points' main direction
+  if (a.size() >= 3 && axes.eigenvalues()(1) > kMinSpreadM * kMinSpreadM) {
     Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
     for (std::size_t i = 0; i < a.size(); ++i)
       cov += (b[i] - mb) * (a[i] - ma).transpose();
     const Eigen::JacobiSVD<Eigen::Matrix3d> svd(cov, Eigen::ComputeFullU | Eigen::ComputeFullV);
-    if (svd.singularValues()(1) > 1e-6 * svd.singularValues()(0)) {
+    {
       Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
       if ((svd.matrixU() * svd.matrixV().transpose()).determinant() < 0) d(2, 2) = -1.0;
       candidate.linear() = svd.matrixU() * d * svd.matrixV().transpose();
@@ -109,13 +117,15 @@ struct IsometricModel::Impl {
   // The observed centres of the last good update, by marker id (NaN: not observed).
   std::vector<Eigen::Vector3d> last_observed;
   std::vector<Eigen::Vector3d> before, model_centres, observed_centres;
-  std::vector<Eigen::Vector3d> blend;
+  std::vector<Eigen::Vector3d> blend, warm_nodes;
   std::vector<double> fresh;     // per node: 1 starts afresh from the poses, 0 from memory
   std::vector<double> memory;    // per node: shape memory of the bending term
   std::vector<bool> surprising;  // per pose: far from the previous shape
   // Per node: a dot ray has constrained it (through its cell) since the node last started afresh.
   // Nodes never observed keep only a weak memory: their shape is the regularisers' guess.
   std::vector<char> observed;
+  Pose3 motion_applied = Pose3::Identity();
+  std::vector<Eigen::Vector3d> ray_points;  // the previous shape's point of each ray
   std::vector<double> marker_error_px2;
   std::vector<int> marker_rays;
   std::vector<double> d2;
@@ -247,11 +257,9 @@ struct IsometricModel::Impl {
     nodes = blend;
   }
 
-  // After warm_shape: the observed markers the moved previous shape disagrees with (their rays'
-  // reprojection error, or without rays their pose's centre), and the nodes near them blended
-  // towards the poses, by their share of those markers' kernel weight (fresh). The number of such
-  // markers.
-  int reseed() {
+  // The observed markers the current nodes disagree with (their rays' reprojection error, or
+  // without rays their pose's centre), into `surprising`; their number.
+  int find_surprising() {
     // Per marker slot: sum of squared reprojection errors (px^2) of its rays, and their count.
     marker_error_px2.assign(state.markers.size(), 0.0);
     marker_rays.assign(state.markers.size(), 0);
@@ -288,14 +296,45 @@ struct IsometricModel::Impl {
         ++count;
       }
     }
-    if (count == 0) {
-      fresh.assign(nodes.size(), 0.0);
-      return 0;
-    }
+    return count;
+  }
+
+  // The nodes near the surprising markers blended towards the poses, by their share of those
+  // markers' kernel weight (fresh).
+  void blend_towards_poses() {
     blend_of_poses(&surprising);
     for (std::size_t i = 0; i < nodes.size(); ++i)
       nodes[i] = (1.0 - fresh[i]) * nodes[i] + fresh[i] * blend[i];
-    return count;
+  }
+
+  // Prior and bending memory of the solve from the current nodes: memory where the previous shape
+  // holds, a weak pull where the nodes start afresh (fresh) or were never observed.
+  void set_memory() {
+    problem.prior_m = nodes;
+    problem.prior_weight.resize(nodes.size());
+    memory.resize(nodes.size());
+    observed.resize(nodes.size(), 0);
+    for (std::size_t i = 0; i < nodes.size(); ++i) {
+      const double kept = observed[i] ? 1.0 - fresh[i] : 0.0;
+      problem.prior_weight[i] = area_scale * (kept / options.prior_sigma_m +
+                                              (1.0 - kept) / options.initial_prior_sigma_m);
+      memory[i] = options.shape_memory * kept;
+    }
+    detail::set_smoothness_reference(problem, nodes, memory);
+  }
+
+  detail::SolveResult solve(int iterations) {
+    detail::SolveResult result;
+    try {
+      result = options.solver == IsometricSolver::kCeres
+                   ? detail::solve_with_ceres(problem, nodes, iterations, options.step_tolerance_m)
+                   : gauss_newton->solve(problem, nodes, iterations, options.step_tolerance_m);
+    } catch (const std::exception&) {
+      result.ok = false;
+    }
+    result.ok = result.ok && std::all_of(nodes.begin(), nodes.end(),
+                                         [](const Eigen::Vector3d& x) { return x.allFinite(); });
+    return result;
   }
 
   std::size_t marker_slot(int id) const {
@@ -329,9 +368,74 @@ struct IsometricModel::Impl {
         observed_centres.push_back(pose->center_m());
       }
     }
-    const Pose3 motion = rigid_alignment(model_centres, observed_centres);
+    const Pose3 centres_motion = rigid_alignment(model_centres, observed_centres);
+    const Pose3 motion = refine_motion(centres_motion);
+    motion_applied = motion;
     for (Eigen::Vector3d& x : nodes)
       x = motion * x;
+  }
+
+  // The rigid motion of the previous shape that best fits this update's rays (Huber-weighted
+  // reprojection error, Gauss-Newton on a left perturbation), from `initial`. The marker centres
+  // alone are too few and too noisy where most of the sheet is hidden: with 7 of 30 markers seen,
+  // their noise swung the hidden part of a still, flat sheet by 1-3 mm from update to update.
+  Pose3 refine_motion(const Pose3& initial) {
+    if (problem.rays.size() < 6) return initial;
+    ray_points.resize(problem.rays.size());
+    for (std::size_t j = 0; j < problem.rays.size(); ++j)
+      ray_points[j] = detail::point_of(problem.rays[j].at, nodes);
+    const double k = options.huber_px, k2 = k * k;
+    const auto cost_of = [&](const Pose3& t) {
+      double cost = 0.0;
+      for (std::size_t j = 0; j < problem.rays.size(); ++j) {
+        const detail::RayTerm& ray = problem.rays[j];
+        const Eigen::Vector3d v = t * ray_points[j] - ray.origin_m;
+        const double depth = ray.direction.dot(v);
+        if (!(depth > detail::kMinRayDepthM)) continue;
+        const double f = ray.focal_px / depth;
+        cost +=
+            detail::huber_rho(f * f * (std::pow(ray.u1.dot(v), 2) + std::pow(ray.u2.dot(v), 2)), k);
+      }
+      return cost;
+    };
+    Pose3 motion = initial;
+    double cost = cost_of(motion);
+    for (int it = 0; it < options.motion_iterations; ++it) {
+      Eigen::Matrix<double, 6, 6> h = Eigen::Matrix<double, 6, 6>::Zero();
+      Eigen::Matrix<double, 6, 1> g = Eigen::Matrix<double, 6, 1>::Zero();
+      for (std::size_t j = 0; j < problem.rays.size(); ++j) {
+        const detail::RayTerm& ray = problem.rays[j];
+        const Eigen::Vector3d p = motion * ray_points[j];
+        const Eigen::Vector3d v = p - ray.origin_m;
+        const double depth = ray.direction.dot(v);
+        if (!(depth > detail::kMinRayDepthM)) continue;
+        const double a1 = ray.u1.dot(v), a2 = ray.u2.dot(v), f = ray.focal_px / depth;
+        const double r1 = f * a1, r2 = f * a2, e2 = r1 * r1 + r2 * r2;
+        const double w = e2 <= k2 ? 1.0 : k / std::sqrt(e2);
+        // d(point)/d(rotation, translation) of p -> p + omega x p + delta.
+        Eigen::Matrix<double, 3, 6> dp;
+        dp.leftCols<3>() << 0, p.z(), -p.y(), -p.z(), 0, p.x(), p.y(), -p.x(), 0;
+        dp.rightCols<3>().setIdentity();
+        Eigen::Matrix<double, 2, 6> j6;
+        j6.row(0) = f * (ray.u1 - (a1 / depth) * ray.direction).transpose() * dp;
+        j6.row(1) = f * (ray.u2 - (a2 / depth) * ray.direction).transpose() * dp;
+        h += w * j6.transpose() * j6;
+        g += w * j6.transpose() * Eigen::Vector2d(r1, r2);
+      }
+      const Eigen::Matrix<double, 6, 1> step = h.ldlt().solve(-g);
+      if (!step.allFinite()) break;
+      const double angle = step.head<3>().norm();
+      Pose3 delta = Pose3::Identity();
+      if (angle > 0) delta.linear() = Eigen::AngleAxisd(angle, step.head<3>() / angle).matrix();
+      delta.translation() = step.tail<3>();
+      const Pose3 trial = delta * motion;
+      const double trial_cost = cost_of(trial);
+      if (!(trial_cost < cost)) break;
+      motion = trial;
+      cost = trial_cost;
+      if (step.tail<3>().norm() + angle * 0.3 < options.step_tolerance_m) break;
+    }
+    return motion;
   }
 
   Eigen::Vector3d solve_point(const Eigen::Vector2d& paper_mm) const {
@@ -421,40 +525,40 @@ struct IsometricModel::Impl {
     }
     before = nodes;
     const bool warm = have_solution;
-    int reseeded = 0;
-    if (warm) {
-      warm_shape();
-      reseeded = reseed();
-    } else {
-      initial_shape();
-    }
-    // Memory where the previous shape holds; a weak pull to the blend of the poses where the
-    // nodes start afresh (all of them on the first frame).
-    problem.prior_m = nodes;
-    problem.prior_weight.resize(nodes.size());
-    memory.resize(nodes.size());
-    observed.resize(nodes.size(), 0);
-    for (std::size_t i = 0; i < nodes.size(); ++i) {
-      const double kept = observed[i] ? 1.0 - fresh[i] : 0.0;
-      problem.prior_weight[i] = area_scale * (kept / options.prior_sigma_m +
-                                              (1.0 - kept) / options.initial_prior_sigma_m);
-      memory[i] = options.shape_memory * kept;
-    }
-    detail::set_smoothness_reference(problem, nodes, memory);
-    const int iterations =
-        warm && reseeded == 0 ? options.warm_iterations : options.cold_iterations;
     const Clock::time_point solve_start = Clock::now();
     detail::SolveResult result;
-    try {
-      result = options.solver == IsometricSolver::kCeres
-                   ? detail::solve_with_ceres(problem, nodes, iterations, options.step_tolerance_m)
-                   : gauss_newton->solve(problem, nodes, iterations, options.step_tolerance_m);
-    } catch (const std::exception&) {
-      result.ok = false;
+    int reseeded = 0;
+    stats.reseeds_rejected = 0;
+    if (!warm) {
+      initial_shape();  // fresh everywhere
+      set_memory();
+      result = solve(options.cold_iterations);
+    } else {
+      warm_shape();
+      fresh.assign(nodes.size(), 0.0);
+      set_memory();
+      result = solve(options.warm_iterations);
+      // Where the warm solution still disagrees with observed markers, the memory holds a wrong
+      // shape: start those regions afresh, and keep that solution if it explains the data better.
+      const int count = result.ok ? find_surprising() : 0;
+      if (count > 0) {
+        warm_nodes = nodes;
+        const double warm_cost = detail::data_cost(problem, nodes);
+        blend_towards_poses();
+        set_memory();
+        const detail::SolveResult again = solve(options.cold_iterations);
+        if (again.ok && detail::data_cost(problem, nodes) < warm_cost) {
+          reseeded = count;
+          result.iterations += again.iterations;
+          result.final_cost = again.final_cost;
+        } else {
+          nodes = warm_nodes;
+          fresh.assign(nodes.size(), 0.0);
+          stats.reseeds_rejected = count;
+        }
+      }
     }
-    const bool finite = std::all_of(nodes.begin(), nodes.end(),
-                                    [](const Eigen::Vector3d& x) { return x.allFinite(); });
-    if (!result.ok || !finite) {
+    if (!result.ok) {
       nodes = before;
       state.stale = true;
       state.update_duration_s = seconds_since(start);
@@ -477,6 +581,9 @@ struct IsometricModel::Impl {
       last_observed[marker_slot(pose->marker_id)] = pose->center_m();
     stats.warm = warm;
     stats.markers_reseeded = reseeded;
+    stats.motion_m = warm ? motion_applied.translation().norm() : 0.0;
+    stats.motion_deg =
+        warm ? Eigen::AngleAxisd(motion_applied.linear()).angle() * 180.0 / M_PI : 0.0;
     stats.iterations = result.iterations;
     stats.rays_used = static_cast<int>(problem.rays.size());
     stats.rays_rejected = rejected;

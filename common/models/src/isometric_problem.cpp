@@ -107,6 +107,28 @@ void set_smoothness_reference(IsoProblem& problem, const std::vector<Eigen::Vect
   }
 }
 
+double data_cost(const IsoProblem& p, const std::vector<Eigen::Vector3d>& x) {
+  double cost = 0.0;
+  for (const RayTerm& t : p.rays) {
+    const Eigen::Vector3d v = point_of(t.at, x) - t.origin_m;
+    const double s = t.direction.dot(v);
+    if (!(s > kMinRayDepthM)) {
+      cost += 2.0 * p.huber * 1e4;  // behind the camera: as bad as 10^4 px
+      continue;
+    }
+    const double r1 = t.focal_px * t.u1.dot(v) / s, r2 = t.focal_px * t.u2.dot(v) / s;
+    cost += huber_rho(r1 * r1 + r2 * r2, p.huber);
+  }
+  for (const PointTerm& t : p.points) {
+    cost += huber_rho((p.point_weight * (point_of(t.at, x) - t.target_m)).squaredNorm(), p.huber);
+  }
+  for (const EdgeTerm& e : p.edges) {
+    const double r = p.stretch_weight * ((x[e.a] - x[e.b]).norm() - e.length_m);
+    cost += r * r;
+  }
+  return 0.5 * cost;
+}
+
 double total_cost(const IsoProblem& p, const std::vector<Eigen::Vector3d>& x) {
   double cost = 0.0;
   for (const RayTerm& t : p.rays) {

@@ -132,6 +132,10 @@ inline Eigen::Vector3d smoothness_residual(const IsoProblem& p, std::size_t term
   return r;
 }
 
+/// 0.5 * sum of rho over the data terms (rays and points) and the edge terms, at nodes x: how
+/// well a shape explains the observations as an inextensible sheet, for comparing two solutions.
+double data_cost(const IsoProblem& problem, const std::vector<Eigen::Vector3d>& x);
+
 /// 0.5 * sum of rho over every term (the Ceres cost), at nodes x.
 double total_cost(const IsoProblem& problem, const std::vector<Eigen::Vector3d>& x);
 

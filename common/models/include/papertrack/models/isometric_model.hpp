@@ -54,12 +54,16 @@ struct IsometricOptions {
   double initial_prior_sigma_m = 20e-3;
   /// Gaussian bandwidth of the first frame's soft-max blend of marker poses, millimetres.
   double initial_blend_sigma_mm = 30.0;
-  /// Re-seeding on a warm update: where an observed marker's dots reproject on the moved previous
-  /// shape with an RMS error above reseed_px (or, without rays, its pose's centre is farther than
-  /// reseed_distance_m from the shape's), the previous shape is wrong there (a region first
-  /// guessed while hidden, a fast deformation): the nodes near such markers start afresh from the
-  /// blend of the marker poses, without memory, for up to cold_iterations. Without it the
-  /// Huber-weighted rays, far off, cannot pull the shape out of its memory (docs/isometric.md).
+  /// Gauss-Newton iterations refining the rigid motion of the previous shape on this update's rays
+  /// (started from the motion of the observed marker centres); 0 keeps the centres' motion.
+  int motion_iterations = 5;
+  /// Re-seeding on a warm update: where an observed marker's dots reproject on the warm solution
+  /// with an RMS error above reseed_px (or, without rays, its pose's centre is farther than
+  /// reseed_distance_m from the solution's), the memory holds a wrong shape there (a region first
+  /// guessed while hidden, a fast deformation): the nodes near such markers are solved again from
+  /// the blend of the marker poses, without memory, for up to cold_iterations, and that solution
+  /// is kept when it fits the rays (and edge lengths) better. Without it the Huber-weighted rays,
+  /// far off, cannot pull the shape out of its memory (docs/isometric.md).
   double reseed_px = 8.0;
   double reseed_distance_m = 10e-3;
   /// The table plane (world z = table_z_m, docs/sim.md: z = 0, z up): no node below it, by a
@@ -78,8 +82,14 @@ struct IsometricOptions {
 
 /// What the last solve did (for tests, benchmarks and docs).
 struct IsometricSolveStats {
-  bool warm = false;         // started from the previous solution
-  int markers_reseeded = 0;  // observed markers far from the previous shape (reseed_distance_m)
+  bool warm = false;  // started from the previous solution
+  /// Observed markers the warm solution disagreed with (reseed_px, reseed_distance_m) whose region
+  /// was solved afresh, and kept; or not kept, because the fresh solve explained the data worse.
+  int markers_reseeded = 0;
+  int reseeds_rejected = 0;
+  /// The rigid motion the previous shape was moved by before the solve (warm updates).
+  double motion_m = 0.0;
+  double motion_deg = 0.0;  // observed markers far from the previous shape (reseed_distance_m)
   int iterations = 0;
   int rays_used = 0;
   int rays_rejected = 0;  // unknown id, off the paper, not finite, or behind the camera
