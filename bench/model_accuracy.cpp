@@ -178,8 +178,9 @@ int run(const cli::Args& args) {
           rounds_min, static_cast<int>(std::ceil(scenario->duration_s() * kCameraRateHz)) + 1);
       for (int k = 0; k < rounds; ++k) {
         for (std::size_t c = 0; c < cameras.size(); ++c) {
-          const double t =
-              (k + static_cast<double>(c) / static_cast<double>(cameras.size())) / kCameraRateHz;
+          const double phase =
+              async ? static_cast<double>(c) / static_cast<double>(cameras.size()) : 0.0;
+          const double t = (k + phase) / kCameraRateHz;
           const sim::WorldState world = (k < kWarmupRounds ? *uncovered : *scenario).at(t);
           const cv::Mat image = renderer.render(
               world, cameras[c], effects, sim::synthetic_frame_seed(seed, cameras[c].id(), k));

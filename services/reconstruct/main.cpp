@@ -35,19 +35,6 @@ rig) or a sequence folder as papertrack-sim render writes it (<camera>/000000.pn
   --json          one JSON document on stdout (docs/services/reconstruct.md)
 )";
 
-markers::SheetLayout load_layout(const std::optional<std::string>& file) {
-  if (!file) return markers::SheetLayout::make({});
-  std::ifstream in(*file);
-  if (!in) throw std::runtime_error(*file + ": cannot read");
-  std::stringstream text;
-  text << in.rdbuf();
-  try {
-    return markers::SheetLayout::from_json(text.str());
-  } catch (const std::exception& e) {
-    throw std::runtime_error(*file + ": " + e.what());
-  }
-}
-
 int run(int argc, char** argv) {
   const cli::Args args(argc, argv, {"--rig", "--model", "--layout", "--rate"}, {"--json"});
   if (args.help()) {
@@ -64,7 +51,9 @@ int run(int argc, char** argv) {
   const bool json_out = args.has("--json");
 
   const geometry::CameraRig rig = geometry::load_rig(rig_dir);
-  const auto layout = load_layout(args.value("--layout"));
+  const auto layout_file = args.value("--layout");
+  const auto layout =
+      layout_file ? markers::SheetLayout::read_file(*layout_file) : markers::SheetLayout::make({});
   const double rig_rate = rig.cameras().front().frame_rate_hz();
   const double rate_hz = args.number("--rate", rig_rate > 0 ? rig_rate : 15.0, 0.1, 1000.0);
   std::vector<std::string> ids;

@@ -25,14 +25,6 @@ namespace {
 
 constexpr const char* kCommittedRig = "deploy/rig/default";
 
-std::string read_text(const fs::path& path) {
-  std::ifstream file(path, std::ios::binary);
-  if (!file) throw std::runtime_error(path.string() + ": cannot open");
-  std::stringstream text;
-  text << file.rdbuf();
-  return text.str();
-}
-
 void write_text(const fs::path& path, const std::string& text) {
   std::ofstream file(path, std::ios::binary);
   file << text;
@@ -84,12 +76,7 @@ std::string frame_file_name(int frame) {
 }  // namespace
 
 markers::SheetLayout load_layout(const std::optional<fs::path>& layout) {
-  if (!layout) return markers::SheetLayout::make({});
-  try {
-    return markers::SheetLayout::from_json(read_text(*layout));
-  } catch (const std::exception& e) {
-    throw std::runtime_error(layout->string() + ": " + e.what());
-  }
+  return layout ? markers::SheetLayout::read_file(*layout) : markers::SheetLayout::make({});
 }
 
 geometry::CameraRig load_rig(const std::optional<fs::path>& rig, std::string& source) {

@@ -42,16 +42,7 @@ geometry::CameraRig load_rig(const std::optional<std::string>& folder) {
 }
 
 markers::SheetLayout load_layout(const std::optional<std::string>& file) {
-  if (!file) return markers::SheetLayout::make({});
-  std::ifstream in(*file, std::ios::binary);
-  if (!in) throw std::runtime_error(*file + ": cannot open");
-  std::stringstream text;
-  text << in.rdbuf();
-  try {
-    return markers::SheetLayout::from_json(text.str());
-  } catch (const std::exception& e) {
-    throw std::runtime_error(*file + ": " + e.what());
-  }
+  return file ? markers::SheetLayout::read_file(*file) : markers::SheetLayout::make({});
 }
 
 std::int64_t wire_time_ns(double steady_s) {

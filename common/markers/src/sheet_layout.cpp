@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <stdexcept>
 
 namespace papertrack::markers {
@@ -211,6 +213,22 @@ SheetLayout SheetLayout::from_json(std::string_view text) {
     return layout;
   } catch (const json::exception& e) {
     throw std::runtime_error(std::string("layout.json: ") + e.what());
+  }
+}
+
+}  // namespace papertrack::markers
+
+namespace papertrack::markers {
+
+SheetLayout SheetLayout::read_file(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw std::runtime_error(file.string() + ": cannot open");
+  std::stringstream text;
+  text << in.rdbuf();
+  try {
+    return from_json(text.str());
+  } catch (const std::exception& e) {
+    throw std::runtime_error(file.string() + ": " + e.what());
   }
 }
 

@@ -3,6 +3,7 @@
 // millimetres, origin at the top-left corner of the front face, x right along the short edge,
 // y down, z = x cross y out of the back face.
 
+#include <filesystem>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -71,6 +72,9 @@ class SheetLayout {
   std::string to_json() const;
   /// Reads layout.json as written by to_json(); throws std::runtime_error with a reason.
   static SheetLayout from_json(std::string_view text);
+  /// Reads a layout.json file; throws std::runtime_error "FILE: reason" (cannot be read, or what
+  /// from_json says).
+  static SheetLayout read_file(const std::filesystem::path& file);
 
  private:
   SheetSpec spec_;
