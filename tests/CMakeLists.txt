@@ -14,11 +14,14 @@ endif()
 target_include_directories(papertrack_test_support ${scope} ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(papertrack_test_support ${scope} papertrack_all GTest::gtest ${OpenCV_LIBS})
 
-# One executable per tests/unit/test_*.cpp, every test labelled "unit".
+# One executable per tests/unit/test_*.cpp, every test labelled "unit". The target
+# papertrack_unit_tests builds them alone (the sanitizer pass of scripts/test.sh runs only them).
 file(GLOB unit_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/test_*.cpp)
+add_custom_target(papertrack_unit_tests)
 foreach(src ${unit_tests})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
+  add_dependencies(papertrack_unit_tests ${name})
   target_compile_options(${name} PRIVATE ${PAPERTRACK_WARNINGS})
   target_link_libraries(${name} PRIVATE papertrack_test_support GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
