@@ -16,6 +16,7 @@
 #include "papertrack/sim/hiding.hpp"
 #include "papertrack/sim/scenario.hpp"
 #include "service_support.hpp"
+#include "sim_flags.hpp"
 
 namespace papertrack::sim_tool {
 namespace {
@@ -48,17 +49,10 @@ std::unique_ptr<sim::Scenario> scenario_for_the_wire(const std::string& name, st
 int run_live(const cli::Args& args) {
   if (args.positional().size() > 1)
     throw cli::UsageError("unexpected argument '" + args.positional()[1] + "'");
-  for (const char* flag : {"--out", "--frames", "--fps", "--time", "--camera", "--scale",
-                           "--columns", "--detections", "--noise"})
-    if (args.has(flag)) throw cli::UsageError(std::string(flag) + " is not an option of run");
-  const std::string name = args.required("--scenario");
-  const auto names = sim::scenario_names();
-  if (std::find(names.begin(), names.end(), name) == names.end()) {
-    std::string known;
-    for (const auto& n : names)
-      known += (known.empty() ? "" : ", ") + n;
-    throw cli::UsageError("unknown scenario '" + name + "' (" + known + ")");
-  }
+  reject_flags(args, "run",
+               {"--out", "--frames", "--fps", "--time", "--camera", "--scale", "--columns",
+                "--detections", "--noise"});
+  const std::string name = scenario_flag(args);
   const auto seed =
       static_cast<std::uint32_t>(args.integer("--seed", 1, 0, std::numeric_limits<int>::max()));
   const double rate_hz = args.number("--rate", 30.0, 0.1, 1000.0);

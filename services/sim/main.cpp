@@ -4,9 +4,7 @@
 //
 // Exit codes: 0 success, 1 runtime failure (bad rig or layout file, cannot write), 2 usage error.
 
-#include <algorithm>
 #include <cstdio>
-#include <initializer_list>
 #include <iostream>
 #include <limits>
 #include <string>
@@ -16,6 +14,7 @@
 #include "papertrack/cli/args.hpp"
 #include "papertrack/sim/scenario.hpp"
 #include "render_sequence.hpp"
+#include "sim_flags.hpp"
 
 namespace {
 
@@ -55,14 +54,7 @@ constexpr const char* kUsage =
     "  --noise          keep the cameras' sensor noise (off by default: smaller files)\n"
     "  --help           this text\n";
 
-// Each command takes its own flags only; the parser knows the union of them.
-void reject_flags(const cli::Args& args, const std::string& command,
-                  std::initializer_list<const char*> flags) {
-  for (const char* flag : flags)
-    if (args.has(flag))
-      throw cli::UsageError(std::string(flag) + " is not an option of " + command);
-}
-
+// Each command takes its own flags only (sim_flags.hpp); the parser knows the union of them.
 int list(const cli::Args& args) {
   if (args.positional().size() > 1) {
     throw cli::UsageError("unexpected argument '" + args.positional()[1] + "'");
@@ -73,38 +65,21 @@ int list(const cli::Args& args) {
   return 0;
 }
 
-std::string known_scenarios() {
-  std::string names;
-  for (const std::string& name : sim::scenario_names())
-    names += (names.empty() ? "" : ", ") + name;
-  return names;
-}
-
 int render(const cli::Args& args) {
   if (args.positional().size() > 1) {
     throw cli::UsageError("unexpected argument '" + args.positional()[1] + "'");
   }
-  reject_flags(args, "render",
-               {"--time", "--camera", "--scale", "--columns", "--detections", "--noise"});
+  tool::reject_flags(args, "render",
+                     {"--time", "--camera", "--scale", "--columns", "--detections", "--noise"});
   tool::RenderJob job;
-  job.scenario = args.required("--scenario");
-  const auto names = sim::scenario_names();
-  if (std::find(names.begin(), names.end(), job.scenario) == names.end()) {
-    throw cli::UsageError("unknown scenario '" + job.scenario + "' (" + known_scenarios() + ")");
-  }
+  job.scenario = tool::scenario_flag(args);
   job.out = args.required("--out");
   if (job.out.empty()) throw cli::UsageError("--out needs a folder name");
   job.frames = args.integer("--frames", 1, 1, 1000);  // gt.json holds them all, in memory too
   job.seed =
       static_cast<std::uint32_t>(args.integer("--seed", 1, 0, std::numeric_limits<int>::max()));
-  if (const auto rig = args.value("--rig")) {
-    if (rig->empty()) throw cli::UsageError("--rig needs a folder name");
-    job.rig = *rig;
-  }
-  if (const auto layout = args.value("--layout")) {
-    if (layout->empty()) throw cli::UsageError("--layout needs a file name");
-    job.layout = *layout;
-  }
+  job.rig = tool::path_flag(args, "--rig", "a folder name");
+  job.layout = tool::path_flag(args, "--layout", "a file name");
   job.hands = args.has("--hands");
   if (args.has("--hide")) job.hide_fraction = args.number("--hide", 0.0, 0.0, 1.0);
   if (args.has("--fps")) job.fps = args.number("--fps", 15.0, 0.1, 1000.0);
@@ -126,13 +101,9 @@ int mosaic(const cli::Args& args) {
   if (args.positional().size() > 1) {
     throw cli::UsageError("unexpected argument '" + args.positional()[1] + "'");
   }
-  reject_flags(args, "mosaic", {"--frames", "--hide", "--fps"});
+  tool::reject_flags(args, "mosaic", {"--frames", "--hide", "--fps"});
   tool::MosaicJob job;
-  job.scenario = args.required("--scenario");
-  const auto names = sim::scenario_names();
-  if (std::find(names.begin(), names.end(), job.scenario) == names.end()) {
-    throw cli::UsageError("unknown scenario '" + job.scenario + "' (" + known_scenarios() + ")");
-  }
+  job.scenario = tool::scenario_flag(args);
   job.out = args.required("--out");
   if (job.out.empty() || job.out.extension() != ".png")
     throw cli::UsageError("--out needs a file name ending in .png");
@@ -145,14 +116,8 @@ int mosaic(const cli::Args& args) {
   }
   job.scale = args.number("--scale", 0.25, 0.05, 1.0);
   job.columns = args.integer("--columns", 3, 1, 10);
-  if (const auto rig = args.value("--rig")) {
-    if (rig->empty()) throw cli::UsageError("--rig needs a folder name");
-    job.rig = *rig;
-  }
-  if (const auto layout = args.value("--layout")) {
-    if (layout->empty()) throw cli::UsageError("--layout needs a file name");
-    job.layout = *layout;
-  }
+  job.rig = tool::path_flag(args, "--rig", "a folder name");
+  job.layout = tool::path_flag(args, "--layout", "a file name");
   job.hands = args.has("--hands");
   job.detections = args.has("--detections");
   job.noise = args.has("--noise");
@@ -171,9 +136,8 @@ int main(int argc, char** argv) {
   return cli::run_main("papertrack-sim", [&] {
     const cli::Args args(argc, argv,
                          {"--scenario", "--frames", "--seed", "--out", "--rig", "--layout",
-                          "--hide", "--fps", "--time", "--camera", "--scale", "--columns",
-                          "--rate", "--duration", "--domain", "--config", "--partition",
-                          "--status-period"},
+                          "--hide", "--fps", "--time", "--camera", "--scale", "--columns", "--rate",
+                          "--duration", "--domain", "--config", "--partition", "--status-period"},
                          {"--hands", "--detections", "--noise", "--loop"});
     if (args.help()) {
       std::cout << kUsage << tool::kLiveUsage << tool::kLiveHelp;

@@ -36,7 +36,8 @@ MosaicSummary render_mosaic(const MosaicJob& job) {
   std::vector<std::string> labels;
   for (std::size_t c = 0; c < rig.size(); ++c) {
     if (job.camera && rig[c].id() != *job.camera) continue;
-    views.push_back(renderer.render(world, rig[c], effects, job.seed * 100 + static_cast<std::uint32_t>(c)));
+    views.push_back(
+        renderer.render(world, rig[c], effects, job.seed * 100 + static_cast<std::uint32_t>(c)));
     const cv::Mat& v = views.back();
     std::string label = rig[c].id();
     if (job.detections) {
