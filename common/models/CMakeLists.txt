@@ -1,6 +1,7 @@
 # The paper models (docs/models.md): soft-max interpolation of marker planes, a Bullet soft body
 # driven by a velocity P-controller, and an isometric mesh fitted by Ceres, behind one interface.
-# Depends on estimation (marker poses) and markers (the layout): no images, cameras or DDS.
+# Depends on estimation (marker poses), markers (the layout) and geometry (grid interpolation):
+# no images, cameras or DDS.
 # Bullet is private (only physics_model.cpp includes it). Debian's BulletConfig.cmake gives
 # include dirs relative to BULLET_ROOT_DIR and plain library names; the single-precision build.
 find_package(Bullet REQUIRED)
@@ -10,7 +11,7 @@ papertrack_library(models
           src/make_model.cpp
           src/isometric_model.cpp src/isometric_problem.cpp src/isometric_gauss_newton.cpp
           src/isometric_ceres.cpp
-  DEPS papertrack::estimation papertrack::markers Eigen3::Eigen
+  DEPS papertrack::estimation papertrack::markers papertrack::geometry Eigen3::Eigen
   PRIVATE_DEPS Ceres::ceres)
 target_include_directories(papertrack_models SYSTEM PRIVATE ${BULLET_ROOT_DIR}/${BULLET_INCLUDE_DIRS})
 target_compile_definitions(papertrack_models PRIVATE ${BULLET_DEFINITIONS})

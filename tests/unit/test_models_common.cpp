@@ -57,6 +57,24 @@ TEST(SurfaceGrid, NormalsOfATiltedPlaneAndTheFlatFrame) {
   EXPECT_EQ(models::face_up(models::sheet_frame(g, layout.spec())), markers::Face::kFront);
 }
 
+TEST(SurfaceGrid, SurfacePointPassesThroughTheNodesAndClampsToThePaper) {
+  const auto& layout = testing::standard_layout();
+  SurfaceGrid g = models::make_paper_grid(layout.spec(), 5, 4);
+  const geometry::RegularGrid rg = models::regular_grid(g);
+  EXPECT_EQ(rg.cols, 5);
+  EXPECT_EQ(rg.rows, 4);
+  EXPECT_TRUE(rg.origin_mm.isZero());
+  EXPECT_NEAR((rg.extent_mm - Eigen::Vector2d(210, 297)).norm(), 0, 1e-12);
+  // A bumpy sheet: every node at its own height.
+  for (std::size_t i = 0; i < g.nodes_m.size(); ++i)
+    g.nodes_m[i].z() = 0.01 * std::sin(1.7 * static_cast<double>(i));
+  for (std::size_t i = 0; i < g.nodes_m.size(); ++i)
+    EXPECT_NEAR((models::surface_point_m(g, g.paper_mm[i]) - g.nodes_m[i]).norm(), 0, 1e-12);
+  // Off the paper: the nearest point of its edge (here the corner node (0, rows - 1)).
+  EXPECT_NEAR((models::surface_point_m(g, {-10, 400}) - g.nodes_m[3 * 5]).norm(), 0, 1e-12);
+  EXPECT_THROW(models::surface_point_m(SurfaceGrid{}, {0, 0}), std::invalid_argument);
+}
+
 TEST(SurfacePose, FollowsTheSurface) {
   const auto& layout = testing::standard_layout();
   SurfaceGrid g = models::make_paper_grid(layout.spec(), 21, 25);

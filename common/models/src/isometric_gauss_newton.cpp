@@ -102,7 +102,7 @@ struct GaussNewtonSolver::Impl {
       }
     };
     for (const RayTerm& t : p.rays) {
-      const Eigen::Vector3d v = point_of(t.at, x) - t.origin_m;
+      const Eigen::Vector3d v = geometry::interpolate(t.at, x) - t.origin_m;
       const double s = t.direction.dot(v);
       if (!(s > kMinRayDepthM)) continue;
       const double a1 = t.u1.dot(v), a2 = t.u2.dot(v), f = t.focal_px / s;
@@ -115,7 +115,7 @@ struct GaussNewtonSolver::Impl {
     }
     const double pw2 = p.point_weight * p.point_weight;
     for (const PointTerm& t : p.points) {
-      const Eigen::Vector3d r = p.point_weight * (point_of(t.at, x) - t.target_m);
+      const Eigen::Vector3d r = p.point_weight * (geometry::interpolate(t.at, x) - t.target_m);
       const double e2 = r.squaredNorm();
       const double w = e2 <= k2 ? 1.0 : p.huber / std::sqrt(e2);
       cost += huber_rho(e2, p.huber);

@@ -265,7 +265,7 @@ struct IsometricModel::Impl {
     marker_rays.assign(state.markers.size(), 0);
     for (std::size_t j = 0; j < problem.rays.size(); ++j) {
       const detail::RayTerm& t = problem.rays[j];
-      const Eigen::Vector3d v = detail::point_of(t.at, nodes) - t.origin_m;
+      const Eigen::Vector3d v = geometry::interpolate(t.at, nodes) - t.origin_m;
       const double depth = t.direction.dot(v);
       const std::size_t slot = marker_slot(ray_ids[j]);
       // Behind the camera or at it: as wrong as it gets.
@@ -383,7 +383,7 @@ struct IsometricModel::Impl {
     if (problem.rays.size() < 6) return initial;
     ray_points.resize(problem.rays.size());
     for (std::size_t j = 0; j < problem.rays.size(); ++j)
-      ray_points[j] = detail::point_of(problem.rays[j].at, nodes);
+      ray_points[j] = geometry::interpolate(problem.rays[j].at, nodes);
     const double k = options.huber_px, k2 = k * k;
     const auto cost_of = [&](const Pose3& t) {
       double cost = 0.0;
@@ -439,7 +439,7 @@ struct IsometricModel::Impl {
   }
 
   Eigen::Vector3d solve_point(const Eigen::Vector2d& paper_mm) const {
-    return detail::point_of(detail::stencil_at(problem.mesh, paper_mm), nodes);
+    return geometry::interpolate(detail::stencil_at(problem.mesh, paper_mm), nodes);
   }
 
   void fill_markers(const SurfaceGrid& grid) {
@@ -502,7 +502,7 @@ struct IsometricModel::Impl {
     double sum = 0.0;
     int count = 0;
     for (const detail::RayTerm& t : problem.rays) {
-      const Eigen::Vector3d v = detail::point_of(t.at, nodes) - t.origin_m;
+      const Eigen::Vector3d v = geometry::interpolate(t.at, nodes) - t.origin_m;
       const double s = t.direction.dot(v);
       if (!(s > detail::kMinRayDepthM)) continue;
       sum +=

@@ -5,18 +5,6 @@
 
 namespace papertrack::models::detail {
 
-Stencil stencil_at(const IsoMesh& mesh, const Eigen::Vector2d& paper_mm) {
-  const double u = std::clamp(paper_mm.x() / mesh.width_mm, 0.0, 1.0) * (mesh.cols - 1);
-  const double v = std::clamp(paper_mm.y() / mesh.height_mm, 0.0, 1.0) * (mesh.rows - 1);
-  const int c = std::min(static_cast<int>(u), mesh.cols - 2);
-  const int r = std::min(static_cast<int>(v), mesh.rows - 2);
-  const double fu = u - c, fv = v - r;
-  Stencil s;
-  s.node = {mesh.index(c, r), mesh.index(c + 1, r), mesh.index(c, r + 1), mesh.index(c + 1, r + 1)};
-  s.weight = {(1 - fu) * (1 - fv), fu * (1 - fv), (1 - fu) * fv, fu * fv};
-  return s;
-}
-
 RayTerm make_ray_term(const Stencil& at, const Eigen::Vector3d& origin_m,
                       const Eigen::Vector3d& direction, double focal_px) {
   RayTerm t;
@@ -110,7 +98,7 @@ void set_smoothness_reference(IsoProblem& problem, const std::vector<Eigen::Vect
 double data_cost(const IsoProblem& p, const std::vector<Eigen::Vector3d>& x) {
   double cost = 0.0;
   for (const RayTerm& t : p.rays) {
-    const Eigen::Vector3d v = point_of(t.at, x) - t.origin_m;
+    const Eigen::Vector3d v = geometry::interpolate(t.at, x) - t.origin_m;
     const double s = t.direction.dot(v);
     if (!(s > kMinRayDepthM)) {
       cost += 2.0 * p.huber * 1e4;  // behind the camera: as bad as 10^4 px
@@ -120,7 +108,8 @@ double data_cost(const IsoProblem& p, const std::vector<Eigen::Vector3d>& x) {
     cost += huber_rho(r1 * r1 + r2 * r2, p.huber);
   }
   for (const PointTerm& t : p.points) {
-    cost += huber_rho((p.point_weight * (point_of(t.at, x) - t.target_m)).squaredNorm(), p.huber);
+    cost += huber_rho(
+        (p.point_weight * (geometry::interpolate(t.at, x) - t.target_m)).squaredNorm(), p.huber);
   }
   for (const EdgeTerm& e : p.edges) {
     const double r = p.stretch_weight * ((x[e.a] - x[e.b]).norm() - e.length_m);
@@ -132,14 +121,15 @@ double data_cost(const IsoProblem& p, const std::vector<Eigen::Vector3d>& x) {
 double total_cost(const IsoProblem& p, const std::vector<Eigen::Vector3d>& x) {
   double cost = 0.0;
   for (const RayTerm& t : p.rays) {
-    const Eigen::Vector3d v = point_of(t.at, x) - t.origin_m;
+    const Eigen::Vector3d v = geometry::interpolate(t.at, x) - t.origin_m;
     const double s = t.direction.dot(v);
     if (!(s > kMinRayDepthM)) continue;
     const double r1 = t.focal_px * t.u1.dot(v) / s, r2 = t.focal_px * t.u2.dot(v) / s;
     cost += huber_rho(r1 * r1 + r2 * r2, p.huber);
   }
   for (const PointTerm& t : p.points) {
-    cost += huber_rho((p.point_weight * (point_of(t.at, x) - t.target_m)).squaredNorm(), p.huber);
+    cost += huber_rho(
+        (p.point_weight * (geometry::interpolate(t.at, x) - t.target_m)).squaredNorm(), p.huber);
   }
   for (const EdgeTerm& e : p.edges) {
     const double r = p.stretch_weight * ((x[e.a] - x[e.b]).norm() - e.length_m);

@@ -10,6 +10,8 @@
 #include <memory>
 #include <vector>
 
+#include "papertrack/geometry/grid_interpolation.hpp"
+
 namespace papertrack::models::detail {
 
 /// A regular cols x rows node mesh over the paper, row-major (node (c, r) at r * cols + c).
@@ -26,19 +28,17 @@ struct IsoMesh {
   Eigen::Vector2d paper_mm(int i) const {
     return {width_mm * (i % cols) / (cols - 1), height_mm * (i / cols) / (rows - 1)};
   }
+  geometry::RegularGrid grid() const {
+    return {cols, rows, Eigen::Vector2d::Zero(), Eigen::Vector2d(width_mm, height_mm)};
+  }
 };
 
-/// A paper point as a bilinear combination of the four nodes of its cell.
-struct Stencil {
-  std::array<int, 4> node{};
-  std::array<double, 4> weight{};
-};
+/// A paper point as a bilinear combination of the four nodes of its cell; its point is
+/// geometry::interpolate(stencil, nodes).
+using Stencil = geometry::BilinearStencil;
 /// The stencil of a paper point; the point is clamped to the paper.
-Stencil stencil_at(const IsoMesh& mesh, const Eigen::Vector2d& paper_mm);
-
-inline Eigen::Vector3d point_of(const Stencil& s, const std::vector<Eigen::Vector3d>& x) {
-  return s.weight[0] * x[s.node[0]] + s.weight[1] * x[s.node[1]] + s.weight[2] * x[s.node[2]] +
-         s.weight[3] * x[s.node[3]];
+inline Stencil stencil_at(const IsoMesh& mesh, const Eigen::Vector2d& paper_mm) {
+  return geometry::bilinear_stencil(mesh.grid(), paper_mm);
 }
 
 /// One dot ray. Residual (pixels): focal_px * (u1.v, u2.v) / (d.v) with v = point - origin, u1 and

@@ -15,6 +15,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "papertrack/geometry/grid_interpolation.hpp"
 #include "papertrack/models/softmax_model.hpp"
 #include "papertrack/models/surface_grid.hpp"
 #include "papertrack/models/surface_pose.hpp"
@@ -46,8 +47,7 @@ void check(bool ok, const char* what) {
 
 /// A paper point pulled to a world target: the four nodes of its cell with bilinear weights.
 struct ControlPoint {
-  std::array<int, 4> nodes{};
-  std::array<double, 4> weights{};
+  geometry::BilinearStencil at;
   Eigen::Vector3d target_units = Eigen::Vector3d::Zero();
 };
 
@@ -240,16 +240,8 @@ struct PhysicsModel::Impl {
   }
 
   ControlPoint control_at(const Eigen::Vector2d& paper_mm, const Eigen::Vector3d& target_m) const {
-    const SurfaceGrid& grid = state.surface;
-    const Eigen::Vector2d last = grid.paper_mm.back();
-    const double u = std::clamp(paper_mm.x() / last.x(), 0.0, 1.0) * (cols() - 1);
-    const double v = std::clamp(paper_mm.y() / last.y(), 0.0, 1.0) * (rows() - 1);
-    const int c = std::min(static_cast<int>(u), cols() - 2);
-    const int r = std::min(static_cast<int>(v), rows() - 2);
-    const double fu = u - c, fv = v - r;
     ControlPoint cp;
-    cp.nodes = {r * cols() + c, r * cols() + c + 1, (r + 1) * cols() + c, (r + 1) * cols() + c + 1};
-    cp.weights = {(1 - fu) * (1 - fv), fu * (1 - fv), (1 - fu) * fv, fu * fv};
+    cp.at = geometry::bilinear_stencil(regular_grid(state.surface), paper_mm);
     cp.target_units = target_m * kUnitsPerMetre;
     return cp;
   }
@@ -269,9 +261,9 @@ struct PhysicsModel::Impl {
         const Eigen::Vector2d d = grid.paper_mm[i] - c;
         if (std::abs(d.x()) > 0.5 * m->width_mm || std::abs(d.y()) > 0.5 * m->height_mm) continue;
         ControlPoint cp;
-        cp.nodes = {static_cast<int>(i), static_cast<int>(i), static_cast<int>(i),
-                    static_cast<int>(i)};
-        cp.weights = {1, 0, 0, 0};
+        cp.at.node = {static_cast<int>(i), static_cast<int>(i), static_cast<int>(i),
+                      static_cast<int>(i)};
+        cp.at.weight = {1, 0, 0, 0};
         cp.target_units = (pose->world_T_marker * estimation::marker_point_m(grid.paper_mm[i], c)) *
                           kUnitsPerMetre;
         controls.push_back(cp);
@@ -289,13 +281,13 @@ struct PhysicsModel::Impl {
     for (const ControlPoint& cp : controls) {
       Eigen::Vector3d x = Eigen::Vector3d::Zero();
       for (int k = 0; k < 4; ++k) {
-        const btVector3& p = sheet->m_nodes[cp.nodes[static_cast<std::size_t>(k)]].m_x;
-        x += cp.weights[static_cast<std::size_t>(k)] * Eigen::Vector3d(p.x(), p.y(), p.z());
+        const btVector3& p = sheet->m_nodes[cp.at.node[static_cast<std::size_t>(k)]].m_x;
+        x += cp.at.weight[static_cast<std::size_t>(k)] * Eigen::Vector3d(p.x(), p.y(), p.z());
       }
       const Eigen::Vector3d v = kp * (cp.target_units - x);
       for (int k = 0; k < 4; ++k) {
-        const int node = cp.nodes[static_cast<std::size_t>(k)];
-        if (k > 0 && node == cp.nodes[0]) break;  // a single-node point
+        const int node = cp.at.node[static_cast<std::size_t>(k)];
+        if (k > 0 && node == cp.at.node[0]) break;  // a single-node point
         node_velocity[static_cast<std::size_t>(node)] += v;
         ++node_pulls[static_cast<std::size_t>(node)];
       }

@@ -62,20 +62,15 @@ void update_normals(SurfaceGrid& grid) {
   }
 }
 
-Eigen::Vector3d surface_point_m(const SurfaceGrid& grid, const Eigen::Vector2d& paper_mm) {
+geometry::RegularGrid regular_grid(const SurfaceGrid& grid) {
+  if (grid.paper_mm.empty())
+    return {grid.cols, grid.rows, Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()};
   const Eigen::Vector2d first = grid.paper_mm.front(), last = grid.paper_mm.back();
-  const double u =
-      std::clamp((paper_mm.x() - first.x()) / (last.x() - first.x()), 0.0, 1.0) * (grid.cols - 1);
-  const double v =
-      std::clamp((paper_mm.y() - first.y()) / (last.y() - first.y()), 0.0, 1.0) * (grid.rows - 1);
-  const int c = std::min(static_cast<int>(u), grid.cols - 2);
-  const int r = std::min(static_cast<int>(v), grid.rows - 2);
-  const double fu = u - c, fv = v - r;
-  const auto at = [&](int cc, int rr) -> const Eigen::Vector3d& {
-    return grid.nodes_m[static_cast<std::size_t>(rr * grid.cols + cc)];
-  };
-  return (1 - fu) * (1 - fv) * at(c, r) + fu * (1 - fv) * at(c + 1, r) +
-         (1 - fu) * fv * at(c, r + 1) + fu * fv * at(c + 1, r + 1);
+  return {grid.cols, grid.rows, first, last - first};
+}
+
+Eigen::Vector3d surface_point_m(const SurfaceGrid& grid, const Eigen::Vector2d& paper_mm) {
+  return geometry::interpolate_bilinear(regular_grid(grid), grid.nodes_m, paper_mm);
 }
 
 Pose3 sheet_frame(const SurfaceGrid& grid, const markers::SheetSpec& paper) {

@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 
+#include "papertrack/geometry/grid_interpolation.hpp"
 #include "papertrack/markers/sheet_layout.hpp"
 #include "papertrack/models/paper_model.hpp"
 
@@ -22,7 +23,12 @@ Eigen::Vector2i grid_size_for(const markers::SheetLayout& layout, int quads_per_
 /// Recomputes every node's unit normal (paper +z) from its neighbours by central differences.
 void update_normals(SurfaceGrid& grid);
 
-/// The surface point at a paper position, bilinear in the grid's cells (clamped to the paper).
+/// The grid's node layout (paper_mm.front() to paper_mm.back()) for geometry's interpolation;
+/// an empty extent (which geometry refuses) when the grid has no nodes.
+geometry::RegularGrid regular_grid(const SurfaceGrid& grid);
+
+/// The surface point at a paper position, bilinear in the grid's cells (clamped to the paper;
+/// geometry::interpolate_bilinear). Throws std::invalid_argument for a malformed grid.
 Eigen::Vector3d surface_point_m(const SurfaceGrid& grid, const Eigen::Vector2d& paper_mm);
 
 /// The sheet's centre frame (PaperState::world_T_sheet): origin at the surface point of the
