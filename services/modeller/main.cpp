@@ -1,7 +1,12 @@
 // papertrack-modeller: the "Paper 3D" memory of the system (docs/services/modeller.md).
 // Subscribes every camera's detections (Paper2D) and calibration (CameraInfo), runs the tracker
-// (estimation + paper model) on every delivery, and publishes the model as Paper3D (reliable,
-// transient-local, keep-last 1: a reader that joins later gets the latest at once).
+// (estimation + paper model), and publishes the model as Paper3D (reliable, transient-local,
+// keep-last 1: a reader that joins later gets the latest at once).
+//
+// One model update per wake-up of the loop, for every frame that arrived since the last: one per
+// delivery when the modeller keeps up (the paper's loop), and when frames of several cameras
+// waited while it worked (five cameras, a costly model, a busy machine), one update for all of
+// them instead of a queue of updates each working on data older than what has already arrived.
 //
 // Samples that cannot be trusted (a camera without calibration, ids the sheet lacks, too many
 // dots, NaN, ...) are dropped and counted by reason; the counts are in the status line.
@@ -9,6 +14,7 @@
 // Exit codes: 0 stopped (signal or --duration), 1 runtime failure (a bad rig, layout or DDS
 // configuration), 2 usage error.
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <iostream>
@@ -102,41 +108,73 @@ class Modeller {
     return true;
   }
 
-  /// One camera's frame; the state to publish when the tracker ran.
-  const models::PaperState* on_paper2d(const dds::Paper2DMsg& message) {
+  /// One camera's frame: checked and stored for the next update(); true when stored.
+  bool on_paper2d(const dds::Paper2DMsg& message) {
     if (dirty_) rebuild();
-    if (!validator_.accept(message, drops_)) return nullptr;
+    if (!validator_.accept(message, drops_)) return false;
     if (!tracker_) {
       drops_.add(dds::DropReason::kUnknownCamera);
-      return nullptr;
+      return false;
     }
     const auto index = index_.find(std::string(dds::text(message.camera_id)));
     if (index == index_.end()) {
       drops_.add(dds::DropReason::kUnknownCamera);
-      return nullptr;
+      return false;
     }
     const auto detected = dds::to_detected_markers(message);
     const auto observations =
         estimation::observations_from_detections(layout_, index->second, detected);
-    const models::PaperState& state =
-        tracker_->deliver(index->second, dds::to_seconds(message.capture_time_ns), observations);
-    ++deliveries_;
+    ++stores_;
+    if (tracker_->store(index->second, dds::to_seconds(message.capture_time_ns), observations)) {
+      dds::FrameRef frame{std::string(dds::text(message.camera_id)), message.frame_number,
+                          message.capture_time_ns};
+      // A camera's newer frame replaces its older one before the model saw it.
+      const auto [it, added] = pending_.try_emplace(index->second, frame);
+      if (!added) {
+        it->second = std::move(frame);
+        ++superseded_;
+      }
+    }
+    return true;
+  }
+
+  /// One model update of everything stored since the last; the state to publish, or nullptr when
+  /// nothing was stored. frames() are the frames it took in.
+  const models::PaperState* update() {
+    if (!tracker_ || stores_ == 0) return nullptr;
+    const models::PaperState& state = tracker_->update();
+    frames_.clear();
+    for (auto& [index, frame] : pending_)
+      frames_.push_back(std::move(frame));
+    pending_.clear();
+    // More cameras than a Paper3D lists (kMaxCameras): the newest frames.
+    if (frames_.size() > dds::kMaxCameras) {
+      std::sort(frames_.begin(), frames_.end(),
+                [](const auto& a, const auto& b) { return a.capture_time_ns > b.capture_time_ns; });
+      frames_.resize(dds::kMaxCameras);
+    }
+    deliveries_ += stores_;
+    stores_ = 0;
+    ++updates_;
     update_s_ += tracker_->last_timing().total_s;
     return &state;
   }
+  const std::vector<dds::FrameRef>& frames() const { return frames_; }
 
   std::size_t camera_count() const { return cameras_.size(); }
   const dds::DropCounter& drops() const { return drops_; }
   std::uint64_t deliveries() const { return deliveries_; }
+  std::uint64_t updates() const { return updates_; }
+  /// Frames replaced by their camera's next before an update took them in.
+  std::uint64_t superseded() const { return superseded_; }
   std::uint64_t rebuilds() const { return rebuilds_; }
   double last_build_s() const { return last_build_s_; }
-  /// Mean tracker time per delivery since the last call, ms.
+  /// Mean tracker time per update since the last call, ms.
   double take_mean_update_ms() {
-    const double mean = deliveries_ > reported_
-                            ? update_s_ * 1e3 / static_cast<double>(deliveries_ - reported_)
-                            : 0.0;
+    const double mean =
+        updates_ > reported_ ? update_s_ * 1e3 / static_cast<double>(updates_ - reported_) : 0.0;
     update_s_ = 0;
-    reported_ = deliveries_;
+    reported_ = updates_;
     return mean;
   }
 
@@ -169,8 +207,12 @@ class Modeller {
   std::map<std::string, dds::CameraInfoMsg> infos_;
   std::map<std::string, std::size_t> index_;
   std::optional<tracking::PaperTracker> tracker_;
+  std::map<std::size_t, dds::FrameRef> pending_;  // by camera index: stored, not yet modelled
+  std::vector<dds::FrameRef> frames_;             // the last update's
   dds::DropCounter drops_;
-  std::uint64_t deliveries_ = 0, reported_ = 0, rebuilds_ = 0, bad_camera_infos_ = 0;
+  std::uint64_t stores_ = 0;  // since the last update
+  std::uint64_t deliveries_ = 0, updates_ = 0, superseded_ = 0, reported_ = 0, rebuilds_ = 0,
+                bad_camera_infos_ = 0;
   double update_s_ = 0;
   double last_build_s_ = 0;
 };
@@ -210,24 +252,27 @@ int run(const cli::Args& args) {
   std::fflush(stdout);
 
   dds::WaitsetLoop loop(participant);
-  std::uint64_t published = 0, period_published = 0;
+  std::uint64_t published = 0, period_published = 0, period_deliveries = 0;
   loop.on_data(info_reader, [&](const dds::CameraInfoMsg& info, const dds::SampleInfo&) {
     if (modeller.on_camera_info(info))
       std::printf("papertrack-modeller: camera %s, %zu cameras\n",
                   std::string(dds::text(info.camera_id)).c_str(), modeller.camera_count());
   });
-  loop.on_data(paper2d_reader, [&](const dds::Paper2DMsg& message, const dds::SampleInfo&) {
-    const models::PaperState* state = modeller.on_paper2d(message);
-    if (state == nullptr) return;
-    paper3d_writer.write(*dds::to_paper3d(*state));
-    if (published == 0)
-      std::printf(
-          "papertrack-modeller: first Paper3D %.3f s after start (tracker built in %.3f s)\n",
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count(),
-          modeller.last_build_s());
-    ++published;
-    ++period_published;
-  });
+  loop.on_data(
+      paper2d_reader,
+      [&](const dds::Paper2DMsg& message, const dds::SampleInfo&) { modeller.on_paper2d(message); },
+      [&] {
+        const models::PaperState* state = modeller.update();
+        if (state == nullptr) return;
+        paper3d_writer.write(*dds::to_paper3d(*state, modeller.frames()));
+        if (published == 0)
+          std::printf(
+              "papertrack-modeller: first Paper3D %.3f s after start (tracker built in %.3f s)\n",
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count(),
+              modeller.last_build_s());
+        ++published;
+        ++period_published;
+      });
   auto last_status = std::chrono::steady_clock::now();
   if (status_period_s > 0)
     loop.every(std::chrono::duration_cast<std::chrono::nanoseconds>(
@@ -236,15 +281,23 @@ int run(const cli::Args& args) {
                  const auto now = std::chrono::steady_clock::now();
                  const double since_s = std::chrono::duration<double>(now - last_status).count();
                  last_status = now;
+                 const double frames_per_update =
+                     period_published > 0
+                         ? static_cast<double>(modeller.deliveries() - period_deliveries) /
+                               static_cast<double>(period_published)
+                         : 0.0;
                  std::printf(
-                     "papertrack-modeller: %.1f updates/s, %zu cameras, update %.2f ms, "
-                     "published %llu, dropped %llu: %s\n",
+                     "papertrack-modeller: %.1f updates/s, %zu cameras, %.2f frames per update, "
+                     "update %.2f ms, published %llu, superseded %llu, dropped %llu: %s\n",
                      static_cast<double>(period_published) / since_s, modeller.camera_count(),
-                     modeller.take_mean_update_ms(), static_cast<unsigned long long>(published),
+                     frames_per_update, modeller.take_mean_update_ms(),
+                     static_cast<unsigned long long>(published),
+                     static_cast<unsigned long long>(modeller.superseded()),
                      static_cast<unsigned long long>(modeller.drops().total()),
                      modeller.drops().summary().c_str());
                  std::fflush(stdout);
                  period_published = 0;
+                 period_deliveries = modeller.deliveries();
                });
   dds::SignalShutdown shutdown(loop);
   if (duration_s > 0)
@@ -252,7 +305,8 @@ int run(const cli::Args& args) {
         std::chrono::duration<double>(duration_s)));
   else
     loop.run();
-  std::printf("papertrack-modeller: stopped after %llu updates; dropped %llu: %s\n",
+  std::printf("papertrack-modeller: stopped after %llu updates of %llu frames; dropped %llu: %s\n",
+              static_cast<unsigned long long>(modeller.updates()),
               static_cast<unsigned long long>(modeller.deliveries()),
               static_cast<unsigned long long>(modeller.drops().total()),
               modeller.drops().summary().c_str());

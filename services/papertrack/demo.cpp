@@ -261,7 +261,8 @@ int run_demo(const cli::Args& args) {
   std::map<std::string, CameraTrack> cameras;
   for (const auto& c : rig.cameras())
     cameras[c.id()];
-  std::uint64_t paper3d_samples = 0, period_first_update = 0, last_update = 0;
+  std::uint64_t paper3d_samples = 0, initialised_samples = 0, period_first_update = 0,
+                last_update = 0;
   bool period_has_update = false;
   struct Tracked {
     models::PaperState state;
@@ -301,9 +302,16 @@ int run_demo(const cli::Args& args) {
     ++paper3d_samples;
     if (!m.initialised) return;
     if (!first_paper3d_s) first_paper3d_s = seconds_since_start();
-    const double latency_ms = static_cast<double>(info.arrival_ns - m.data_time_ns) * 1e-6;
-    latencies_ms.push_back(latency_ms);
-    period_latencies_ms.push_back(latency_ms);
+    // Every frame this update took in, from its capture; a modeller that lists none: the newest.
+    auto add_latency = [&](std::int64_t capture_ns) {
+      const double latency_ms = static_cast<double>(info.arrival_ns - capture_ns) * 1e-6;
+      latencies_ms.push_back(latency_ms);
+      period_latencies_ms.push_back(latency_ms);
+    };
+    for (const auto& frame : dds::elements(m.frames))
+      add_latency(frame.capture_time_ns);
+    if (m.frames._length == 0) add_latency(m.data_time_ns);
+    ++initialised_samples;
     if (!period_has_update) {
       period_first_update = m.update_number;
       period_has_update = true;
@@ -416,12 +424,16 @@ int run_demo(const cli::Args& args) {
   if (first_paper3d_s)
     std::printf(
         "  model: %llu updates, first after %.1f s; end-to-end latency capture -> "
-        "Paper3D p50 %.1f ms, p90 %.1f ms, p99 %.1f ms, max %.1f ms over %zu samples\n",
+        "Paper3D p50 %.1f ms, p90 %.1f ms, p99 %.1f ms, max %.1f ms over %zu frames (%.2f per "
+        "update)\n",
         static_cast<unsigned long long>(last_update), *first_paper3d_s,
         percentile(latencies_ms, 0.5), percentile(latencies_ms, 0.9),
         percentile(latencies_ms, 0.99),
         latencies_ms.empty() ? 0.0 : *std::max_element(latencies_ms.begin(), latencies_ms.end()),
-        latencies_ms.size());
+        latencies_ms.size(),
+        initialised_samples > 0
+            ? static_cast<double>(latencies_ms.size()) / static_cast<double>(initialised_samples)
+            : 0.0);
   if (!cpu_line.empty()) std::printf("  CPU per service (%% of one core): %s\n", cpu_line.c_str());
   const std::optional<evaluation::ModelError> final_error = current_error();
   if (final_error) {

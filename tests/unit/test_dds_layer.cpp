@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <csignal>
 #include <fstream>
@@ -289,6 +290,43 @@ TEST(DdsLayer, WaitsetLoopDispatchesOnItsThreadAndStops) {
   const auto t0 = std::chrono::steady_clock::now();
   EXPECT_TRUE(loop.run_for(5s));
   EXPECT_LT(std::chrono::steady_clock::now() - t0, 1s);
+}
+
+TEST(DdsLayer, WaitsetLoopEndsEachBatchOnce) {
+  // Samples that wait together are taken in one wake-up, and batch_done follows them once.
+  auto domain = loopback_domain(116);
+  Participant a(domain, "a"), b(domain, "b");
+  Topic<Paper2DMsg> wt(a), rt(b);
+  Writer<Paper2DMsg> writer(a, wt);
+  Reader<Paper2DMsg> reader(b, rt);
+  ASSERT_TRUE(writer.wait_for_readers(1, 5s));
+  auto publish = [&](const std::vector<std::string>& cameras) {
+    for (const auto& camera : cameras) {
+      Paper2DHeader header;
+      header.camera_id = camera;
+      writer.write(*to_paper2d(header, {}));
+    }
+    ASSERT_EQ(dds_wait_for_acks(writer.handle(), DDS_SECS(5)), DDS_RETCODE_OK);
+  };
+  publish({"cam0", "cam1", "cam2"});  // waiting before the loop runs: one batch of three
+
+  WaitsetLoop loop(b);
+  std::vector<std::string> taken;
+  std::vector<std::size_t> batches;  // samples taken before each batch_done
+  loop.on_data(
+      reader,
+      [&](const Paper2DMsg& m, const SampleInfo&) { taken.emplace_back(text(m.camera_id)); },
+      [&] {
+        batches.push_back(taken.size());
+        if (batches.size() == 2) loop.stop();
+      });
+  loop.every(50ms, [&] {
+    if (batches.size() == 1 && taken.size() == 3) publish({"cam3"});
+  });
+  EXPECT_TRUE(loop.run_for(10s));
+  EXPECT_EQ(batches, (std::vector<std::size_t>{3, 4}));
+  std::sort(taken.begin(), taken.begin() + 3);
+  EXPECT_EQ(taken, (std::vector<std::string>{"cam0", "cam1", "cam2", "cam3"}));
 }
 
 TEST(DdsLayer, RunForEndsAfterItsDuration) {

@@ -102,6 +102,37 @@ TEST(PaperTracker, OldDataAgesOut) {
   EXPECT_TRUE(s.initialised);
 }
 
+TEST(PaperTracker, DeliveriesStoredTogetherAreTakenInByOneUpdate) {
+  const Scene flat = scene("flat");
+  for (const auto kind :
+       {models::ModelKind::kSoftMax, models::ModelKind::kPhysics, models::ModelKind::kIsometric}) {
+    tracking::PaperTracker tracker(default_cameras(), standard_layout(), options(kind));
+    for (std::size_t c = 0; c < default_cameras().size(); ++c)
+      EXPECT_TRUE(
+          tracker.store(c, 0.002 * static_cast<double>(c), of_camera(flat.observations, c)));
+    // Older than camera 0's latest: counted, not accepted.
+    EXPECT_FALSE(tracker.store(0, -1.0, of_camera(flat.observations, 0)));
+    EXPECT_FALSE(tracker.state().initialised);  // store() alone does not touch the model
+
+    const models::PaperState& s = tracker.update();
+    EXPECT_EQ(s.updates, 1u) << models::to_string(kind);
+    EXPECT_FALSE(s.stale);
+    EXPECT_NEAR(s.data_time_s, 0.008, 1e-12);
+    const tracking::UpdateStats& stats = tracker.last_stats();
+    EXPECT_EQ(stats.deliveries, 6);
+    EXPECT_EQ(stats.accepted, 5);
+    EXPECT_EQ(stats.fresh_cameras, 5);
+    EXPECT_EQ(tracker.last_poses().size(), 30u);
+    EXPECT_LT(evaluation::model_error(s, flat.truth.state.sheet, standard_layout()).surface_rms_mm,
+              1.0)
+        << models::to_string(kind);
+
+    // The next update starts afresh: nothing stored since, no data.
+    EXPECT_TRUE(tracker.update().stale);
+    EXPECT_EQ(tracker.last_stats().deliveries, 0);
+  }
+}
+
 TEST(PaperTracker, BadInputNeverCrashesAndSaysStale) {
   const Scene flat = scene("flat");
   tracking::PaperTracker tracker(default_cameras(), standard_layout(),
@@ -112,7 +143,7 @@ TEST(PaperTracker, BadInputNeverCrashesAndSaysStale) {
 
   // Camera out of range, non-finite time, out of order: nothing stored, stale.
   EXPECT_TRUE(tracker.deliver(99, 0.1, of_camera(flat.observations, 0)).stale);
-  EXPECT_FALSE(tracker.last_stats().accepted);
+  EXPECT_EQ(tracker.last_stats().accepted, 0);
   EXPECT_TRUE(
       tracker.deliver(1, std::numeric_limits<double>::quiet_NaN(), flat.observations).stale);
   EXPECT_TRUE(tracker.deliver(0, -1.0, of_camera(flat.observations, 0)).stale);

@@ -194,11 +194,17 @@ std::vector<vision::DetectedMarker> to_detected_markers(const Paper2DMsg& m) {
 
 // ---- Paper3D
 
-Owned<Paper3DMsg> to_paper3d(const models::PaperState& s) {
+Owned<Paper3DMsg> to_paper3d(const models::PaperState& s, std::span<const FrameRef> frames) {
   Owned<Paper3DMsg> m;
   m->model = to_msg(s.kind);
   m->update_number = s.updates;
   m->data_time_ns = to_ns(s.data_time_s);
+  auto refs = resize(m->frames, frames.size(), kMaxCameras);
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    assign(refs[i].camera_id, frames[i].camera_id);
+    refs[i].frame_number = frames[i].frame_number;
+    refs[i].capture_time_ns = frames[i].capture_time_ns;
+  }
   m->initialised = s.initialised;
   m->stale = s.stale;
   m->face_up = to_msg(s.face_up);
@@ -230,6 +236,13 @@ Owned<Paper3DMsg> to_paper3d(const models::PaperState& s) {
   m->residual_rms_m = s.residual_rms_m;
   m->update_duration_s = s.update_duration_s;
   return m;
+}
+
+std::vector<FrameRef> frames_of(const Paper3DMsg& m) {
+  std::vector<FrameRef> frames;
+  for (const auto& f : elements(m.frames))
+    frames.push_back({std::string(text(f.camera_id)), f.frame_number, f.capture_time_ns});
+  return frames;
 }
 
 models::PaperState to_paper_state(const Paper3DMsg& m) {

@@ -104,6 +104,12 @@ nlohmann::json to_json(const Paper3DMsg& m) {
   return {{"model", model(m.model)},
           {"update_number", m.update_number},
           {"data_time_ns", m.data_time_ns},
+          {"frames", array_of(m.frames,
+                              [](const papertrack_msg_FrameRef& f) {
+                                return json{{"camera_id", std::string(text(f.camera_id))},
+                                            {"frame_number", f.frame_number},
+                                            {"capture_time_ns", f.capture_time_ns}};
+                              })},
           {"initialised", m.initialised},
           {"stale", m.stale},
           {"face_up", face(m.face_up)},

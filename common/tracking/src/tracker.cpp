@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
+#include <utility>
 
 namespace papertrack::tracking {
 namespace {
@@ -22,7 +23,9 @@ struct PaperTracker::Impl {
   std::vector<estimation::MarkerObservation> cleaned;
   std::span<const estimation::MarkerPose> poses;
   std::vector<models::DotRay> rays;
-  DeliveryStats stats;
+  UpdateStats pending;           // the stores since the last update
+  UpdateStats stats;             // the last update's
+  double pending_store_s = 0.0;  // time in those stores (counted as the update's estimation)
   TrackerTiming timing;
 
   Impl(std::vector<geometry::PinholeCamera> cameras, const markers::SheetLayout& l,
@@ -39,7 +42,7 @@ struct PaperTracker::Impl {
     for (const auto& obs : markers) {
       const markers::PlacedMarker* placed = layout.find(obs.marker_id);
       if (placed == nullptr) {
-        ++stats.markers_dropped;
+        ++pending.markers_dropped;
         continue;
       }
       estimation::MarkerObservation out;
@@ -50,13 +53,13 @@ struct PaperTracker::Impl {
         for (const auto& d : placed->dots)
           if (d.bar == dot.bar && d.index == dot.index) pd = &d;
         if (pd == nullptr || !dot.pixel_px.allFinite()) {
-          ++stats.dots_dropped;
+          ++pending.dots_dropped;
           continue;
         }
         out.dots.push_back({dot.bar, dot.index, {pd->center_mm.x, pd->center_mm.y}, dot.pixel_px});
       }
       if (out.dots.empty()) {
-        ++stats.markers_dropped;
+        ++pending.markers_dropped;
         continue;
       }
       cleaned.push_back(std::move(out));
@@ -94,26 +97,34 @@ PaperTracker::~PaperTracker() = default;
 PaperTracker::PaperTracker(PaperTracker&&) noexcept = default;
 PaperTracker& PaperTracker::operator=(PaperTracker&&) noexcept = default;
 
-const models::PaperState& PaperTracker::deliver(
-    std::size_t camera_index, double capture_time_s,
-    std::span<const estimation::MarkerObservation> markers) {
+bool PaperTracker::store(std::size_t camera_index, double capture_time_s,
+                         std::span<const estimation::MarkerObservation> markers) {
   Impl& m = *impl_;
   const auto start = Clock::now();
-  m.stats = DeliveryStats{};
+  m.clean(markers);
+  const bool accepted = m.latest.update(camera_index, capture_time_s, m.cleaned);
+  ++m.pending.deliveries;
+  m.pending.accepted += accepted ? 1 : 0;
+  m.pending_store_s += seconds_since(start);
+  return accepted;
+}
+
+const models::PaperState& PaperTracker::update() {
+  Impl& m = *impl_;
+  const auto start = Clock::now();
+  m.stats = std::exchange(m.pending, UpdateStats{});
   m.timing = TrackerTiming{};
   m.poses = {};
   m.rays.clear();
 
-  m.clean(markers);
-  m.stats.accepted = m.latest.update(camera_index, capture_time_s, m.cleaned);
   models::ModelInput input;
-  if (m.stats.accepted) {
+  if (m.stats.accepted > 0) {
     const std::span<const estimation::MarkerObservation> fresh = m.latest.fresh();
     for (std::size_t c = 0; c < m.latest.camera_count(); ++c)
       m.stats.fresh_cameras += m.latest.is_fresh(c) ? 1 : 0;
     m.poses = m.estimator.estimate(fresh);
     m.make_rays(fresh);
-    input.time_s = m.latest.newest_time_s().value_or(capture_time_s);
+    input.time_s = *m.latest.newest_time_s();
     input.poses = m.poses;
     input.rays = m.rays;
   } else {
@@ -123,11 +134,19 @@ const models::PaperState& PaperTracker::deliver(
   m.stats.poses = static_cast<int>(m.poses.size());
   m.stats.rays = static_cast<int>(m.rays.size());
   const auto model_start = Clock::now();
-  m.timing.estimation_s = std::chrono::duration<double>(model_start - start).count();
+  m.timing.estimation_s = std::exchange(m.pending_store_s, 0.0) +
+                          std::chrono::duration<double>(model_start - start).count();
   const models::PaperState& state = m.model->update(input);
   m.timing.model_s = seconds_since(model_start);
-  m.timing.total_s = seconds_since(start);
+  m.timing.total_s = m.timing.estimation_s + m.timing.model_s;
   return state;
+}
+
+const models::PaperState& PaperTracker::deliver(
+    std::size_t camera_index, double capture_time_s,
+    std::span<const estimation::MarkerObservation> markers) {
+  store(camera_index, capture_time_s, markers);
+  return update();
 }
 
 const models::PaperState& PaperTracker::state() const {
@@ -139,7 +158,7 @@ std::span<const estimation::MarkerPose> PaperTracker::last_poses() const {
 std::span<const models::DotRay> PaperTracker::last_rays() const {
   return impl_->rays;
 }
-const DeliveryStats& PaperTracker::last_stats() const {
+const UpdateStats& PaperTracker::last_stats() const {
   return impl_->stats;
 }
 const TrackerTiming& PaperTracker::last_timing() const {
@@ -157,6 +176,8 @@ const markers::SheetLayout& PaperTracker::layout() const {
 
 void PaperTracker::reset() {
   impl_->latest.clear();
+  impl_->pending = {};
+  impl_->pending_store_s = 0.0;
   impl_->model->reset();
   impl_->poses = {};
   impl_->rays.clear();

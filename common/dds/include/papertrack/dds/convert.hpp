@@ -49,10 +49,19 @@ Paper2DHeader header_of(const Paper2DMsg& message);
 std::vector<vision::DetectedMarker> to_detected_markers(const Paper2DMsg& message);
 
 // ---- Paper3D <-> models::PaperState
-/// Throws std::length_error when the grid or the marker list exceeds the bounds.
-Owned<Paper3DMsg> to_paper3d(const models::PaperState& state);
+/// A camera frame (its Paper2D) that a model update took in.
+struct FrameRef {
+  std::string camera_id;
+  std::uint64_t frame_number = 0;
+  std::int64_t capture_time_ns = 0;
+};
+/// The state, and the frames the update took in. Throws std::length_error when the grid, the
+/// marker list or the frames (kMaxCameras) exceed the bounds, or a camera id is too long.
+Owned<Paper3DMsg> to_paper3d(const models::PaperState& state,
+                             std::span<const FrameRef> frames = {});
 /// Nodes come back in single precision (the wire's); paper_mm is rebuilt as the regular grid.
 models::PaperState to_paper_state(const Paper3DMsg& message);
+std::vector<FrameRef> frames_of(const Paper3DMsg& message);
 
 // ---- WorldState <-> sim::WorldState (robot hands passed separately)
 Owned<WorldStateMsg> to_world_state(const sim::WorldState& world, std::uint64_t step,

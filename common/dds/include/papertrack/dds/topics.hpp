@@ -23,6 +23,7 @@ inline constexpr std::size_t kMaxNodePaperCoords =
     papertrack_msg_kMaxNodePaperCoords;  // 2 per node
 inline constexpr std::size_t kMaxCapsules = papertrack_msg_kMaxCapsules;
 inline constexpr std::size_t kMaxHands = papertrack_msg_kMaxHands;
+inline constexpr std::size_t kMaxCameras = papertrack_msg_kMaxCameras;
 
 using CameraInfoMsg = papertrack_msg_CameraInfo;
 using Paper2DMsg = papertrack_msg_Paper2D;

@@ -29,6 +29,18 @@ class WaitsetLoop {
     Reader<T>* r = &reader;
     attach(reader.handle(), [r, h = std::move(handler)]() mutable { return r->take_all(h); });
   }
+  /// As above, then batch_done() once after the samples one wake-up of the loop took together
+  /// (when there was at least one): for a consumer that folds what arrived together into one
+  /// result, as the modeller makes one model update of the frames that waited while it worked.
+  template <class T, class F, class G>
+  void on_data(Reader<T>& reader, F handler, G batch_done) {
+    Reader<T>* r = &reader;
+    attach(reader.handle(), [r, h = std::move(handler), d = std::move(batch_done)]() mutable {
+      const std::size_t taken = r->take_all(h);
+      if (taken > 0) d();
+      return taken;
+    });
+  }
   /// tick() every `period` (first after one period), on the loop's thread.
   void every(std::chrono::nanoseconds period, std::function<void()> tick);
 

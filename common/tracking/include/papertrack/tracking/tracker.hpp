@@ -4,6 +4,11 @@
 // fresh detections, every observed dot becomes a world ray, and the paper model is updated.
 // What the modeller service, the offline reconstruction and the evaluation all call.
 //
+// deliver() is the paper's loop: one model update per delivery. store() + update() split it, so
+// that a consumer that fell behind (several cameras' detections waiting at once) takes them all in
+// with one model update instead of one each: the newest data is modelled sooner, and the update
+// rate adapts to the CPU there is.
+//
 // Not thread-safe: one tracker per thread (deliveries from several threads must be serialised).
 
 #include <cstddef>
@@ -30,16 +35,17 @@ struct TrackerOptions {
   double max_data_age_s = 0.1;
 };
 
-/// Wall time of the last deliver(), by stage.
+/// Wall time of the last update(), by stage.
 struct TrackerTiming {
-  double estimation_s = 0.0;  // input checks, PoseEstimator::estimate, dot rays
+  double estimation_s = 0.0;  // input checks (in store), PoseEstimator::estimate, dot rays
   double model_s = 0.0;       // PaperModel::update
   double total_s = 0.0;
 };
 
-/// What the last deliver() did with its input.
-struct DeliveryStats {
-  bool accepted = false;    // the delivery replaced the camera's latest (see deliver)
+/// What the last update() did with the deliveries stored since the update before it.
+struct UpdateStats {
+  int deliveries = 0;       // store() calls taken in (1 for deliver())
+  int accepted = 0;         // of those, how many replaced their camera's latest (see store)
   int markers_dropped = 0;  // unknown id, or no valid dot left
   int dots_dropped = 0;     // non-finite pixel or an identity the marker does not have
   int fresh_cameras = 0;
@@ -58,20 +64,28 @@ class PaperTracker {
   PaperTracker& operator=(PaperTracker&&) noexcept;
 
   /// Camera `camera_index` saw these markers (possibly none) at `capture_time_s`: store them as
-  /// its latest, estimate the poses from every fresh camera, update the model, return its state.
-  /// The observations' own camera_index is ignored (the delivery's is used). Markers of ids the
-  /// layout does not have and dots with a non-finite pixel or an identity the marker lacks are
-  /// dropped, and their paper positions are taken from the layout. A camera index out of range, a
-  /// non-finite time or one older than that camera's latest changes nothing stored, and the model
-  /// is updated with no data (it keeps its state and says it is stale). Never throws for bad data.
+  /// its latest, for the next update(); true when they replaced it. The observations' own
+  /// camera_index is ignored (the delivery's is used). Markers of ids the layout does not have and
+  /// dots with a non-finite pixel or an identity the marker lacks are dropped, and their paper
+  /// positions are taken from the layout. A camera index out of range, a non-finite time or one
+  /// older than that camera's latest changes nothing stored (false). Never throws for bad data.
+  bool store(std::size_t camera_index, double capture_time_s,
+             std::span<const estimation::MarkerObservation> markers);
+
+  /// Estimates the poses from every fresh camera, updates the model, returns its state. When
+  /// nothing was accepted since the last update, the model is updated with no data (it keeps its
+  /// state and says it is stale).
+  const models::PaperState& update();
+
+  /// store() then update(): one model update per delivery, as in the paper.
   const models::PaperState& deliver(std::size_t camera_index, double capture_time_s,
                                     std::span<const estimation::MarkerObservation> markers);
 
   const models::PaperState& state() const;
-  /// The poses and dot rays of the last deliver(); valid until the next call.
+  /// The poses and dot rays of the last update(); valid until the next call.
   std::span<const estimation::MarkerPose> last_poses() const;
   std::span<const models::DotRay> last_rays() const;
-  const DeliveryStats& last_stats() const;
+  const UpdateStats& last_stats() const;
   const TrackerTiming& last_timing() const;
 
   models::ModelKind model_kind() const;
