@@ -4,9 +4,11 @@
 # make_frame_source.
 # videoio brings FFmpeg, GStreamer and more (some 220 shared libraries, ~0.5 s at every process
 # start), so only the programs and tests that open real sources link it.
+find_package(Threads REQUIRED)
 papertrack_library(camera
-  SOURCES src/frame_source.cpp src/pacing.cpp
-  DEPS opencv_core)
+  SOURCES src/frame_source.cpp src/pacing.cpp src/read_ahead_source.cpp
+  DEPS opencv_core
+  PRIVATE_DEPS Threads::Threads)
 
 find_package(OpenCV 4 REQUIRED COMPONENTS videoio)
 papertrack_library(camera_devices

@@ -19,6 +19,7 @@
 
 #include "papertrack/camera/frame_source.hpp"
 #include "papertrack/camera/make_frame_source.hpp"
+#include "papertrack/camera/read_ahead_source.hpp"
 #include "papertrack/cli/args.hpp"
 #include "papertrack/dds/convert.hpp"
 #include "papertrack/dds/topic.hpp"
@@ -37,7 +38,7 @@ constexpr const char* kUsage =
     "Usage: papertrack-capture --camera ID --source SOURCE [--rig DIR] [--layout FILE]\n"
     "                          [--domain N] [--config FILE] [--partition P]\n"
     "                          [--scenario NAME [--seed S] [--hands]] [--rate HZ] [--duration S]\n"
-    "                          [--status-period S]\n"
+    "                          [--grab-nice N] [--status-period S]\n"
     "Grabs frames of camera ID, detects the markers and publishes Paper2D and CameraInfo.\n"
     "  --camera ID        the camera's id in the rig (its calibration)\n"
     "  --source SOURCE    synthetic | dir:PATH | video:FILE | v4l2:DEV\n"
@@ -55,6 +56,9 @@ constexpr const char* kUsage =
     "  --hands            the scenario's own hands\n"
     "  --rate HZ          frames per second (default: the camera's calibrated rate, else 15)\n"
     "  --duration S       stop after S seconds (default: run until stopped)\n"
+    "  --grab-nice N      niceness added to the thread that grabs the next frame while the last\n"
+    "                     is detected, 0..19 (default 10 for synthetic, whose render stands in\n"
+    "                     for a camera's own hardware and must not delay detection; else 0)\n"
     "  --status-period S  a status line on stdout every S seconds (default 5; 0: none)\n";
 
 struct Counters {
@@ -75,6 +79,8 @@ int run(const cli::Args& args) {
   const double status_period_s = args.number("--status-period", 5.0, 0.0, 3600.0);
   const auto seed =
       static_cast<std::uint32_t>(args.integer("--seed", 1, 0, std::numeric_limits<int>::max()));
+  const bool synthetic_source = spec.kind == camera::SourceKind::kSynthetic;
+  const int grab_nice = args.integer("--grab-nice", synthetic_source ? 10 : 0, 0, 19);
   const std::optional<std::string> scenario_name = args.value("--scenario");
   if (scenario_name && spec.kind != camera::SourceKind::kSynthetic)
     throw cli::UsageError("--scenario needs --source synthetic");
@@ -105,12 +111,12 @@ int run(const cli::Args& args) {
   info_writer.write(*dds::to_camera_info(camera));
 
   // The source.
-  std::unique_ptr<camera::FrameSource> source;
   std::optional<dds::Subscriber> subscriber;
   std::optional<dds::Topic<dds::WorldStateMsg>> world_topic;
   std::optional<dds::Reader<dds::WorldStateMsg>> world_reader;
-  std::optional<sim::WorldState> latest_world;
-  std::uint64_t worlds_received = 0;
+  std::optional<sim::WorldState> latest_world;  // the grab thread's (ReadAheadSource)
+  // After what its feed uses: the grab thread ends before they go.
+  std::unique_ptr<camera::FrameSource> source;
   sim::SyntheticCameraOptions synthetic;
   synthetic.seed = seed;
   synthetic.rate_hz = rate_hz;
@@ -134,7 +140,6 @@ int run(const cli::Args& args) {
       for (;;) {
         world_reader->take_all([&](const dds::WorldStateMsg& m, const dds::SampleInfo&) {
           latest_world = dds::to_sim_world(m);
-          ++worlds_received;
         });
         if (latest_world) return latest_world;
         if (stop.requested()) return std::nullopt;
@@ -151,6 +156,8 @@ int run(const cli::Args& args) {
         spec.kind == camera::SourceKind::kFolder || spec.kind == camera::SourceKind::kVideo;
     source = camera::make_frame_source(source_spec, options);
   }
+  source = std::make_unique<camera::ReadAheadSource>(
+      std::move(source), camera::ReadAheadOptions{.nice_increment = grab_nice});
   std::printf("papertrack-capture %s: %s -> DDS domain %d (%s)\n", camera_id.c_str(),
               source->describe().c_str(), flags.domain_id,
               flags.domain_config().description.c_str());
@@ -160,17 +167,16 @@ int run(const cli::Args& args) {
   Counters counters, period;
   const auto started = std::chrono::steady_clock::now();
   auto last_status = started;
-  const bool synthetic_source = spec.kind == camera::SourceKind::kSynthetic;
   while (!stop.requested()) {
     const auto now = std::chrono::steady_clock::now();
-    if (duration_s > 0 && now - started >= std::chrono::duration<double>(duration_s)) break;
+    if (duration_s > 0 && now - started >= std::chrono::duration<double>(duration_s)) {
+      stop.request();  // also ends a grab that waits for the world
+      break;
+    }
     const double grab_start_s = camera::steady_clock_s();
     std::optional<camera::Frame> frame = source->next();
     if (!frame) break;
-    // A synthetic frame exists once it is rendered (as a device's buffer is stamped when the
-    // frame is read out): its capture time is the end of the render.
-    const std::int64_t capture_ns =
-        synthetic_source ? dds::now_ns() : service::wire_time_ns(frame->capture_time_s);
+    const std::int64_t capture_ns = service::wire_time_ns(frame->capture_time_s);
     const double grab_ms = (camera::steady_clock_s() - grab_start_s) * 1e3;
     const cv::Mat& grey = frame->grey;
     if (grey.cols != camera.width_px() || grey.rows != camera.height_px())
@@ -211,7 +217,7 @@ int run(const cli::Args& args) {
   }
   std::printf("papertrack-capture %s: stopped after %llu frames%s\n", camera_id.c_str(),
               static_cast<unsigned long long>(counters.frames),
-              stop.requested() ? " (signal)" : "");
+              stop.signal_number() != 0 ? " (signal)" : "");
   return 0;
 }
 
@@ -222,7 +228,7 @@ int main(int argc, char** argv) {
     const cli::Args args(
         argc, argv,
         {"--camera", "--source", "--rig", "--layout", "--domain", "--config", "--partition",
-         "--scenario", "--seed", "--rate", "--duration", "--status-period"},
+         "--scenario", "--seed", "--rate", "--duration", "--grab-nice", "--status-period"},
         {"--hands"});
     if (args.help()) {
       std::cout << kUsage;

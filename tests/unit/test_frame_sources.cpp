@@ -520,10 +520,19 @@ TEST(SyntheticCamera, PacedAtItsRate) {
   options.with_truth = false;
   auto source = synthetic(world().flat, "cam1", options);
   std::vector<double> captured;
-  while (auto f = source.next())
+  const double first_call_s = camera::steady_clock_s();  // the schedule starts at the first frame
+  for (;;) {
+    const double before_s = camera::steady_clock_s();
+    auto f = source.next();
+    if (!f) break;
+    // Stamped at the end of the render: within the call.
+    EXPECT_GE(f->capture_time_s, before_s);
+    EXPECT_LE(f->capture_time_s, camera::steady_clock_s());
     captured.push_back(f->capture_time_s);
+  }
   ASSERT_EQ(captured.size(), 3u);
-  EXPECT_GE(captured[2] - captured[0], 2 / 4.0 - 1e-3);
+  // Frame 2 is due 2 periods after the first call, and stamped once rendered after that.
+  EXPECT_GE(captured[2] - first_call_s, 2 / 4.0 - 1e-3);
   EXPECT_NE(source.describe().find("4 Hz, seed 1, paced"), std::string::npos) << source.describe();
 }
 

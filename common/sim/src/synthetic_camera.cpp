@@ -92,7 +92,6 @@ std::optional<camera::Frame> SyntheticCameraSource::next() {
   if (options_.frame_count > 0 && next_frame_ >= options_.frame_count) return std::nullopt;
   const std::int64_t k = next_frame_;
   if (options_.paced) pacer_.wait_until_due(k);
-  const double capture_s = camera::steady_clock_s();
   std::optional<WorldState> world = feed_(static_cast<double>(k) / rate_hz_);
   if (!world) return std::nullopt;
   camera::Frame frame;
@@ -106,7 +105,8 @@ std::optional<camera::Frame> SyntheticCameraSource::next() {
                                    ": " + e.what());
   }
   frame.frame_number = k;
-  frame.capture_time_s = capture_s;
+  // The frame exists once rendered, as a device's buffer is stamped when it is read out.
+  frame.capture_time_s = camera::steady_clock_s();
   frame.stream_time_s = world->time_s;
   frame.camera_id = camera_.id();
   last_world_ = std::move(world);

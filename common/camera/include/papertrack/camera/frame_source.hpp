@@ -26,7 +26,7 @@ struct Frame {
   std::int64_t frame_number = 0;
   /// When the frame was captured, seconds on steady_clock_s(): the moment a folder or video
   /// frame is delivered (after pacing), a device's buffer timestamp when it is on that clock
-  /// (otherwise the moment grab() returned), the start of a synthetic render.
+  /// (otherwise the moment grab() returned), the end of a synthetic render (its read-out).
   double capture_time_s = 0.0;
   /// Time within the stream, seconds: frame_number / rate for a folder (0 without a rate), the
   /// video's own position, the simulated time of a synthetic frame, capture_time_s for a device.

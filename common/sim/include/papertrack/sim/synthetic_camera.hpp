@@ -69,8 +69,8 @@ class SyntheticCameraSource final : public camera::FrameSource {
                         std::optional<MeshRenderer> renderer = std::nullopt);
 
   /// Renders the next frame (CV_8UC1 of the camera's size; Frame::stream_time_s is the world's
-  /// time_s, capture_time_s the start of the render). Nothing after frame_count frames or when
-  /// the feed ends. Throws camera::FrameSourceError when the world cannot be rendered (a
+  /// time_s, capture_time_s the end of the render: its read-out). Nothing after frame_count frames
+  /// or when the feed ends. Throws camera::FrameSourceError when the world cannot be rendered (a
   /// malformed state from a live feed, a sheet of another size than the layout's).
   std::optional<camera::Frame> next() override;
   /// "synthetic:<scenario or feed name> (camera cam0, 1280x960, 15 Hz, seed 1, unpaced)".
