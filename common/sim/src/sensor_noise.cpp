@@ -4,18 +4,10 @@
 #include <algorithm>
 #include <cmath>
 
+#include "papertrack/sim/hash.hpp"
+
 namespace papertrack::sim::detail {
 namespace {
-
-// The "lowbias32" integer mixer (as supersample.hpp's mix32).
-inline std::uint32_t mix32(std::uint32_t x) {
-  x ^= x >> 16;
-  x *= 0x7feb352dU;
-  x ^= x >> 15;
-  x *= 0x846ca68bU;
-  x ^= x >> 16;
-  return x;
-}
 
 inline float deviate(std::uint32_t key, std::uint32_t index) {
   // The key enters both hashes, so that two seeds give unrelated fields.

@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "papertrack/markers/marker_geometry.hpp"
+#include "papertrack/sim/hash.hpp"
 
 namespace papertrack::sim {
 
@@ -30,15 +31,6 @@ struct SupersampleOptions {
 };
 
 namespace detail {
-// A small integer hash with good avalanche (a variant of the "lowbias32" mixer).
-inline std::uint32_t mix32(std::uint32_t x) {
-  x ^= x >> 16;
-  x *= 0x7feb352dU;
-  x ^= x >> 15;
-  x *= 0x846ca68bU;
-  x ^= x >> 16;
-  return x;
-}
 inline double unit_interval(std::uint32_t bits) {
   return (bits >> 8) * (1.0 / 16777216.0);
 }
