@@ -46,6 +46,7 @@ struct CameraTrack {
   double last_arrival_s = 0.0;
   int markers = 0;  // in its latest frame
   double detect_ms = 0.0;
+  std::map<std::uint64_t, std::int64_t> arrival_ns;  // of its latest Paper2D, by frame number
 };
 
 double percentile(std::vector<double> values, double p) {
@@ -272,10 +273,11 @@ int run_demo(const cli::Args& args) {
   std::int64_t last_paper3d_arrival_ns = 0;
   std::optional<double> first_paper3d_s;
   std::vector<double> latencies_ms, period_latencies_ms;
+  std::vector<double> detection_leg_ms, model_leg_ms;           // the latency's two legs, per frame
   std::deque<std::pair<std::int64_t, sim::WorldState>> worlds;  // by source time, newest last
   evaluation::ErrorAccumulator accuracy;
 
-  loop.on_data(paper2d_reader, [&](const dds::Paper2DMsg& m, const dds::SampleInfo&) {
+  loop.on_data(paper2d_reader, [&](const dds::Paper2DMsg& m, const dds::SampleInfo& info) {
     auto it = cameras.find(std::string(dds::text(m.camera_id)));
     if (it == cameras.end()) return;
     CameraTrack& t = it->second;
@@ -292,6 +294,10 @@ int run_demo(const cli::Args& args) {
     t.last_frame = m.frame_number;
     t.markers = static_cast<int>(m.markers._length);
     t.detect_ms = m.detect_duration_ms;
+    // For the latency by leg; a second of frames is more than any update waits for.
+    t.arrival_ns[m.frame_number] = info.arrival_ns;
+    while (t.arrival_ns.size() > 64)
+      t.arrival_ns.erase(t.arrival_ns.begin());
   });
   loop.on_data(world_reader, [&](const dds::WorldStateMsg& m, const dds::SampleInfo& info) {
     worlds.emplace_back(info.source_time_ns, dds::to_sim_world(m));
@@ -308,8 +314,17 @@ int run_demo(const cli::Args& args) {
       latencies_ms.push_back(latency_ms);
       period_latencies_ms.push_back(latency_ms);
     };
-    for (const auto& frame : dds::elements(m.frames))
+    for (const auto& frame : dds::elements(m.frames)) {
       add_latency(frame.capture_time_ns);
+      // Split at the frame's Paper2D arriving here: capture -> Paper2D, Paper2D -> Paper3D.
+      const auto track = cameras.find(std::string(dds::text(frame.camera_id)));
+      if (track == cameras.end()) continue;
+      const auto arrival = track->second.arrival_ns.find(frame.frame_number);
+      if (arrival == track->second.arrival_ns.end()) continue;
+      detection_leg_ms.push_back(static_cast<double>(arrival->second - frame.capture_time_ns) *
+                                 1e-6);
+      model_leg_ms.push_back(static_cast<double>(info.arrival_ns - arrival->second) * 1e-6);
+    }
     if (m.frames._length == 0) add_latency(m.data_time_ns);
     ++initialised_samples;
     if (!period_has_update) {
@@ -434,6 +449,12 @@ int run_demo(const cli::Args& args) {
         initialised_samples > 0
             ? static_cast<double>(latencies_ms.size()) / static_cast<double>(initialised_samples)
             : 0.0);
+  if (!detection_leg_ms.empty())
+    std::printf(
+        "  latency by leg: capture -> Paper2D (detection, transport) p50 %.1f ms, p99 %.1f ms; "
+        "Paper2D -> Paper3D (fusion, model, transport) p50 %.1f ms, p99 %.1f ms\n",
+        percentile(detection_leg_ms, 0.5), percentile(detection_leg_ms, 0.99),
+        percentile(model_leg_ms, 0.5), percentile(model_leg_ms, 0.99));
   if (!cpu_line.empty()) std::printf("  CPU per service (%% of one core): %s\n", cpu_line.c_str());
   const std::optional<evaluation::ModelError> final_error = current_error();
   if (final_error) {

@@ -7,11 +7,13 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
-#include <cstdio>
 #include <csignal>
+#include <cstdio>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <optional>
+#include <set>
 #include <thread>
 
 #include "papertrack/dds/convert.hpp"
@@ -180,6 +182,41 @@ TEST_F(Pipeline, Paper3DMatchesTheWorldsGroundTruth) {
   EXPECT_LT(e.surface_max_mm, 8.0);
   EXPECT_LT(e.center_rms_mm, 3.0);
   EXPECT_GT(errors.frames, 5);
+}
+
+TEST_F(Pipeline, EachFrameIsTakenInByOneUpdateAndNamed) {
+  ASSERT_TRUE(next_tracked(Clock::now() + 60s)) << "no tracked Paper3D within 60 s";
+  std::map<std::string, std::uint64_t> last_frame;  // by camera: frames only move forward
+  int updates = 0;
+  std::size_t frames = 0;
+  const auto end = Clock::now() + 2s;
+  while (Clock::now() < end) {
+    paper3d_->take_all([&](const dds::Paper3DMsg& m, const dds::SampleInfo&) {
+      if (!m.initialised || m.stale) return;
+      const std::vector<dds::FrameRef> refs = dds::frames_of(m);
+      ASSERT_FALSE(refs.empty()) << "update " << m.update_number << " names no frame";
+      std::int64_t newest_ns = 0;
+      std::set<std::string> cameras;
+      for (const auto& f : refs) {
+        EXPECT_TRUE(cameras.insert(f.camera_id).second) << f.camera_id << " twice in one update";
+        const auto [it, first] = last_frame.try_emplace(f.camera_id, f.frame_number);
+        if (!first) {
+          EXPECT_GT(f.frame_number, it->second) << f.camera_id << " frame again";
+        }
+        it->second = f.frame_number;
+        newest_ns = std::max(newest_ns, f.capture_time_ns);
+      }
+      // The newest data an update used is at least as new as what it took in (times pass
+      // through double seconds in the tracker: equal within a microsecond).
+      EXPECT_GE(m.data_time_ns, newest_ns - 1000);
+      ++updates;
+      frames += refs.size();
+    });
+    paper3d_->wait_for_data(50ms);
+  }
+  EXPECT_GT(updates, 10);
+  EXPECT_EQ(last_frame.size(), 5u) << "every camera's frames reach the model";
+  RecordProperty("frames_per_update", std::to_string(static_cast<double>(frames) / updates));
 }
 
 TEST_F(Pipeline, ALateJoinerGetsTheLatestPaper3DAtOnce) {
