@@ -6,7 +6,7 @@
 # start), so only the programs and tests that open real sources link it.
 find_package(Threads REQUIRED)
 papertrack_library(camera
-  SOURCES src/frame_source.cpp src/pacing.cpp src/read_ahead_source.cpp
+  SOURCES src/frame_source.cpp src/pacing.cpp src/preloaded_source.cpp src/read_ahead_source.cpp
   DEPS opencv_core
   PRIVATE_DEPS Threads::Threads)
 

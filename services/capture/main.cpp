@@ -19,6 +19,7 @@
 
 #include "papertrack/camera/frame_source.hpp"
 #include "papertrack/camera/make_frame_source.hpp"
+#include "papertrack/camera/preloaded_source.hpp"
 #include "papertrack/camera/read_ahead_source.hpp"
 #include "papertrack/cli/args.hpp"
 #include "papertrack/dds/convert.hpp"
@@ -38,7 +39,7 @@ constexpr const char* kUsage =
     "Usage: papertrack-capture --camera ID --source SOURCE [--rig DIR] [--layout FILE]\n"
     "                          [--domain N] [--config FILE] [--partition P]\n"
     "                          [--scenario NAME [--seed S] [--hands]] [--rate HZ] [--duration S]\n"
-    "                          [--grab-nice N] [--status-period S]\n"
+    "                          [--preload N] [--grab-nice N] [--status-period S]\n"
     "Grabs frames of camera ID, detects the markers and publishes Paper2D and CameraInfo.\n"
     "  --camera ID        the camera's id in the rig (its calibration)\n"
     "  --source SOURCE    synthetic | dir:PATH | video:FILE | v4l2:DEV\n"
@@ -56,6 +57,9 @@ constexpr const char* kUsage =
     "  --hands            the scenario's own hands\n"
     "  --rate HZ          frames per second (default: the camera's calibrated rate, else 15)\n"
     "  --duration S       stop after S seconds (default: run until stopped)\n"
+    "  --preload N        read the source's first N frames into memory, then play them in a loop\n"
+    "                     at the rate: a camera whose frames cost this host nothing, to measure\n"
+    "                     the pipeline alone (default 0: grab every frame)\n"
     "  --grab-nice N      niceness added to the thread that grabs the next frame while the last\n"
     "                     is detected, 0..19 (default 10 for synthetic, whose render stands in\n"
     "                     for a camera's own hardware and must not delay detection; else 0)\n"
@@ -81,6 +85,7 @@ int run(const cli::Args& args) {
       static_cast<std::uint32_t>(args.integer("--seed", 1, 0, std::numeric_limits<int>::max()));
   const bool synthetic_source = spec.kind == camera::SourceKind::kSynthetic;
   const int grab_nice = args.integer("--grab-nice", synthetic_source ? 10 : 0, 0, 19);
+  const int preload = args.integer("--preload", 0, 0, 10000);
   const std::optional<std::string> scenario_name = args.value("--scenario");
   if (scenario_name && spec.kind != camera::SourceKind::kSynthetic)
     throw cli::UsageError("--scenario needs --source synthetic");
@@ -120,7 +125,7 @@ int run(const cli::Args& args) {
   sim::SyntheticCameraOptions synthetic;
   synthetic.seed = seed;
   synthetic.rate_hz = rate_hz;
-  synthetic.paced = true;
+  synthetic.paced = preload == 0;  // preloaded: as fast as it renders, then paced from memory
   synthetic.with_truth = false;
   if (spec.kind == camera::SourceKind::kSynthetic && scenario_name) {
     sim::ScenarioOptions options;
@@ -152,10 +157,12 @@ int run(const cli::Args& args) {
     camera::SourceOptions options;
     options.camera_id = camera_id;
     options.rate_hz = rate_hz;
-    options.paced =
-        spec.kind == camera::SourceKind::kFolder || spec.kind == camera::SourceKind::kVideo;
+    options.paced = preload == 0 && (spec.kind == camera::SourceKind::kFolder ||
+                                     spec.kind == camera::SourceKind::kVideo);
     source = camera::make_frame_source(source_spec, options);
   }
+  if (preload > 0)
+    source = std::make_unique<camera::PreloadedSource>(std::move(source), preload, rate_hz);
   source = std::make_unique<camera::ReadAheadSource>(
       std::move(source), camera::ReadAheadOptions{.nice_increment = grab_nice});
   std::printf("papertrack-capture %s: %s -> DDS domain %d (%s)\n", camera_id.c_str(),
@@ -225,11 +232,11 @@ int run(const cli::Args& args) {
 
 int main(int argc, char** argv) {
   return cli::run_main("papertrack-capture", [&] {
-    const cli::Args args(
-        argc, argv,
-        {"--camera", "--source", "--rig", "--layout", "--domain", "--config", "--partition",
-         "--scenario", "--seed", "--rate", "--duration", "--grab-nice", "--status-period"},
-        {"--hands"});
+    const cli::Args args(argc, argv,
+                         {"--camera", "--source", "--rig", "--layout", "--domain", "--config",
+                          "--partition", "--scenario", "--seed", "--rate", "--duration",
+                          "--preload", "--grab-nice", "--status-period"},
+                         {"--hands"});
     if (args.help()) {
       std::cout << kUsage;
       return 0;

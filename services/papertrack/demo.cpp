@@ -192,10 +192,11 @@ std::vector<process::ServiceSpec> services_for(const cli::Args& args,
       {"sim", "local", "papertrack-sim", with_dds(sim_args), process::RestartPolicy::kOnFailure});
   const std::string rate = args.value("--rate").value_or("15");
   for (const auto& camera : rig.cameras())
-    services.push_back({"capture-" + camera.id(), "local", "papertrack-capture",
-                        with_dds({"--camera", camera.id(), "--source", "synthetic", "--rate", rate,
-                                  "--seed", std::to_string(seed)}),
-                        process::RestartPolicy::kOnFailure});
+    services.push_back(
+        {"capture-" + camera.id(), "local", "papertrack-capture",
+         with_dds({"--camera", camera.id(), "--source", "synthetic", "--rate", rate, "--seed",
+                   std::to_string(seed), "--preload", args.value("--preload").value_or("0")}),
+         process::RestartPolicy::kOnFailure});
   std::vector<std::string> modeller_args{"--model", model};
   if (const auto age = args.value("--max-age"))
     modeller_args.insert(modeller_args.end(), {"--max-age", *age});
@@ -223,6 +224,9 @@ int run_demo(const cli::Args& args) {
   args.number("--rate", 15.0, 0.5, 60.0);  // checked here, passed on as given
   if (args.has("--hide")) args.number("--hide", 0.0, 0.0, 1.0);
   if (args.has("--max-age")) args.number("--max-age", 0.1, 0.001, 10.0);
+  // Cameras that replay preloaded frames film the first moments of the world only: the model is
+  // then not judged against the world's truth.
+  const int preload = args.integer("--preload", 0, 0, 1000);
   const bool quiet = args.has("--quiet");
   const service::DdsFlags flags = service::dds_flags(args);
   const geometry::CameraRig rig = service::load_rig(std::nullopt);
@@ -345,7 +349,7 @@ int run_demo(const cli::Args& args) {
     return best;
   };
   auto current_error = [&]() -> std::optional<evaluation::ModelError> {
-    if (!last_paper3d) return std::nullopt;
+    if (!last_paper3d || preload > 0) return std::nullopt;
     const sim::WorldState* truth = world_for(last_paper3d->data_time_ns);
     if (truth == nullptr) return std::nullopt;
     const models::PaperState& state = last_paper3d->state;
@@ -466,6 +470,8 @@ int run_demo(const cli::Args& args) {
         e.surface_rms_mm, e.surface_max_mm, e.center_rms_mm, e.seen_markers, e.hidden_markers,
         e.marker_normal_rms_deg, e.edge_rms_percent);
   }
+  if (preload > 0)
+    std::printf("  accuracy: not judged (the cameras replay their first %d frames)\n", preload);
   if (accuracy.frames > 0) {
     const auto s = accuracy.summary();
     std::printf(
@@ -484,7 +490,7 @@ int run_demo(const cli::Args& args) {
     if (last_paper3d) {
       const models::PaperState& state = last_paper3d->state;
       const sim::WorldState* truth = world_for(last_paper3d->data_time_ns);
-      if (!state.surface.nodes_m.empty() && truth != nullptr) {
+      if (!state.surface.nodes_m.empty() && truth != nullptr && preload == 0) {
         write_model_picture(*truth, state, layout, renderer, model, out / "model_vs_truth.png");
         std::printf(", %s", (out / "model_vs_truth.png").c_str());
       }

@@ -10,8 +10,8 @@
 namespace papertrack::demo {
 
 inline const std::set<std::string, std::less<>> kDemoFlags = {
-    "--out",  "--duration", "--scenario", "--seed",      "--model",  "--rate",
-    "--hide", "--domain",   "--config",   "--partition", "--max-age"};
+    "--out",  "--duration", "--scenario", "--seed",      "--model",   "--rate",
+    "--hide", "--domain",   "--config",   "--partition", "--max-age", "--preload"};
 inline const std::set<std::string, std::less<>> kDemoSwitches = {"--hands", "--quiet"};
 
 int run_demo(const cli::Args& args);

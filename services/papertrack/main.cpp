@@ -14,8 +14,8 @@ using namespace papertrack;
 
 constexpr std::string_view kUsage =
     R"(Usage: papertrack demo [--duration S] [--scenario NAME] [--seed N] [--model KIND] [--rate HZ]
-                       [--hands] [--hide F] [--max-age S] [--out DIR] [--domain N]
-                       [--config FILE] [--partition P] [--quiet]
+                       [--hands] [--hide F] [--max-age S] [--preload N] [--out DIR]
+                       [--domain N] [--config FILE] [--partition P] [--quiet]
        papertrack launch FILE [--host NAME] [--duration S] [--log-dir DIR]
 demo runs the whole system on the synthetic world over loopback DDS: papertrack-sim run (the
 world), one papertrack-capture per camera of the default rig (synthetic, rendering the live
@@ -25,7 +25,9 @@ world's truth), stops after S seconds (default 15) or on Ctrl-C, and writes DIR/
 camera views with the detections drawn) and DIR/model_vs_truth.png (the tracked model beside the
 ground truth, and its error per node). DIR defaults to ./out/demo; the services' logs go to
 DIR/logs. Defaults: scenario bend_grow, model physics, 15 Hz, domain 0, the built-in loopback
-configuration (nothing leaves the machine). Exit status 0 when the model tracked.
+configuration (nothing leaves the machine). --preload N: the cameras render their first N frames
+and replay them in a loop (frames that cost this host nothing, to measure the pipeline alone; the
+model is then not judged against the truth). Exit status 0 when the model tracked.
 launch starts the services of a launch plan (deploy/launch/*.json) meant for host NAME (default
 "local"), restarts them by their policy, and stops them all on Ctrl-C, SIGTERM or after S seconds.
 )";

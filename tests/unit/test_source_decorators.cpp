@@ -1,4 +1,5 @@
-// ReadAheadSource: a source's frames in order, grabbed one ahead on a thread of its own.
+// Sources that wrap a source: ReadAheadSource (its frames in order, grabbed one ahead on a thread
+// of its own) and PreloadedSource (its first frames from memory, in a loop at a rate).
 #include <gtest/gtest.h>
 #include <sys/resource.h>
 #include <unistd.h>
@@ -7,6 +8,7 @@
 #include <chrono>
 #include <thread>
 
+#include "papertrack/camera/preloaded_source.hpp"
 #include "papertrack/camera/read_ahead_source.hpp"
 
 namespace papertrack::camera {
@@ -129,6 +131,42 @@ TEST(ReadAheadSource, RefusesWhatCannotRun) {
   EXPECT_THROW(ReadAheadSource(std::make_unique<CountingSource>(1, 0ms), {.nice_increment = -1}),
                std::invalid_argument);
   EXPECT_THROW(ReadAheadSource(std::make_unique<CountingSource>(1, 0ms), {.nice_increment = 20}),
+               std::invalid_argument);
+}
+
+TEST(PreloadedSource, PlaysTheFirstFramesInALoopAtItsRate) {
+  auto owned = std::make_unique<CountingSource>(100, 0ms);
+  const CountingSource& counting = *owned;
+  PreloadedSource source(std::move(owned), 3, 50.0);
+  EXPECT_EQ(counting.calls(), 3);  // read once, at construction
+  EXPECT_EQ(source.frame_count(), 3u);
+  EXPECT_EQ(source.nominal_rate_hz(), 50.0);
+  EXPECT_EQ(source.describe(), "counting, preloaded 3 frames, looped at 50 Hz");
+  const double t0 = steady_clock_s();
+  for (int k = 0; k < 8; ++k) {
+    const double before_s = steady_clock_s();
+    const auto f = source.next();
+    ASSERT_TRUE(f);
+    EXPECT_EQ(f->frame_number, k);                     // counts on through the loops
+    EXPECT_EQ(f->grey.at<std::uint8_t>(0, 0), k % 3);  // the held frames in turn
+    EXPECT_GE(f->capture_time_s, before_s);            // stamped at delivery
+  }
+  EXPECT_EQ(counting.calls(), 3);
+  // Frame 7 is due 7 periods (140 ms) after the first.
+  EXPECT_GE(steady_clock_s() - t0, 7 / 50.0 - 1e-3);
+}
+
+TEST(PreloadedSource, ShortSourcesAndBadSettings) {
+  // Fewer frames than asked: what there is.
+  EXPECT_EQ(PreloadedSource(std::make_unique<CountingSource>(2, 0ms), 10, 30.0).frame_count(), 2u);
+  EXPECT_THROW(PreloadedSource(std::make_unique<CountingSource>(0, 0ms), 10, 30.0),
+               FrameSourceError);
+  EXPECT_THROW(PreloadedSource(std::make_unique<CountingSource>(5, 0ms, 1), 10, 30.0),
+               FrameSourceError);  // the source's own error
+  EXPECT_THROW(PreloadedSource(nullptr, 1, 30.0), std::invalid_argument);
+  EXPECT_THROW(PreloadedSource(std::make_unique<CountingSource>(5, 0ms), 0, 30.0),
+               std::invalid_argument);
+  EXPECT_THROW(PreloadedSource(std::make_unique<CountingSource>(5, 0ms), 1, 0.0),
                std::invalid_argument);
 }
 
