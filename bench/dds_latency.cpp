@@ -9,7 +9,6 @@
 
 #include <dds/ddsi/ddsi_serdata.h>
 
-#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -22,6 +21,7 @@
 #include "papertrack/dds/topic.hpp"
 #include "papertrack/dds/waitset.hpp"
 #include "papertrack/process/child_process.hpp"
+#include "papertrack/stats/percentile.hpp"
 
 namespace {
 
@@ -94,13 +94,9 @@ struct Figures {
 Figures figures(std::vector<double> v) {
   Figures f;
   if (v.empty()) return f;
-  std::sort(v.begin(), v.end());
-  auto at = [&](double q) {
-    return v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1))];
-  };
-  f.median_us = at(0.5);
-  f.p90_us = at(0.9);
-  f.p99_us = at(0.99);
+  f.median_us = stats::median(v);
+  f.p90_us = stats::percentile(v, 0.9);
+  f.p99_us = stats::percentile(v, 0.99);
   f.count = v.size();
   return f;
 }
@@ -266,11 +262,9 @@ int run(int argc, char** argv) {
                 ratio);
   }
   for (int k = 0; k < 2; ++k) {
-    auto v = ratios[k];
-    std::sort(v.begin(), v.end());
-    if (!v.empty())
-      std::printf("median ratio %s over %zu runs: %.2f\n", k == 0 ? "Paper2D" : "Paper3D", v.size(),
-                  v[v.size() / 2]);
+    if (!ratios[k].empty())
+      std::printf("median ratio %s over %zu runs: %.2f\n", k == 0 ? "Paper2D" : "Paper3D",
+                  ratios[k].size(), stats::median(ratios[k]));
   }
   return 0;
 }

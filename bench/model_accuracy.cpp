@@ -34,6 +34,7 @@
 #include "papertrack/sim/mesh_render.hpp"
 #include "papertrack/sim/scenario.hpp"
 #include "papertrack/sim/synthetic_camera.hpp"
+#include "papertrack/stats/percentile.hpp"
 #include "papertrack/tracking/tracker.hpp"
 #include "papertrack/vision/marker_detector.hpp"
 
@@ -65,12 +66,6 @@ struct Cell {
   std::vector<double> update_ms;
   double hidden_fraction = 0.0;
 };
-
-double median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
-  return v[v.size() / 2];
-}
 
 // Mean surface RMS per model and hidden level, drawn as lines: the error plot.
 void write_plot(const std::string& path, const std::vector<std::string>& models,
@@ -226,7 +221,7 @@ int run(const cli::Args& args) {
                       name.c_str(), 100 * cell.hidden_fraction, model.c_str(), s.surface_rms_mm,
                       s.surface_max_mm, s.center_rms_mm, s.seen_center_rms_mm,
                       s.hidden_center_rms_mm, s.marker_normal_rms_deg, s.edge_rms_percent,
-                      s.edge_max_percent, median(cell.update_ms));
+                      s.edge_max_percent, stats::median(cell.update_ms));
         md << line;
         sums[model].first += s.surface_rms_mm;
         sums[model].second += 1;

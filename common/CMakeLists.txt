@@ -1,5 +1,6 @@
 # Libraries in dependency order; each has one job (docs/architecture.md).
 add_subdirectory(cli)
+add_subdirectory(stats)
 add_subdirectory(process)
 add_subdirectory(markers)
 add_subdirectory(geometry)
@@ -14,7 +15,7 @@ add_subdirectory(evaluation)
 
 # Everything, for tests and tools that use the whole stack.
 add_library(papertrack_all INTERFACE)
-target_link_libraries(papertrack_all INTERFACE papertrack::cli papertrack::process papertrack::markers papertrack::markers_files
+target_link_libraries(papertrack_all INTERFACE papertrack::cli papertrack::stats papertrack::process papertrack::markers papertrack::markers_files
   papertrack::geometry papertrack::vision papertrack::vision_io
   papertrack::camera papertrack::sim papertrack::estimation papertrack::estimation_vision
   papertrack::models papertrack::tracking papertrack::evaluation papertrack::dds)

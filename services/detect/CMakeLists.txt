@@ -1,4 +1,4 @@
 papertrack_executable(papertrack-detect
   SOURCES main.cpp detection_json.cpp
-  DEPS papertrack::cli papertrack::vision papertrack::vision_io nlohmann_json::nlohmann_json
-       opencv_imgcodecs)
+  DEPS papertrack::cli papertrack::stats papertrack::vision papertrack::vision_io
+       nlohmann_json::nlohmann_json opencv_imgcodecs)

@@ -3,13 +3,13 @@
 // Every image is reported, also when another one fails; the exit status is 1 if any image had an
 // error, 2 for a bad command line.
 
-#include <algorithm>
 #include <filesystem>
 #include <iostream>
 #include <opencv2/imgcodecs.hpp>
 
 #include "detection_json.hpp"
 #include "papertrack/cli/args.hpp"
+#include "papertrack/stats/percentile.hpp"
 #include "papertrack/vision/image_io.hpp"
 #include "papertrack/vision/local_threshold.hpp"
 #include "papertrack/vision/marker_detector.hpp"
@@ -32,18 +32,12 @@ Detects the paper's hierarchical markers in grey (or colour, or 16-bit) images.
   --no-median       skip the 3x3 median filter
 )";
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
 vision::StageTimes median_times(const std::vector<vision::StageTimes>& runs) {
   auto pick = [&](double vision::StageTimes::*field) {
     std::vector<double> v;
     for (const auto& r : runs)
       v.push_back(r.*field);
-    return median(v);
+    return stats::median(v);
   };
   return {pick(&vision::StageTimes::threshold_ms), pick(&vision::StageTimes::median_ms),
           pick(&vision::StageTimes::regions_ms), pick(&vision::StageTimes::identify_ms),

@@ -1,3 +1,3 @@
 papertrack_executable(papertrack-monitor
   SOURCES main.cpp
-  DEPS papertrack::cli papertrack::dds nlohmann_json::nlohmann_json)
+  DEPS papertrack::cli papertrack::stats papertrack::dds nlohmann_json::nlohmann_json)

@@ -28,6 +28,7 @@
 #include "papertrack/dds/validate.hpp"
 #include "papertrack/dds/waitset.hpp"
 #include "papertrack/markers/sheet_layout.hpp"
+#include "papertrack/stats/percentile.hpp"
 
 namespace {
 
@@ -71,24 +72,15 @@ std::vector<std::string> split(const std::string& s) {
   return out;
 }
 
-double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const double at = p * static_cast<double>(v.size() - 1);
-  const auto i = static_cast<std::size_t>(at);
-  const double f = at - static_cast<double>(i);
-  return i + 1 < v.size() ? v[i] * (1 - f) + v[i + 1] * f : v[i];
-}
-
 json stats_ms(const std::vector<double>& v) {
   if (v.empty()) return json::object();
   double sum = 0;
   for (double x : v)
     sum += x;
   return {{"mean", sum / static_cast<double>(v.size())},
-          {"median", percentile(v, 0.5)},
-          {"p90", percentile(v, 0.9)},
-          {"p99", percentile(v, 0.99)},
+          {"median", stats::median(v)},
+          {"p90", stats::percentile(v, 0.9)},
+          {"p99", stats::percentile(v, 0.99)},
           {"min", *std::min_element(v.begin(), v.end())},
           {"max", *std::max_element(v.begin(), v.end())}};
 }

@@ -4,6 +4,9 @@
 #include <cmath>
 #include <numbers>
 #include <random>
+#include <utility>
+
+#include "papertrack/stats/percentile.hpp"
 
 namespace papertrack::geometry {
 namespace {
@@ -106,11 +109,9 @@ Spread spread_of(std::vector<double> values) {
   Spread s;
   s.count = values.size();
   if (values.empty()) return s;
-  std::sort(values.begin(), values.end());
-  s.min = values.front();
-  s.max = values.back();
-  const std::size_t n = values.size();
-  s.median = n % 2 == 1 ? values[n / 2] : (values[n / 2 - 1] + values[n / 2]) / 2;
+  s.min = *std::min_element(values.begin(), values.end());
+  s.max = *std::max_element(values.begin(), values.end());
+  s.median = stats::median(std::move(values));
   return s;
 }
 
