@@ -23,6 +23,7 @@
 #include <optional>
 #include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "papertrack/cli/args.hpp"
@@ -157,6 +158,7 @@ class Modeller {
     stores_ = 0;
     ++updates_;
     update_s_ += tracker_->last_timing().total_s;
+    estimation_s_ += tracker_->last_timing().estimation_s;
     return &state;
   }
   const std::vector<dds::FrameRef>& frames() const { return frames_; }
@@ -169,11 +171,12 @@ class Modeller {
   std::uint64_t superseded() const { return superseded_; }
   std::uint64_t rebuilds() const { return rebuilds_; }
   double last_build_s() const { return last_build_s_; }
-  /// Mean tracker time per update since the last call, ms.
-  double take_mean_update_ms() {
-    const double mean =
-        updates_ > reported_ ? update_s_ * 1e3 / static_cast<double>(updates_ - reported_) : 0.0;
-    update_s_ = 0;
+  /// Mean tracker time per update since the last call, ms: in all, and of it the estimation.
+  std::pair<double, double> take_mean_update_ms() {
+    const double n = static_cast<double>(updates_ - reported_);
+    const std::pair<double, double> mean =
+        n > 0 ? std::pair(update_s_ * 1e3 / n, estimation_s_ * 1e3 / n) : std::pair(0.0, 0.0);
+    update_s_ = estimation_s_ = 0;
     reported_ = updates_;
     return mean;
   }
@@ -213,7 +216,7 @@ class Modeller {
   std::uint64_t stores_ = 0;  // since the last update
   std::uint64_t deliveries_ = 0, updates_ = 0, superseded_ = 0, reported_ = 0, rebuilds_ = 0,
                 bad_camera_infos_ = 0;
-  double update_s_ = 0;
+  double update_s_ = 0, estimation_s_ = 0;
   double last_build_s_ = 0;
 };
 
@@ -286,11 +289,13 @@ int run(const cli::Args& args) {
                          ? static_cast<double>(modeller.deliveries() - period_deliveries) /
                                static_cast<double>(period_published)
                          : 0.0;
+                 const auto [update_ms, estimation_ms] = modeller.take_mean_update_ms();
                  std::printf(
                      "papertrack-modeller: %.1f updates/s, %zu cameras, %.2f frames per update, "
-                     "update %.2f ms, published %llu, superseded %llu, dropped %llu: %s\n",
+                     "update %.2f ms (estimation %.2f), published %llu, superseded %llu, dropped "
+                     "%llu: %s\n",
                      static_cast<double>(period_published) / since_s, modeller.camera_count(),
-                     frames_per_update, modeller.take_mean_update_ms(),
+                     frames_per_update, update_ms, estimation_ms,
                      static_cast<unsigned long long>(published),
                      static_cast<unsigned long long>(modeller.superseded()),
                      static_cast<unsigned long long>(modeller.drops().total()),

@@ -125,11 +125,15 @@ Eigen::Vector2d PinholeCamera::undistort(const Eigen::Vector2d& pixel) const {
   if (k.distortion.is_zero()) return target;
 
   // Newton on distort(p) = target, started at the distorted point itself. Each step is kept only
-  // while it reduces the residual, so the result never gets worse than the start.
+  // while it reduces the residual, so the result never gets worse than the start. It stops at a
+  // residual of 1e-14 (1e-11 px): chasing the last bits of rounding would cost every call dozens
+  // of halved steps that cannot improve (this is the tracker's hot loop: every dot, every update).
+  constexpr double kToleranceSquared = 1e-28;
   Eigen::Vector2d p = target;
   Eigen::Matrix2d jacobian;
   Eigen::Vector2d residual = distort(k.distortion, p, &jacobian) - target;
-  for (int iteration = 0; iteration < 50 && residual.norm() > 0; ++iteration) {
+  for (int iteration = 0; iteration < 50 && residual.squaredNorm() > kToleranceSquared;
+       ++iteration) {
     const double det = jacobian.determinant();
     if (!(std::abs(det) > 1e-12)) break;
     Eigen::Vector2d step = jacobian.inverse() * residual;

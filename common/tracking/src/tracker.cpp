@@ -21,6 +21,9 @@ struct PaperTracker::Impl {
   std::unique_ptr<models::PaperModel> model;
 
   std::vector<estimation::MarkerObservation> cleaned;
+  // Each camera's latest dots as world rays, made when they are stored: an update takes in one
+  // new camera and reuses the others' (back-projection undistorts every dot: the costly part).
+  std::vector<std::vector<models::DotRay>> camera_rays;
   std::span<const estimation::MarkerPose> poses;
   std::vector<models::DotRay> rays;
   UpdateStats pending;           // the stores since the last update
@@ -34,7 +37,8 @@ struct PaperTracker::Impl {
         options(o),
         estimator(std::move(cameras), o.estimator),
         latest(estimator.cameras().size(), o.max_data_age_s),
-        model(models::make_model(o.model, l, o.model_options)) {}
+        model(models::make_model(o.model, l, o.model_options)),
+        camera_rays(estimator.cameras().size()) {}
 
   /// The delivery with what the layout does not know removed and paper positions from the layout.
   void clean(std::span<const estimation::MarkerObservation> markers) {
@@ -66,24 +70,24 @@ struct PaperTracker::Impl {
     }
   }
 
-  void make_rays(std::span<const estimation::MarkerObservation> fresh) {
-    rays.clear();
-    const auto& cameras = estimator.cameras();
-    for (const auto& obs : fresh) {
-      if (obs.camera_index >= cameras.size()) continue;
-      const geometry::PinholeCamera& camera = cameras[obs.camera_index];
-      const double focal_px = 0.5 * (camera.intrinsics().fx + camera.intrinsics().fy);
+  /// The rays of camera `camera_index`'s markers, into camera_rays.
+  void make_rays(std::size_t camera_index, std::span<const estimation::MarkerObservation> markers) {
+    std::vector<models::DotRay>& out = camera_rays[camera_index];
+    out.clear();
+    const geometry::PinholeCamera& camera = estimator.cameras()[camera_index];
+    const double focal_px = 0.5 * (camera.intrinsics().fx + camera.intrinsics().fy);
+    for (const auto& obs : markers) {
       for (const auto& dot : obs.dots) {
         const geometry::Ray3 ray = camera.back_project(dot.pixel_px);
         if (!ray.origin.allFinite() || !ray.direction.allFinite()) continue;
-        rays.push_back(models::DotRay{.marker_id = obs.marker_id,
-                                      .bar = dot.bar,
-                                      .index = dot.index,
-                                      .paper_mm = dot.paper_mm,
-                                      .camera_index = obs.camera_index,
-                                      .origin_m = ray.origin,
-                                      .direction = ray.direction,
-                                      .focal_px = focal_px});
+        out.push_back(models::DotRay{.marker_id = obs.marker_id,
+                                     .bar = dot.bar,
+                                     .index = dot.index,
+                                     .paper_mm = dot.paper_mm,
+                                     .camera_index = camera_index,
+                                     .origin_m = ray.origin,
+                                     .direction = ray.direction,
+                                     .focal_px = focal_px});
       }
     }
   }
@@ -103,6 +107,7 @@ bool PaperTracker::store(std::size_t camera_index, double capture_time_s,
   const auto start = Clock::now();
   m.clean(markers);
   const bool accepted = m.latest.update(camera_index, capture_time_s, m.cleaned);
+  if (accepted) m.make_rays(camera_index, m.cleaned);
   ++m.pending.deliveries;
   m.pending.accepted += accepted ? 1 : 0;
   m.pending_store_s += seconds_since(start);
@@ -120,10 +125,13 @@ const models::PaperState& PaperTracker::update() {
   models::ModelInput input;
   if (m.stats.accepted > 0) {
     const std::span<const estimation::MarkerObservation> fresh = m.latest.fresh();
-    for (std::size_t c = 0; c < m.latest.camera_count(); ++c)
-      m.stats.fresh_cameras += m.latest.is_fresh(c) ? 1 : 0;
+    // Camera by camera, as fresh() orders the markers.
+    for (std::size_t c = 0; c < m.latest.camera_count(); ++c) {
+      if (!m.latest.is_fresh(c)) continue;
+      ++m.stats.fresh_cameras;
+      m.rays.insert(m.rays.end(), m.camera_rays[c].begin(), m.camera_rays[c].end());
+    }
     m.poses = m.estimator.estimate(fresh);
-    m.make_rays(fresh);
     input.time_s = *m.latest.newest_time_s();
     input.poses = m.poses;
     input.rays = m.rays;
@@ -176,6 +184,8 @@ const markers::SheetLayout& PaperTracker::layout() const {
 
 void PaperTracker::reset() {
   impl_->latest.clear();
+  for (auto& rays : impl_->camera_rays)
+    rays.clear();
   impl_->pending = {};
   impl_->pending_store_s = 0.0;
   impl_->model->reset();

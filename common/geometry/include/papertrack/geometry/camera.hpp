@@ -96,7 +96,7 @@ class PinholeCamera {
   Eigen::Vector2d distort_and_scale(const Eigen::Vector2d& normalized) const;
 
   /// Inverse of distort_and_scale: the undistorted normalised point (x, y) whose ray (x, y, 1)
-  /// images to `pixel`. Newton's method to machine precision; agrees with cv::undistortPoints
+  /// images to `pixel`. Newton's method to 1e-14 (1e-11 px); agrees with cv::undistortPoints
   /// to its own convergence (~1e-7 with its default 5 iterations, for moderate distortion).
   /// Meaningful for pixels inside the image of a camera whose distortion is invertible there.
   Eigen::Vector2d undistort(const Eigen::Vector2d& pixel) const;
