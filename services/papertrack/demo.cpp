@@ -26,6 +26,7 @@
 #include "papertrack/sim/mesh_render.hpp"
 #include "papertrack/sim/scenario.hpp"
 #include "papertrack/sim/synthetic_camera.hpp"
+#include "papertrack/stats/percentile.hpp"
 #include "papertrack/vision/marker_detector.hpp"
 #include "papertrack/vision/overlay.hpp"
 #include "service_support.hpp"
@@ -48,13 +49,6 @@ struct CameraTrack {
   double detect_ms = 0.0;
   std::map<std::uint64_t, std::int64_t> arrival_ns;  // of its latest Paper2D, by frame number
 };
-
-double percentile(std::vector<double> values, double p) {
-  if (values.empty()) return 0.0;
-  const auto k = static_cast<std::size_t>(std::lround(p * static_cast<double>(values.size() - 1)));
-  std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(k), values.end());
-  return values[k];
-}
 
 /// A camera at `eye` looking at `target`, image top towards world +z (OpenCV axes).
 geometry::PinholeCamera look_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& target,
@@ -385,7 +379,7 @@ int run_demo(const cli::Args& args) {
     line += buffer;
     if (!period_latencies_ms.empty()) {
       std::snprintf(buffer, sizeof buffer, ", latency %5.1f ms (p50) %5.1f ms (max)",
-                    percentile(period_latencies_ms, 0.5),
+                    stats::percentile(period_latencies_ms, 0.5),
                     *std::max_element(period_latencies_ms.begin(), period_latencies_ms.end()));
       line += buffer;
     }
@@ -446,8 +440,8 @@ int run_demo(const cli::Args& args) {
         "Paper3D p50 %.1f ms, p90 %.1f ms, p99 %.1f ms, max %.1f ms over %zu frames (%.2f per "
         "update)\n",
         static_cast<unsigned long long>(last_update), *first_paper3d_s,
-        percentile(latencies_ms, 0.5), percentile(latencies_ms, 0.9),
-        percentile(latencies_ms, 0.99),
+        stats::percentile(latencies_ms, 0.5), stats::percentile(latencies_ms, 0.9),
+        stats::percentile(latencies_ms, 0.99),
         latencies_ms.empty() ? 0.0 : *std::max_element(latencies_ms.begin(), latencies_ms.end()),
         latencies_ms.size(),
         initialised_samples > 0
@@ -457,8 +451,8 @@ int run_demo(const cli::Args& args) {
     std::printf(
         "  latency by leg: capture -> Paper2D (detection, transport) p50 %.1f ms, p99 %.1f ms; "
         "Paper2D -> Paper3D (fusion, model, transport) p50 %.1f ms, p99 %.1f ms\n",
-        percentile(detection_leg_ms, 0.5), percentile(detection_leg_ms, 0.99),
-        percentile(model_leg_ms, 0.5), percentile(model_leg_ms, 0.99));
+        stats::percentile(detection_leg_ms, 0.5), stats::percentile(detection_leg_ms, 0.99),
+        stats::percentile(model_leg_ms, 0.5), stats::percentile(model_leg_ms, 0.99));
   if (!cpu_line.empty()) std::printf("  CPU per service (%% of one core): %s\n", cpu_line.c_str());
   const std::optional<evaluation::ModelError> final_error = current_error();
   if (final_error) {
