@@ -30,29 +30,42 @@ namespace fs = std::filesystem;
 constexpr int kDomain = 190;
 constexpr int kNet = 77;  // 10.77.0.0/24, inside the test's namespaces only
 
-// Paper3D samples the monitor echoed (one JSON object per line) that carry a tracked model:
-// initialised and not stale (the modeller's first samples, before any detection, are neither).
-int tracked_samples(const fs::path& file) {
-  std::ifstream in(file);
-  int n = 0;
-  for (std::string line; std::getline(in, line);) {
-    const auto sample = nlohmann::json::parse(line, nullptr, /*allow_exceptions=*/false);
-    if (sample.is_discarded() || !sample.contains("data")) continue;  // a line being written
-    const auto& data = sample["data"];
-    n += data.value("initialised", false) && !data.value("stale", true) ? 1 : 0;
-  }
-  return n;
-}
+// Counts the Paper3D samples the monitor echoes (one JSON object per line, ~20 kB each) that carry
+// a tracked model: initialised and not stale (the modeller's first samples, before any detection,
+// are neither). Reads only what was appended since the last call, so polling it stays cheap.
+class TrackedSamples {
+ public:
+  explicit TrackedSamples(fs::path file) : file_(std::move(file)) {}
 
-// Waits until more than `from` tracked samples were echoed; how long it took, or nothing.
-std::optional<Clock::duration> grows_within(const fs::path& file, int from, Clock::duration limit) {
-  const auto start = Clock::now();
-  while (Clock::now() - start < limit) {
-    if (tracked_samples(file) > from) return Clock::now() - start;
-    std::this_thread::sleep_for(20ms);
+  int count() {
+    std::ifstream in(file_);
+    in.seekg(offset_);
+    for (std::string line; std::getline(in, line);) {
+      if (in.eof()) break;  // a line still being written: read it again next time
+      offset_ += static_cast<std::streamoff>(line.size()) + 1;
+      const auto sample = nlohmann::json::parse(line, nullptr, /*allow_exceptions=*/false);
+      if (sample.is_discarded() || !sample.contains("data")) continue;
+      const auto& data = sample["data"];
+      count_ += data.value("initialised", false) && !data.value("stale", true) ? 1 : 0;
+    }
+    return count_;
   }
-  return std::nullopt;
-}
+
+  /// Waits until more than `from` were echoed; how long it took, or nothing.
+  std::optional<Clock::duration> grows_within(int from, Clock::duration limit) {
+    const auto start = Clock::now();
+    while (Clock::now() - start < limit) {
+      if (count() > from) return Clock::now() - start;
+      std::this_thread::sleep_for(20ms);
+    }
+    return std::nullopt;
+  }
+
+ private:
+  fs::path file_;
+  std::streamoff offset_ = 0;
+  int count_ = 0;
+};
 
 std::string read_text(const fs::path& file) {
   std::ifstream in(file);
@@ -115,10 +128,10 @@ TEST_F(MultiHost, TopicsFlowAcrossHostsAndRecoverFromACutLink) {
           "capture" + std::to_string(c));
   start(1, "modeller/papertrack-modeller", {"--model", "softmax"}, "modeller");
   start(2, "monitor/papertrack-monitor", {"echo", "Paper3D", "--json"}, "monitor");
-  const fs::path echoed = dir_ / "monitor.log";
+  TrackedSamples echoed(dir_ / "monitor.log");
 
   // Paper2D crosses from host 0 to host 1, Paper3D from host 1 to host 2.
-  const auto first = grows_within(echoed, 0, 40s);
+  const auto first = echoed.grows_within(0, 40s);
   ASSERT_TRUE(first) << "no tracked Paper3D reached the monitor's host\nmodeller: "
                      << read_text(dir_ / "modeller.err") << read_text(dir_ / "modeller.log")
                      << "\nmonitor: " << read_text(dir_ / "monitor.err");
@@ -143,13 +156,13 @@ TEST_F(MultiHost, TopicsFlowAcrossHostsAndRecoverFromACutLink) {
   // Cut the modeller's host off: Paper3D stops.
   hosts_->cut(1);
   std::this_thread::sleep_for(700ms);  // what was in flight has landed
-  const int at_cut = tracked_samples(echoed);
-  EXPECT_FALSE(grows_within(echoed, at_cut, 2500ms)) << "Paper3D arrived across a cut link";
+  const int at_cut = echoed.count();
+  EXPECT_FALSE(echoed.grows_within(at_cut, 2500ms)) << "Paper3D arrived across a cut link";
 
   // Restore it: Paper3D flows again within 2 s, with no process restarted.
-  const int before = tracked_samples(echoed);
+  const int before = echoed.count();
   hosts_->restore(1);
-  const auto recovered = grows_within(echoed, before, 10s);
+  const auto recovered = echoed.grows_within(before, 10s);
   ASSERT_TRUE(recovered) << "no Paper3D after the link came back";
   EXPECT_LT(*recovered, 2s) << "recovery took " << std::chrono::duration<double>(*recovered).count()
                             << " s";
