@@ -143,7 +143,8 @@ void write_model_picture(const sim::WorldState& truth, const models::PaperState&
       levels.at<std::uint8_t>(r, c) = cv::saturate_cast<std::uint8_t>(
           255.0 * errors[static_cast<std::size_t>(r) * levels.cols + c] / max_mm);
   cv::Mat map;
-  const double cell = std::min(440.0 / levels.rows, 600.0 / levels.cols);
+  // The map in y 30..430, the scale's text below it.
+  const double cell = std::min(400.0 / levels.rows, 600.0 / levels.cols);
   cv::resize(levels, map, {}, cell, cell, cv::INTER_NEAREST);
   cv::applyColorMap(map, map, cv::COLORMAP_JET);
   cv::Mat error_tile(480, 640, CV_8UC3, cv::Scalar(255, 255, 255));
@@ -151,7 +152,7 @@ void write_model_picture(const sim::WorldState& truth, const models::PaperState&
   char scale_text[96];
   std::snprintf(scale_text, sizeof scale_text, "node error: blue 0 .. red %.0f mm (max %.1f mm)",
                 max_mm, worst);
-  cv::putText(error_tile, scale_text, {20, 470}, cv::FONT_HERSHEY_SIMPLEX, 0.5, {0, 0, 0}, 1,
+  cv::putText(error_tile, scale_text, {20, 462}, cv::FONT_HERSHEY_SIMPLEX, 0.5, {0, 0, 0}, 1,
               cv::LINE_AA);
 
   cv::Mat truth_colour, model_colour;
