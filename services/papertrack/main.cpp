@@ -26,8 +26,8 @@ camera views with the detections drawn) and DIR/model_vs_truth.png (the tracked 
 ground truth, and its error per node). DIR defaults to ./out/demo; the services' logs go to
 DIR/logs. Defaults: scenario bend_grow, model physics, 15 Hz, domain 0, the built-in loopback
 configuration (nothing leaves the machine). --preload N: the cameras render their first N frames
-and replay them in a loop (frames that cost this host nothing, to measure the pipeline alone; the
-model is then not judged against the truth). Exit status 0 when the model tracked.
+and replay them back and forth (frames that cost this host nothing, to measure the pipeline
+alone; the model is then not judged against the truth). Exit status 0 when the model tracked.
 launch starts the services of a launch plan (deploy/launch/*.json) meant for host NAME (default
 "local"), restarts them by their policy, and stops them all on Ctrl-C, SIGTERM or after S seconds.
 )";

@@ -134,22 +134,23 @@ TEST(ReadAheadSource, RefusesWhatCannotRun) {
                std::invalid_argument);
 }
 
-TEST(PreloadedSource, PlaysTheFirstFramesInALoopAtItsRate) {
+TEST(PreloadedSource, PlaysTheFirstFramesBackAndForthAtItsRate) {
   auto owned = std::make_unique<CountingSource>(100, 0ms);
   const CountingSource& counting = *owned;
   PreloadedSource source(std::move(owned), 3, 50.0);
   EXPECT_EQ(counting.calls(), 3);  // read once, at construction
   EXPECT_EQ(source.frame_count(), 3u);
   EXPECT_EQ(source.nominal_rate_hz(), 50.0);
-  EXPECT_EQ(source.describe(), "counting, preloaded 3 frames, looped at 50 Hz");
+  EXPECT_EQ(source.describe(), "counting, preloaded 3 frames, played back and forth at 50 Hz");
   const double t0 = steady_clock_s();
+  const int held[] = {0, 1, 2, 1, 0, 1, 2, 1};  // never a jump from the last back to the first
   for (int k = 0; k < 8; ++k) {
     const double before_s = steady_clock_s();
     const auto f = source.next();
     ASSERT_TRUE(f);
-    EXPECT_EQ(f->frame_number, k);                     // counts on through the loops
-    EXPECT_EQ(f->grey.at<std::uint8_t>(0, 0), k % 3);  // the held frames in turn
-    EXPECT_GE(f->capture_time_s, before_s);            // stamped at delivery
+    EXPECT_EQ(f->frame_number, k);  // counts on through the turns
+    EXPECT_EQ(f->grey.at<std::uint8_t>(0, 0), held[k]);
+    EXPECT_GE(f->capture_time_s, before_s);  // stamped at delivery
   }
   EXPECT_EQ(counting.calls(), 3);
   // Frame 7 is due 7 periods (140 ms) after the first.
@@ -157,8 +158,11 @@ TEST(PreloadedSource, PlaysTheFirstFramesInALoopAtItsRate) {
 }
 
 TEST(PreloadedSource, ShortSourcesAndBadSettings) {
-  // Fewer frames than asked: what there is.
+  // Fewer frames than asked: what there is; a single frame over and over.
   EXPECT_EQ(PreloadedSource(std::make_unique<CountingSource>(2, 0ms), 10, 30.0).frame_count(), 2u);
+  PreloadedSource one(std::make_unique<CountingSource>(1, 0ms), 5, 1000.0);
+  for (int k = 0; k < 3; ++k)
+    EXPECT_EQ(one.next()->grey.at<std::uint8_t>(0, 0), 0);
   EXPECT_THROW(PreloadedSource(std::make_unique<CountingSource>(0, 0ms), 10, 30.0),
                FrameSourceError);
   EXPECT_THROW(PreloadedSource(std::make_unique<CountingSource>(5, 0ms, 1), 10, 30.0),

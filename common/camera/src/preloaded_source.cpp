@@ -1,5 +1,6 @@
 #include "papertrack/camera/preloaded_source.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
@@ -22,13 +23,18 @@ PreloadedSource::PreloadedSource(std::unique_ptr<FrameSource> source, int frame_
   char rate[32];
   std::snprintf(rate, sizeof rate, "%g Hz", rate_hz);
   description_ = source->describe() + ", preloaded " + std::to_string(frames_.size()) +
-                 " frames, looped at " + rate;
+                 " frames, played back and forth at " + rate;
 }
 
 std::optional<Frame> PreloadedSource::next() {
   const std::int64_t k = next_frame_++;
   pacer_.wait_until_due(k);
-  Frame frame = frames_[static_cast<std::size_t>(k) % frames_.size()];  // shares the image
+  // 0, 1, .., n-1, n-2, .., 1: a period of 2 (n - 1) frames (1 for a single frame).
+  const auto n = static_cast<std::int64_t>(frames_.size());
+  const std::int64_t period = std::max<std::int64_t>(2 * (n - 1), 1);
+  const std::int64_t phase = k % period;
+  const std::int64_t held = phase < n ? phase : period - phase;
+  Frame frame = frames_[static_cast<std::size_t>(held)];  // shares the image
   frame.frame_number = k;
   frame.capture_time_s = steady_clock_s();
   return frame;
