@@ -28,6 +28,7 @@ namespace {
 
 using namespace std::chrono_literals;
 using testing::loopback_domain;
+using testing::TopicLink;
 
 std::string read_text(const std::filesystem::path& p) {
   std::ifstream in(p);
@@ -188,12 +189,10 @@ TEST(DdsLayer, LateJoinerGetsTheLatestMemoryStateAtOnce) {
 }
 
 TEST(DdsLayer, StreamKeepsTheLatestFramePerCamera) {
-  auto domain = loopback_domain(102);
-  Participant a(domain, "captures"), b(domain, "modeller");
-  Topic<Paper2DMsg> wt(a), rt(b);
-  Writer<Paper2DMsg> writer(a, wt);
-  Reader<Paper2DMsg> reader(b, rt);
-  ASSERT_TRUE(writer.wait_for_readers(1, 5s));
+  TopicLink<Paper2DMsg> link(102);
+  Writer<Paper2DMsg>& writer = link.writer;
+  Reader<Paper2DMsg>& reader = link.reader;
+  ASSERT_TRUE(link.matched());
   for (std::uint64_t f = 1; f <= 3; ++f)
     for (const char* cam : {"cam0", "cam1"}) {
       Owned<Paper2DMsg> m;
@@ -233,12 +232,10 @@ TEST(DdsLayer, PartitionsIsolate) {
 }
 
 TEST(DdsLayer, SourceTimestampIsTheCaptureTime) {
-  auto domain = loopback_domain(104);
-  Participant a(domain, "a"), b(domain, "b");
-  Topic<Paper2DMsg> wt(a), rt(b);
-  Writer<Paper2DMsg> writer(a, wt);
-  Reader<Paper2DMsg> reader(b, rt);
-  ASSERT_TRUE(writer.wait_for_readers(1, 5s));
+  TopicLink<Paper2DMsg> link(104);
+  Writer<Paper2DMsg>& writer = link.writer;
+  Reader<Paper2DMsg>& reader = link.reader;
+  ASSERT_TRUE(link.matched());
   Owned<Paper2DMsg> m;
   assign(m->camera_id, "cam0");
   const std::int64_t capture = now_ns() - 5'000'000;  // 5 ms ago
@@ -255,13 +252,11 @@ TEST(DdsLayer, SourceTimestampIsTheCaptureTime) {
 }
 
 TEST(DdsLayer, WaitsetLoopDispatchesOnItsThreadAndStops) {
-  auto domain = loopback_domain(105);
-  Participant a(domain, "a"), b(domain, "b");
-  Topic<RobotStateMsg> wt(a), rt(b);
-  Writer<RobotStateMsg> writer(a, wt);
-  Reader<RobotStateMsg> reader(b, rt);
-  ASSERT_TRUE(writer.wait_for_readers(1, 5s));
-  WaitsetLoop loop(b);
+  TopicLink<RobotStateMsg> link(105);
+  Writer<RobotStateMsg>& writer = link.writer;
+  Reader<RobotStateMsg>& reader = link.reader;
+  ASSERT_TRUE(link.matched());
+  WaitsetLoop loop(link.reader_side);
   std::atomic<std::uint64_t> last{0};
   int ticks = 0;
   const auto loop_thread = std::this_thread::get_id();
@@ -294,12 +289,10 @@ TEST(DdsLayer, WaitsetLoopDispatchesOnItsThreadAndStops) {
 
 TEST(DdsLayer, WaitsetLoopEndsEachBatchOnce) {
   // Samples that wait together are taken in one wake-up, and batch_done follows them once.
-  auto domain = loopback_domain(116);
-  Participant a(domain, "a"), b(domain, "b");
-  Topic<Paper2DMsg> wt(a), rt(b);
-  Writer<Paper2DMsg> writer(a, wt);
-  Reader<Paper2DMsg> reader(b, rt);
-  ASSERT_TRUE(writer.wait_for_readers(1, 5s));
+  TopicLink<Paper2DMsg> link(116);
+  Writer<Paper2DMsg>& writer = link.writer;
+  Reader<Paper2DMsg>& reader = link.reader;
+  ASSERT_TRUE(link.matched());
   auto publish = [&](const std::vector<std::string>& cameras) {
     for (const auto& camera : cameras) {
       Paper2DHeader header;
@@ -310,7 +303,7 @@ TEST(DdsLayer, WaitsetLoopEndsEachBatchOnce) {
   };
   publish({"cam0", "cam1", "cam2"});  // waiting before the loop runs: one batch of three
 
-  WaitsetLoop loop(b);
+  WaitsetLoop loop(link.reader_side);
   std::vector<std::string> taken;
   std::vector<std::size_t> batches;  // samples taken before each batch_done
   loop.on_data(
