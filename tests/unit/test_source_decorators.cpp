@@ -6,6 +6,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <memory>
 #include <thread>
 
 #include "papertrack/camera/preloaded_source.hpp"
@@ -22,7 +23,7 @@ class CountingSource final : public FrameSource {
   CountingSource(int count, std::chrono::milliseconds grab, int fail_at = -1)
       : count_(count), grab_(grab), fail_at_(fail_at) {}
   std::optional<Frame> next() override {
-    const int k = calls_++;
+    const int k = (*calls_)++;
     std::this_thread::sleep_for(grab_);
     if (k == fail_at_) throw FrameSourceError("counting: frame " + std::to_string(k) + " broke");
     if (k >= count_) return std::nullopt;
@@ -34,14 +35,15 @@ class CountingSource final : public FrameSource {
   }
   std::string describe() const override { return "counting"; }
   double nominal_rate_hz() const override { return 7.5; }
-  /// next() calls begun so far (from the grab thread).
-  const std::atomic<int>& calls() const { return calls_; }
+  /// Counts the next() calls begun (from the grab thread); outlives the source, which a wrapper
+  /// may destroy when it is done with it.
+  std::shared_ptr<const std::atomic<int>> calls() const { return calls_; }
 
  private:
   int count_;
   std::chrono::milliseconds grab_;
   int fail_at_;
-  std::atomic<int> calls_{0};
+  std::shared_ptr<std::atomic<int>> calls_ = std::make_shared<std::atomic<int>>(0);
 };
 
 bool eventually(const std::function<bool()>& condition) {
@@ -68,15 +70,15 @@ TEST(ReadAheadSource, EveryFrameInOrderThenTheEnd) {
 
 TEST(ReadAheadSource, GrabsTheNextFrameWhileTheConsumerWorksAndNoMore) {
   auto owned = std::make_unique<CountingSource>(100, 0ms);
-  const CountingSource& counting = *owned;
+  const auto calls = owned->calls();
   ReadAheadSource source(std::move(owned));
   // Frame 0 is grabbed without being asked for.
-  ASSERT_TRUE(eventually([&] { return counting.calls() == 1; }));
+  ASSERT_TRUE(eventually([&] { return *calls == 1; }));
   ASSERT_EQ(source.next()->frame_number, 0);
   // Taking it starts the grab of frame 1, while "the consumer works".
-  ASSERT_TRUE(eventually([&] { return counting.calls() == 2; }));
+  ASSERT_TRUE(eventually([&] { return *calls == 2; }));
   std::this_thread::sleep_for(50ms);
-  EXPECT_EQ(counting.calls(), 2);  // one ahead, not more
+  EXPECT_EQ(*calls, 2);  // one ahead, not more
   EXPECT_EQ(source.next()->frame_number, 1);
 }
 
@@ -136,9 +138,9 @@ TEST(ReadAheadSource, RefusesWhatCannotRun) {
 
 TEST(PreloadedSource, PlaysTheFirstFramesBackAndForthAtItsRate) {
   auto owned = std::make_unique<CountingSource>(100, 0ms);
-  const CountingSource& counting = *owned;
+  const auto calls = owned->calls();
   PreloadedSource source(std::move(owned), 3, 50.0);
-  EXPECT_EQ(counting.calls(), 3);  // read once, at construction
+  EXPECT_EQ(*calls, 3);  // read once, at construction
   EXPECT_EQ(source.frame_count(), 3u);
   EXPECT_EQ(source.nominal_rate_hz(), 50.0);
   EXPECT_EQ(source.describe(), "counting, preloaded 3 frames, played back and forth at 50 Hz");
@@ -152,7 +154,7 @@ TEST(PreloadedSource, PlaysTheFirstFramesBackAndForthAtItsRate) {
     EXPECT_EQ(f->grey.at<std::uint8_t>(0, 0), held[k]);
     EXPECT_GE(f->capture_time_s, before_s);  // stamped at delivery
   }
-  EXPECT_EQ(counting.calls(), 3);
+  EXPECT_EQ(*calls, 3);
   // Frame 7 is due 7 periods (140 ms) after the first.
   EXPECT_GE(steady_clock_s() - t0, 7 / 50.0 - 1e-3);
 }
