@@ -95,13 +95,17 @@ void set_smoothness_reference(IsoProblem& problem, const std::vector<Eigen::Vect
   }
 }
 
-double data_cost(const IsoProblem& p, const std::vector<Eigen::Vector3d>& x) {
+namespace {
+/// Twice the cost of the rays, the points and the edges: what both costs below hold. A ray whose
+/// dot lies behind its camera adds behind_camera_cost.
+double data_terms(const IsoProblem& p, const std::vector<Eigen::Vector3d>& x,
+                  double behind_camera_cost) {
   double cost = 0.0;
   for (const RayTerm& t : p.rays) {
     const Eigen::Vector3d v = geometry::interpolate(t.at, x) - t.origin_m;
     const double s = t.direction.dot(v);
     if (!(s > kMinRayDepthM)) {
-      cost += 2.0 * p.huber * 1e4;  // behind the camera: as bad as 10^4 px
+      cost += behind_camera_cost;
       continue;
     }
     const double r1 = t.focal_px * t.u1.dot(v) / s, r2 = t.focal_px * t.u2.dot(v) / s;
@@ -115,26 +119,17 @@ double data_cost(const IsoProblem& p, const std::vector<Eigen::Vector3d>& x) {
     const double r = p.stretch_weight * ((x[e.a] - x[e.b]).norm() - e.length_m);
     cost += r * r;
   }
-  return 0.5 * cost;
+  return cost;
+}
+}  // namespace
+
+double data_cost(const IsoProblem& p, const std::vector<Eigen::Vector3d>& x) {
+  return 0.5 * data_terms(p, x, 2.0 * p.huber * 1e4);  // behind the camera: as bad as 10^4 px
 }
 
 double total_cost(const IsoProblem& p, const std::vector<Eigen::Vector3d>& x) {
-  double cost = 0.0;
-  for (const RayTerm& t : p.rays) {
-    const Eigen::Vector3d v = geometry::interpolate(t.at, x) - t.origin_m;
-    const double s = t.direction.dot(v);
-    if (!(s > kMinRayDepthM)) continue;
-    const double r1 = t.focal_px * t.u1.dot(v) / s, r2 = t.focal_px * t.u2.dot(v) / s;
-    cost += huber_rho(r1 * r1 + r2 * r2, p.huber);
-  }
-  for (const PointTerm& t : p.points) {
-    cost += huber_rho(
-        (p.point_weight * (geometry::interpolate(t.at, x) - t.target_m)).squaredNorm(), p.huber);
-  }
-  for (const EdgeTerm& e : p.edges) {
-    const double r = p.stretch_weight * ((x[e.a] - x[e.b]).norm() - e.length_m);
-    cost += r * r;
-  }
+  // A ray whose dot lies behind its camera is left out.
+  double cost = data_terms(p, x, 0.0);
   for (std::size_t i = 0; i < p.smoothness.size(); ++i)
     cost += smoothness_residual(p, i, x).squaredNorm();
   if (p.prior_m.size() == x.size() && p.prior_weight.size() == x.size()) {
