@@ -150,9 +150,7 @@ void scenario_table(int seeds) {
     for (int seed = 1; seed <= seeds; ++seed) {
       const auto scenario = sim::make_scenario(name, std::uint32_t(seed));
       for (double t : times_of(*scenario)) {
-        testing::TruthScene scene;
-        scene.state = scenario->at(t);
-        scene.truth = sim::compute_ground_truth(scene.state, standard_layout(), default_cameras());
+        const testing::TruthScene scene = testing::truth_scene(*scenario, t);
         testing::ObservationOptions o;
         o.noise_px = 0.2;
         o.seed = std::uint32_t(seed);
@@ -182,9 +180,7 @@ void rendered_table(int seeds) {
     for (int seed = 1; seed <= seeds; ++seed) {
       const auto scenario = sim::make_scenario(name, std::uint32_t(seed));
       for (double t : times_of(*scenario)) {
-        testing::TruthScene scene;
-        scene.state = scenario->at(t);
-        scene.truth = sim::compute_ground_truth(scene.state, standard_layout(), default_cameras());
+        const testing::TruthScene scene = testing::truth_scene(*scenario, t);
         std::map<int, bool> fully;
         for (const sim::CameraTruth& c : scene.truth.cameras) {
           for (const sim::MarkerView& v : c.markers)

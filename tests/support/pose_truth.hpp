@@ -35,11 +35,24 @@ struct TruthScene {
   sim::FrameTruth truth;
 };
 
-inline TruthScene truth_scene(const char* scenario, std::uint32_t seed, double t_s = 0.0) {
+/// The scenario's world at t_s and its truth in the default cameras.
+inline TruthScene truth_scene(const sim::Scenario& scenario, double t_s) {
   TruthScene scene;
-  scene.state = sim::make_scenario(scenario, seed)->at(t_s);
+  scene.state = scenario.at(t_s);
   scene.truth = sim::compute_ground_truth(scene.state, standard_layout(), default_cameras());
   return scene;
+}
+inline TruthScene truth_scene(const char* scenario, std::uint32_t seed, double t_s = 0.0) {
+  return truth_scene(*sim::make_scenario(scenario, seed), t_s);
+}
+
+/// The ids of the standard layout's markers whose (col + row) has this parity: every other one,
+/// as a checkerboard.
+inline std::vector<int> checkerboard_ids(int parity) {
+  std::vector<int> ids;
+  for (const auto& m : standard_layout().markers())
+    if ((m.col + m.row) % 2 == parity) ids.push_back(m.id);
+  return ids;
 }
 
 /// The true marker frame: origin at the marker centre on the surface, x and y the surface's

@@ -120,10 +120,7 @@ TEST(IsometricModel, KeepsTheShapeWhereMarkersBecomeHidden) {
   double worst = 0.0, worst_without_memory = 0.0;
   for (int k = 0; k <= 20; ++k) {
     const double t = scenario->duration_s() * k / 40.0;
-    testing::TruthScene scene;
-    scene.state = scenario->at(t);
-    scene.truth =
-        sim::compute_ground_truth(scene.state, standard_layout(), testing::default_cameras());
+    const testing::TruthScene scene = testing::truth_scene(*scenario, t);
     const bool covered = k > 5;
     const ModelFrame f = model_frame(scene, 0.2, 10u + static_cast<std::uint32_t>(k),
                                      covered ? lower_half() : std::vector<int>{});
@@ -254,10 +251,7 @@ TEST(IsometricModel, WarmStartConvergesAndTracksMotion) {
   IsometricModel model(standard_layout());
   for (int k = 0; k <= 12; ++k) {
     const double t = scenario->duration_s() * k / 12.0;
-    testing::TruthScene scene;
-    scene.state = scenario->at(t);
-    scene.truth =
-        sim::compute_ground_truth(scene.state, standard_layout(), testing::default_cameras());
+    const testing::TruthScene scene = testing::truth_scene(*scenario, t);
     const ModelFrame f = model_frame(scene, 0.2, 20u + static_cast<std::uint32_t>(k));
     const PaperState& s = model.update(f.input());
     EXPECT_EQ(model.last_solve().warm, k > 0);

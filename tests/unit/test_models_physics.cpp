@@ -11,19 +11,13 @@
 namespace papertrack {
 namespace {
 
+using testing::checkerboard_ids;
 using testing::model_frame;
 using testing::standard_layout;
 using testing::truth_scene;
 
 evaluation::ModelError error_of(const models::PaperState& s, const testing::ModelFrame& f) {
   return evaluation::model_error(s, f.scene.state.sheet, standard_layout());
-}
-
-std::vector<int> checkerboard_ids(int parity) {
-  std::vector<int> ids;
-  for (const auto& m : standard_layout().markers())
-    if ((m.col + m.row) % 2 == parity) ids.push_back(m.id);
-  return ids;
 }
 
 TEST(PhysicsModel, FirstUpdateStartsAtTheObservation) {

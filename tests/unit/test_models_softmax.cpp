@@ -11,16 +11,10 @@
 namespace papertrack {
 namespace {
 
+using testing::checkerboard_ids;
 using testing::model_frame;
 using testing::standard_layout;
 using testing::truth_scene;
-
-std::vector<int> checkerboard_ids(int parity) {
-  std::vector<int> ids;
-  for (const auto& m : standard_layout().markers())
-    if ((m.col + m.row) % 2 == parity) ids.push_back(m.id);
-  return ids;
-}
 
 TEST(SoftMaxModel, FlatSheetWithinAMillimetre) {
   const auto frame = model_frame(truth_scene("flat", 1), 0.2, 1);
