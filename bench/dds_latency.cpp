@@ -20,6 +20,7 @@
 #include "papertrack/dds/shutdown.hpp"
 #include "papertrack/dds/topic.hpp"
 #include "papertrack/dds/waitset.hpp"
+#include "papertrack/models/surface_grid.hpp"
 #include "papertrack/process/child_process.hpp"
 #include "papertrack/stats/percentile.hpp"
 
@@ -52,13 +53,7 @@ dds::Owned<dds::Paper2DMsg> sheet_frame() {
 // The model of a 21 x 25 node grid (issue 4's 4 x 4 quads per marker) with 30 marker poses.
 dds::Owned<dds::Paper3DMsg> sheet_model() {
   models::PaperState s;
-  s.surface.cols = 21;
-  s.surface.rows = 25;
-  for (int i = 0; i < 21 * 25; ++i) {
-    s.surface.paper_mm.emplace_back(0, 0);
-    s.surface.nodes_m.emplace_back(i * 1e-3, 0.1, 0.002);
-    s.surface.normals.emplace_back(0, 0, 1);
-  }
+  s.surface = models::make_paper_grid(markers::SheetSpec{}, 21, 25);
   for (int id = 0; id < 30; ++id)
     s.markers.push_back({id, true, Eigen::Isometry3d::Identity()});
   return dds::to_paper3d(s);

@@ -9,6 +9,7 @@
 #include "papertrack/dds/shutdown.hpp"
 #include "papertrack/dds/topic.hpp"
 #include "papertrack/dds/waitset.hpp"
+#include "papertrack/models/surface_grid.hpp"
 
 using namespace papertrack;
 
@@ -49,13 +50,7 @@ int main(int argc, char** argv) {
       dds::Topic<dds::Paper3DMsg> t(participant);
       dds::Writer<dds::Paper3DMsg> w(participant, t);
       models::PaperState s;
-      s.surface.cols = 21;
-      s.surface.rows = 25;
-      for (int i = 0; i < 21 * 25; ++i) {
-        s.surface.paper_mm.emplace_back(0, 0);
-        s.surface.nodes_m.emplace_back(i * 1e-3, 0, 0);
-        s.surface.normals.emplace_back(0, 0, 1);
-      }
+      s.surface = models::make_paper_grid(markers::SheetSpec{}, 21, 25);  // 4 x 4 quads per marker
       loop.every(period, [&] {
         s.updates = ++n;
         s.data_time_s = dds::to_seconds(dds::now_ns() - 1'000'000);  // "captured" 1 ms ago
