@@ -199,6 +199,10 @@ class Modeller {
     validator_ = dds::Paper2DValidator(layout_, std::set<std::string>(ids.begin(), ids.end()));
     ++rebuilds_;
     dirty_ = false;
+    // Frames stored in the old tracker (a calibration arrived mid-batch) went with it, and their
+    // camera indices may have changed: none of them will be modelled.
+    pending_.clear();
+    stores_ = 0;
   }
 
   markers::SheetLayout layout_;
