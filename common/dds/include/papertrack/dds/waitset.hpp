@@ -8,6 +8,7 @@
 #include <chrono>
 #include <functional>
 #include <memory>
+#include <utility>
 #include <vector>
 
 #include "papertrack/dds/domain.hpp"
@@ -26,8 +27,7 @@ class WaitsetLoop {
   /// The reader must outlive the loop's run().
   template <class T, class F>
   void on_data(Reader<T>& reader, F handler) {
-    Reader<T>* r = &reader;
-    attach(reader.handle(), [r, h = std::move(handler)]() mutable { return r->take_all(h); });
+    on_data(reader, std::move(handler), [] {});
   }
   /// As above, then batch_done() once after the samples one wake-up of the loop took together
   /// (when there was at least one): for a consumer that folds what arrived together into one
