@@ -38,6 +38,7 @@ target_link_libraries(model_accuracy PRIVATE papertrack_all papertrack::tracking
 # DDS round trips through papertrack::dds beside ddsperf (cyclonedds-tools), same config and size.
 add_executable(dds_latency dds_latency.cpp)
 target_compile_options(dds_latency PRIVATE ${PAPERTRACK_WARNINGS})
-target_link_libraries(dds_latency PRIVATE papertrack::dds papertrack::cli papertrack::stats
+target_link_libraries(dds_latency PRIVATE papertrack::dds papertrack::dds_detections
+                      papertrack::dds_paper3d papertrack::cli papertrack::stats
                       papertrack::process)
 target_compile_definitions(dds_latency PRIVATE PAPERTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -7,8 +7,6 @@
 //
 // Nothing leaves the machine: both use deploy/dds/loopback.xml. Domains D (ours) and D + 1.
 
-#include <dds/ddsi/ddsi_serdata.h>
-
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -16,7 +14,8 @@
 #include <thread>
 
 #include "papertrack/cli/args.hpp"
-#include "papertrack/dds/convert.hpp"
+#include "papertrack/dds/convert_detections.hpp"
+#include "papertrack/dds/convert_paper3d.hpp"
 #include "papertrack/dds/shutdown.hpp"
 #include "papertrack/dds/topic.hpp"
 #include "papertrack/dds/waitset.hpp"
@@ -110,12 +109,11 @@ Figures ping(const dds::Participant& p, const std::string& name, const T& sample
     dds::Reader<T> raw(p, ping_t);
     writer.write(sample);
     raw.wait_for_data(2s);
-    ddsi_serdata* sd[1];
-    dds_sample_info_t si[1];
-    if (dds_takecdr(raw.handle(), sd, 1, si, DDS_ANY_STATE) == 1) {
-      serialized_bytes = ddsi_serdata_size(sd[0]);
-      ddsi_serdata_unref(sd[0]);
-    }
+    raw.take_serialized(
+        [&](std::size_t bytes, const dds::SampleInfo&) {
+          serialized_bytes = static_cast<std::uint32_t>(bytes);
+        },
+        1);
     reader.take_one(2s);  // its pong
   }
   constexpr int kWarmUp = 200;

@@ -19,4 +19,7 @@ add_library(papertrack_all INTERFACE)
 target_link_libraries(papertrack_all INTERFACE papertrack::cli papertrack::stats papertrack::robot papertrack::process papertrack::markers papertrack::markers_files
   papertrack::geometry papertrack::vision papertrack::vision_io
   papertrack::camera papertrack::sim papertrack::estimation papertrack::estimation_vision
-  papertrack::models papertrack::tracking papertrack::evaluation papertrack::dds)
+  papertrack::models papertrack::tracking papertrack::evaluation papertrack::dds
+  papertrack::dds_values papertrack::dds_camera_info papertrack::dds_paper2d
+  papertrack::dds_detections papertrack::dds_observations papertrack::dds_paper3d
+  papertrack::dds_robot papertrack::dds_world_state)

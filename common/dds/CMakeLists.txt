@@ -1,6 +1,10 @@
-# The DDS layer (docs/dds.md): RAII over Cyclone DDS's C API, QoS profiles, the waitset loop,
-# configurations, discovery, and conversions between the generated IDL structs (papertrack::idl)
-# and the libraries' types. With services/, the only code that includes Cyclone or IDL headers.
+# The DDS layer (docs/dds.md). Its core, papertrack::dds: RAII over Cyclone DDS's C API, the
+# topics' names and QoS profiles, the waitset loop, configurations, discovery, signal shutdown and
+# JSON of messages; it depends on Cyclone, the IDL and StopSignal only, so that a program that only
+# needs DDS (the monitor) builds against nothing else. The conversions between the generated IDL
+# structs and the libraries' types are per-topic pieces in the folders below, one small library
+# each, linked by who converts that topic. With services/, the only code that includes Cyclone or
+# IDL headers.
 find_package(nlohmann_json REQUIRED)
 
 # deploy/dds/*.xml are the one source of the configurations: compiled in as text.
@@ -19,8 +23,16 @@ configure_file(${configs_inc}.tmp ${configs_inc} COPYONLY)
 
 papertrack_library(dds
   SOURCES src/qos.cpp src/domain.cpp src/topics.cpp src/waitset.cpp src/shutdown.cpp
-          src/convert.cpp src/validate.cpp src/message_json.cpp src/discovery.cpp
-  DEPS papertrack::idl papertrack::process papertrack::geometry papertrack::vision
-       papertrack::models papertrack::sim papertrack::markers nlohmann_json::nlohmann_json
-       CycloneDDS::ddsc)
+          src/message_json.cpp src/discovery.cpp
+  DEPS papertrack::idl papertrack::process nlohmann_json::nlohmann_json CycloneDDS::ddsc)
 target_include_directories(papertrack_dds PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+
+# Per-topic conversion pieces (convert_*.hpp): each beside the library whose types it converts.
+add_subdirectory(values)       # Pose, QuatPose, Vec3, Face          -> Eigen, markers
+add_subdirectory(camera_info)  # CameraInfo <-> PinholeCamera        -> geometry
+add_subdirectory(paper2d)      # Paper2D header, Paper2DValidator    -> markers
+add_subdirectory(detections)   # Paper2D <-> vision::DetectedMarker  -> vision
+add_subdirectory(observations) # Paper2D -> estimation observations  -> estimation
+add_subdirectory(paper3d)      # Paper3D <-> models::PaperState      -> models
+add_subdirectory(robot)        # RobotCommand, RobotState, TaskState -> robot
+add_subdirectory(world_state)  # WorldState <-> sim::WorldState      -> sim, robot

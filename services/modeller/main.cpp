@@ -27,13 +27,14 @@
 #include <vector>
 
 #include "papertrack/cli/args.hpp"
-#include "papertrack/dds/convert.hpp"
+#include "papertrack/dds/convert_camera_info.hpp"
+#include "papertrack/dds/convert_observations.hpp"
+#include "papertrack/dds/convert_paper3d.hpp"
+#include "papertrack/dds/paper2d.hpp"
 #include "papertrack/dds/shutdown.hpp"
 #include "papertrack/dds/topic.hpp"
 #include "papertrack/dds/topics.hpp"
-#include "papertrack/dds/validate.hpp"
 #include "papertrack/dds/waitset.hpp"
-#include "papertrack/estimation/from_detections.hpp"
 #include "papertrack/models/make_model.hpp"
 #include "papertrack/tracking/tracker.hpp"
 #include "service_support.hpp"
@@ -122,9 +123,7 @@ class Modeller {
       drops_.add(dds::DropReason::kUnknownCamera);
       return false;
     }
-    const auto detected = dds::to_detected_markers(message);
-    const auto observations =
-        estimation::observations_from_detections(layout_, index->second, detected);
+    const auto observations = dds::to_observations(message, layout_, index->second);
     ++stores_;
     if (tracker_->store(index->second, dds::to_seconds(message.capture_time_ns), observations)) {
       dds::FrameRef frame{std::string(dds::text(message.camera_id)), message.frame_number,

@@ -1,3 +1,4 @@
 papertrack_executable(papertrack-monitor
   SOURCES main.cpp
-  DEPS papertrack::cli papertrack::stats papertrack::dds nlohmann_json::nlohmann_json)
+  DEPS papertrack::cli papertrack::stats papertrack::dds papertrack::dds_paper2d
+       nlohmann_json::nlohmann_json)

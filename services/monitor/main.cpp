@@ -10,8 +10,6 @@
 // Exit: 0 when done (--duration, --count, SIGINT/SIGTERM), 2 for a bad command line, 1 for any
 // other error.
 
-#include <dds/ddsi/ddsi_serdata.h>
-
 #include <algorithm>
 #include <cmath>
 #include <iostream>
@@ -22,10 +20,10 @@
 #include "papertrack/cli/args.hpp"
 #include "papertrack/dds/discovery.hpp"
 #include "papertrack/dds/message_json.hpp"
+#include "papertrack/dds/paper2d.hpp"
 #include "papertrack/dds/shutdown.hpp"
 #include "papertrack/dds/topic.hpp"
 #include "papertrack/dds/topics.hpp"
-#include "papertrack/dds/validate.hpp"
 #include "papertrack/dds/waitset.hpp"
 #include "papertrack/markers/sheet_layout.hpp"
 #include "papertrack/stats/percentile.hpp"
@@ -178,22 +176,13 @@ class TopicWatch {
   }
 
   void take_raw(dds::WaitsetLoop& loop) {
-    constexpr std::uint32_t kBatch = 64;
-    ddsi_serdata* buffers[kBatch];
-    dds_sample_info_t infos[kBatch];
-    for (;;) {
-      const dds_return_t n = dds_takecdr(reader_.handle(), buffers, kBatch, infos, DDS_ANY_STATE);
-      if (n <= 0) return;
-      const std::int64_t now = dds::now_ns();
-      for (dds_return_t i = 0; i < n; ++i) {
-        if (infos[i].valid_data) {
-          ++samples_;
-          arrivals_.push_back(now);
-          bytes_ += ddsi_serdata_size(buffers[i]);
-          sizes_.push_back(ddsi_serdata_size(buffers[i]));
-        }
-        ddsi_serdata_unref(buffers[i]);
-      }
+    const auto count = [&](std::size_t serialized_bytes, const dds::SampleInfo& info) {
+      ++samples_;
+      arrivals_.push_back(info.arrival_ns);
+      bytes_ += serialized_bytes;
+      sizes_.push_back(static_cast<std::uint32_t>(serialized_bytes));
+    };
+    while (reader_.take_serialized(count) > 0) {
       if (options_.count && samples_ >= *options_.count) {
         loop.stop();
         return;

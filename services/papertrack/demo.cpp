@@ -15,7 +15,8 @@
 #include <string>
 #include <vector>
 
-#include "papertrack/dds/convert.hpp"
+#include "papertrack/dds/convert_paper3d.hpp"
+#include "papertrack/dds/convert_world_state.hpp"
 #include "papertrack/dds/shutdown.hpp"
 #include "papertrack/dds/topic.hpp"
 #include "papertrack/dds/topics.hpp"

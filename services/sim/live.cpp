@@ -9,7 +9,7 @@
 #include <string>
 #include <thread>
 
-#include "papertrack/dds/convert.hpp"
+#include "papertrack/dds/convert_world_state.hpp"
 #include "papertrack/dds/topic.hpp"
 #include "papertrack/dds/topics.hpp"
 #include "papertrack/process/stop_signal.hpp"

@@ -5,7 +5,8 @@
 #include <iostream>
 
 #include "papertrack/cli/args.hpp"
-#include "papertrack/dds/convert.hpp"
+#include "papertrack/dds/convert_detections.hpp"
+#include "papertrack/dds/convert_paper3d.hpp"
 #include "papertrack/dds/shutdown.hpp"
 #include "papertrack/dds/topic.hpp"
 #include "papertrack/dds/waitset.hpp"

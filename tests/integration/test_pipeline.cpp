@@ -16,7 +16,8 @@
 #include <set>
 #include <thread>
 
-#include "papertrack/dds/convert.hpp"
+#include "papertrack/dds/convert_paper3d.hpp"
+#include "papertrack/dds/convert_world_state.hpp"
 #include "papertrack/dds/topic.hpp"
 #include "papertrack/dds/topics.hpp"
 #include "papertrack/evaluation/model_error.hpp"

@@ -14,7 +14,7 @@
 #include <sstream>
 #include <thread>
 
-#include "papertrack/dds/convert.hpp"
+#include "papertrack/dds/convert_detections.hpp"
 #include "papertrack/dds/topic.hpp"
 #include "papertrack/dds/topics.hpp"
 #include "papertrack/markers/sheet_layout.hpp"

@@ -6,9 +6,13 @@
 #include <cmath>
 #include <limits>
 
-#include "papertrack/dds/convert.hpp"
+#include "papertrack/dds/convert_camera_info.hpp"
+#include "papertrack/dds/convert_detections.hpp"
+#include "papertrack/dds/convert_paper3d.hpp"
+#include "papertrack/dds/convert_robot.hpp"
+#include "papertrack/dds/convert_world_state.hpp"
 #include "papertrack/dds/message_json.hpp"
-#include "papertrack/dds/validate.hpp"
+#include "papertrack/dds/paper2d.hpp"
 
 namespace papertrack::dds {
 namespace {
@@ -260,16 +264,20 @@ TEST(DdsConvert, WorldStateRoundTrip) {
   w.hands.push_back(
       {{{{0, 0, 0.1}, {0, 0.1, 0.1}, 0.01}, {{0, 0.1, 0.1}, {0, 0.2, 0.1}, 0.008}}, 150});
   w.hands.push_back({{{{0.2, 0, 0.1}, {0.2, 0.1, 0.1}, 0.02}}, 120});
-  papertrack_msg_HandState hand{};
-  hand.hand = 1;
-  hand.gripper_width_m = 0.03;
+  robot::HandState hand;
+  hand.hand = robot::HandSide::kRight;
+  hand.finger_opening_m = 0.03;
+  hand.fingertips.resize(3);
   const auto msg = to_world_state(w, 5, std::span(&hand, 1));
   const auto paper = elements(msg->sheet_paper_mm);
   ASSERT_EQ(paper.size(), 18u);
   EXPECT_FLOAT_EQ(paper[16], 210.0f);
   EXPECT_FLOAT_EQ(paper[17], 297.0f);
   EXPECT_EQ(elements(msg->sheet_world_m).size(), 27u);
-  EXPECT_EQ(elements(msg->robot_hands)[0].gripper_width_m, 0.03);
+  ASSERT_EQ(elements(msg->robot_hands).size(), 1u);
+  EXPECT_EQ(elements(msg->robot_hands)[0].hand, 1);
+  EXPECT_EQ(elements(msg->robot_hands)[0].finger_opening_m, 0.03);
+  EXPECT_EQ(elements(elements(msg->robot_hands)[0].fingertips).size(), 3u);
   const auto back = to_sim_world(*msg);
   EXPECT_EQ(back.time_s, 12.25);
   EXPECT_EQ(back.table_grey, 80);
@@ -289,8 +297,15 @@ TEST(DdsConvert, JsonOfMessages) {
   EXPECT_EQ(j["markers"][0]["dots"].size(), static_cast<std::size_t>(good.dot_count));
   EXPECT_EQ(key_of(*msg), "cam0");
   Owned<TaskStateMsg> t;
-  assign(t->path, "a/b");
-  EXPECT_EQ(to_json(*t)["path"], "a/b");
+  auto path = resize(t->active_path, 2, kMaxTaskDepth);
+  assign(path[0], "a");
+  assign(path[1], "b");
+  assign(t->leaf_state, "b");
+  t->outcome = papertrack_msg_TASK_FAILED;
+  const auto task = to_json(*t);
+  EXPECT_EQ(task["active_path"], nlohmann::json::array({"a", "b"}));
+  EXPECT_EQ(task["leaf_state"], "b");
+  EXPECT_EQ(task["outcome"], "failed");
 }
 
 }  // namespace

@@ -9,12 +9,15 @@
 #include <atomic>
 #include <csignal>
 #include <fstream>
-#include <map>
 #include <optional>
 #include <sstream>
 #include <thread>
 
-#include "papertrack/dds/convert.hpp"
+#include "papertrack/dds/convert_camera_info.hpp"
+#include "papertrack/dds/convert_detections.hpp"
+#include "papertrack/dds/convert_paper3d.hpp"
+#include "papertrack/dds/convert_robot.hpp"
+#include "papertrack/dds/convert_world_state.hpp"
 #include "papertrack/dds/discovery.hpp"
 #include "papertrack/dds/shutdown.hpp"
 #include "papertrack/dds/topic.hpp"
@@ -133,36 +136,73 @@ TEST(DdsLayer, RoundTripOfEveryType) {
     EXPECT_EQ(back.hands[0].parts[0].b_m.y(), 0.1);
   }
   {
-    Owned<RobotCommandMsg> c;
-    assign(c->robot_id, "arm");
-    c->sequence_number = 3;
-    auto hands = resize(c->hands, 2, kMaxHands);
-    hands[1].hand = 1;
-    hands[1].gripper_width_m = 0.04;
-    const auto got = round_trip(a, b, *c);
+    robot::RobotCommand command;
+    command.sequence_number = 3;
+    command.hands.resize(2);
+    command.hands[0].hand = robot::HandSide::kLeft;
+    command.hands[1].finger_opening_m = 0.04;
+    const auto got = round_trip(a, b, *to_robot_command_msg("arm", command));
     EXPECT_EQ(text(got->robot_id), "arm");
-    ASSERT_EQ(elements(got->hands).size(), 2u);
-    EXPECT_EQ(elements(got->hands)[1].gripper_width_m, 0.04);
+    const auto back = to_robot_command(*got);
+    EXPECT_EQ(back.sequence_number, 3u);
+    ASSERT_EQ(back.hands.size(), 2u);
+    EXPECT_EQ(back.hands[1].finger_opening_m, 0.04);
   }
   {
-    Owned<RobotStateMsg> r;
-    assign(r->robot_id, "arm");
-    r->last_command_sequence = 3;
-    r->moving = true;
-    const auto got = round_trip(a, b, *r);
-    EXPECT_EQ(got->last_command_sequence, 3u);
-    EXPECT_TRUE(got->moving);
+    robot::RobotState state;
+    state.last_command_sequence = 3;
+    state.hands.resize(1);
+    state.hands[0].moving = true;
+    state.hands[0].fingertips.resize(2);
+    state.hands[0].fingertips[1].position_m = {0.1, 0.2, 0.3};
+    const auto got = to_robot_state(*round_trip(a, b, *to_robot_state_msg("arm", state)));
+    EXPECT_EQ(got.last_command_sequence, 3u);
+    ASSERT_EQ(got.hands.size(), 1u);
+    EXPECT_TRUE(got.hands[0].moving);
+    ASSERT_EQ(got.hands[0].fingertips.size(), 2u);
+    EXPECT_EQ(got.hands[0].fingertips[1].position_m, Eigen::Vector3d(0.1, 0.2, 0.3));
   }
   {
-    Owned<TaskStateMsg> t;
-    assign(t->task_id, "fold");
-    assign(t->state, "approach");
-    assign(t->path, "fold/grasp/approach");
-    t->transitions = 4;
-    const auto got = round_trip(a, b, *t);
-    EXPECT_EQ(text(got->path), "fold/grasp/approach");
-    EXPECT_EQ(got->transitions, 4u);
+    robot::TaskState task;
+    task.active_path = {"fold", "grasp", "approach"};
+    task.leaf_state = "approach";
+    task.transitions = 4;
+    const auto got = round_trip(a, b, *to_task_state_msg("fold", task));
+    EXPECT_EQ(text(got->task_id), "fold");
+    const auto back = to_task_state(*got);
+    EXPECT_EQ(back.active_path, task.active_path);
+    EXPECT_EQ(back.transitions, 4u);
   }
+}
+
+TEST(DdsLayer, SerializedTakeGivesWireSizesWithoutDeserializing) {
+  TopicLink<Paper2DMsg> link(117);
+  ASSERT_TRUE(link.matched());
+  const auto layout = markers::SheetLayout::make({});
+  std::vector<vision::DetectedMarker> two(2);
+  for (std::size_t i = 0; i < two.size(); ++i) {
+    two[i].id = layout.markers()[i].id;
+    two[i].dot_count = 3;
+  }
+  link.writer.write(*to_paper2d({"cam0", 1, now_ns(), 640, 480, 1.0}, {}));
+  link.writer.write(*to_paper2d({"cam1", 1, now_ns(), 640, 480, 1.0}, two));
+  std::vector<std::size_t> sizes;  // one per camera (the stream keeps each camera's newest)
+  const auto deadline = std::chrono::steady_clock::now() + 5s;
+  while (sizes.size() < 2 && std::chrono::steady_clock::now() < deadline) {
+    link.reader.wait_for_data(100ms);
+    link.reader.take_serialized([&](std::size_t bytes, const SampleInfo& info) {
+      EXPECT_GT(info.arrival_ns, 0);
+      sizes.push_back(bytes);
+    });
+  }
+  ASSERT_EQ(sizes.size(), 2u);
+  const auto [small, large] = std::minmax(sizes[0], sizes[1]);
+  // Each Marker2D carries at least its centre, bars and 20 dot centres as doubles (400 bytes).
+  EXPECT_GE(large - small, 2u * 400u);
+  EXPECT_GT(small, 4u);  // the CDR header and more
+  // Taken: nothing left for either kind of take.
+  EXPECT_EQ(link.reader.take_serialized([](std::size_t, const SampleInfo&) {}), 0u);
+  EXPECT_TRUE(link.reader.take_copies().empty());
 }
 
 TEST(DdsLayer, LateJoinerGetsTheLatestMemoryStateAtOnce) {

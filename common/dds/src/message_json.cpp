@@ -42,11 +42,19 @@ const char* model(papertrack_msg_ModelKind k) {
       return "softmax";
   }
 }
-json hand(const papertrack_msg_HandState& h) {
-  return {{"hand", h.hand},
-          {"world_T_hand", j(h.world_T_hand)},
-          {"gripper_width_m", h.gripper_width_m},
-          {"grasping", h.grasping}};
+json j(const papertrack_msg_QuatPose& p) {
+  return {{"quaternion_wxyz", std::vector<double>(p.quaternion_wxyz, p.quaternion_wxyz + 4)},
+          {"translation_m", std::vector<double>(p.translation_m, p.translation_m + 3)}};
+}
+const char* outcome(papertrack_msg_TaskOutcome o) {
+  switch (o) {
+    case papertrack_msg_TASK_SUCCEEDED:
+      return "succeeded";
+    case papertrack_msg_TASK_FAILED:
+      return "failed";
+    default:
+      return "running";
+  }
 }
 template <class Seq, class F>
 json array_of(const Seq& seq, F f) {
@@ -57,6 +65,21 @@ json array_of(const Seq& seq, F f) {
 }
 std::string str(std::string_view s) {
   return std::string(s);
+}
+json hand(const papertrack_msg_HandState& h) {
+  return {{"hand", h.hand},
+          {"world_T_wrist", j(h.world_T_wrist)},
+          {"finger_opening_m", h.finger_opening_m},
+          {"fingertips", array_of(h.fingertips,
+                                  [](const papertrack_msg_FingertipState& f) {
+                                    return json{{"position_m", j(f.position_m)},
+                                                {"in_contact", f.in_contact},
+                                                {"normal_force_n", f.normal_force_n}};
+                                  })},
+          {"reached", h.reached},
+          {"moving", h.moving},
+          {"holding", h.holding},
+          {"faults", h.faults}};
 }
 
 }  // namespace
@@ -157,8 +180,9 @@ nlohmann::json to_json(const RobotCommandMsg& m) {
           {"time_ns", m.time_ns},
           {"hands", array_of(m.hands, [](const papertrack_msg_HandCommand& h) {
              return json{{"hand", h.hand},
-                         {"world_T_hand_target", j(h.world_T_hand_target)},
-                         {"gripper_width_m", h.gripper_width_m},
+                         {"world_T_wrist_target", j(h.world_T_wrist_target)},
+                         {"finger_opening_m", h.finger_opening_m},
+                         {"stiffness", h.stiffness},
                          {"max_speed_m_s", h.max_speed_m_s}};
            })}};
 }
@@ -167,14 +191,24 @@ nlohmann::json to_json(const RobotStateMsg& m) {
   return {{"robot_id", str(text(m.robot_id))},
           {"time_ns", m.time_ns},
           {"last_command_sequence", m.last_command_sequence},
-          {"moving", m.moving},
           {"hands", array_of(m.hands, hand)}};
 }
 
 nlohmann::json to_json(const TaskStateMsg& m) {
-  return {{"task_id", str(text(m.task_id))}, {"time_ns", m.time_ns},
-          {"state", str(text(m.state))},     {"path", str(text(m.path))},
-          {"transitions", m.transitions},    {"detail", str(text(m.detail))}};
+  json path = json::array();
+  for (const auto& name : elements(m.active_path))
+    path.push_back(str(text(name)));
+  return {{"task_id", str(text(m.task_id))},
+          {"time_ns", m.time_ns},
+          {"active_path", path},
+          {"leaf_state", str(text(m.leaf_state))},
+          {"time_in_state_s", m.time_in_state_s},
+          {"last_event", str(text(m.last_event))},
+          {"reason", str(text(m.reason))},
+          {"transitions", m.transitions},
+          {"retries", m.retries},
+          {"outcome", outcome(m.outcome)},
+          {"failure_cause", str(text(m.failure_cause))}};
 }
 
 std::string key_of(const CameraInfoMsg& m) {

@@ -101,5 +101,15 @@ Qos command() {
   return q;
 }
 
+Qos robot_command() {
+  return command();
+}
+Qos robot_state() {
+  return memory_state();
+}
+Qos task_state() {
+  return memory_state();
+}
+
 }  // namespace qos
 }  // namespace papertrack::dds

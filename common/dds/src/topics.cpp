@@ -9,9 +9,9 @@ std::vector<TopicDescription> standard_topics() {
       {"Paper2D", type(papertrack_msg_Paper2D_desc), "stream"},
       {"Paper3D", type(papertrack_msg_Paper3D_desc), "memory_state"},
       {"WorldState", type(papertrack_msg_WorldState_desc), "stream"},
-      {"RobotCommand", type(papertrack_msg_RobotCommand_desc), "command"},
-      {"RobotState", type(papertrack_msg_RobotState_desc), "stream"},
-      {"TaskState", type(papertrack_msg_TaskState_desc), "memory_state"},
+      {"RobotCommand", type(papertrack_msg_RobotCommand_desc), "robot_command"},
+      {"RobotState", type(papertrack_msg_RobotState_desc), "robot_state"},
+      {"TaskState", type(papertrack_msg_TaskState_desc), "task_state"},
   };
 }
 

@@ -53,7 +53,7 @@ namespace qos {
 /// that joins later, at once.
 Qos memory_state();
 
-/// Streams of fresh data (Paper2D, WorldState, RobotState): reliable, volatile, keep-last 1 per
+/// Streams of fresh data (Paper2D, WorldState): reliable, volatile, keep-last 1 per
 /// instance. Reliable so that a lost fragment of a multi-fragment sample is repaired instead of
 /// losing the whole sample; keep-last 1 so that the writer never blocks on a slow reader (the
 /// newest sample replaces an unacknowledged one) and a reader only ever sees the freshest frame
@@ -63,6 +63,18 @@ Qos stream();
 /// Commands (RobotCommand): reliable, volatile, keep-last 8, so that a burst of commands is not
 /// collapsed before the driver takes it.
 Qos command();
+
+// The robot topics' profiles by name, so that their writers and readers (task controller, robot
+// driver, simulated robot, monitor) say which topic they mean, not which mechanism.
+
+/// RobotCommand: command() (reliable, volatile, keep-last 8). A command replaces the previous
+/// one; a driver that joins late must not act on an old one, hence volatile.
+Qos robot_command();
+/// RobotState: memory_state() (reliable, transient-local, keep-last 1): a controller that
+/// (re)starts knows where the hands are at once.
+Qos robot_state();
+/// TaskState: memory_state(): the monitor and the demo see the controller's state when they join.
+Qos task_state();
 
 }  // namespace qos
 }  // namespace papertrack::dds

@@ -101,4 +101,12 @@ std::string_view text(const char (&field)[N]) {
   return std::string_view(field, ::strnlen(field, N));
 }
 
+/// Seconds (library time) and ns (wire time: Cyclone's clock, now_ns() in domain.hpp).
+inline std::int64_t to_ns(double seconds) {
+  return static_cast<std::int64_t>(seconds * 1e9);
+}
+inline double to_seconds(std::int64_t ns) {
+  return static_cast<double>(ns) * 1e-9;
+}
+
 }  // namespace papertrack::dds

@@ -7,6 +7,7 @@
 //   reader.take([](const papertrack_msg_Paper2D& s, const SampleInfo& info) { ... });
 
 #include <dds/dds.h>
+#include <dds/ddsi/ddsi_serdata.h>
 
 #include <chrono>
 #include <cstdint>
@@ -167,6 +168,32 @@ class Reader {
       result.push_back(std::move(out[i]));
     }
     return result;
+  }
+
+  /// Takes up to `max_samples` (at most 64) without deserializing them and calls
+  /// handler(std::size_t serialized_bytes, const SampleInfo&) for each one with data: the size
+  /// on the wire (CDR, with its 4-byte header), for who measures bandwidth or sizes rather than
+  /// contents. Returns how many samples were taken, with data or not (0: the reader is empty).
+  template <class F>
+  std::uint32_t take_serialized(F&& handler, std::uint32_t max_samples = 64) {
+    constexpr std::uint32_t kMax = 64;
+    const std::uint32_t n = max_samples < kMax ? max_samples : kMax;
+    struct Refs {
+      ddsi_serdata* data[kMax];
+      dds_return_t count = 0;
+      ~Refs() {
+        for (dds_return_t i = 0; i < count; ++i)
+          ddsi_serdata_unref(data[i]);
+      }
+    } refs;
+    dds_sample_info_t infos[kMax];
+    refs.count = check(dds_takecdr(handle(), refs.data, n, infos, DDS_ANY_STATE), "take");
+    const std::int64_t arrival = now_ns();
+    for (dds_return_t i = 0; i < refs.count; ++i)
+      if (infos[i].valid_data)
+        handler(static_cast<std::size_t>(ddsi_serdata_size(refs.data[i])),
+                info_of(infos[i], arrival));
+    return static_cast<std::uint32_t>(refs.count);
   }
 
   /// Waits up to `timeout` for a sample and takes the first one; nothing on timeout.

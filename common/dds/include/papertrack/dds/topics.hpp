@@ -1,5 +1,7 @@
 #pragma once
-// The papertrack topics (docs/topics.md): each generated type with its topic name and QoS.
+// The papertrack topics (docs/topics.md): each generated type with its topic name and QoS. The
+// core of the DDS layer knows the types, never the libraries' equivalents: those conversions are
+// per-topic pieces (convert_*.hpp in common/dds/<topic>/, one library each).
 
 #include <string_view>
 #include <vector>
@@ -45,16 +47,16 @@ PAPERTRACK_DDS_TOPIC(papertrack_msg_CameraInfo, "CameraInfo", qos::memory_state)
 PAPERTRACK_DDS_TOPIC(papertrack_msg_Paper2D, "Paper2D", qos::stream)
 PAPERTRACK_DDS_TOPIC(papertrack_msg_Paper3D, "Paper3D", qos::memory_state)
 PAPERTRACK_DDS_TOPIC(papertrack_msg_WorldState, "WorldState", qos::stream)
-PAPERTRACK_DDS_TOPIC(papertrack_msg_RobotCommand, "RobotCommand", qos::command)
-PAPERTRACK_DDS_TOPIC(papertrack_msg_RobotState, "RobotState", qos::stream)
-PAPERTRACK_DDS_TOPIC(papertrack_msg_TaskState, "TaskState", qos::memory_state)
+PAPERTRACK_DDS_TOPIC(papertrack_msg_RobotCommand, "RobotCommand", qos::robot_command)
+PAPERTRACK_DDS_TOPIC(papertrack_msg_RobotState, "RobotState", qos::robot_state)
+PAPERTRACK_DDS_TOPIC(papertrack_msg_TaskState, "TaskState", qos::task_state)
 #undef PAPERTRACK_DDS_TOPIC
 
 /// The standard topics: name, type name (as on the wire) and profile name.
 struct TopicDescription {
   std::string_view name;
   std::string_view type_name;
-  std::string_view profile;  // "memory_state", "stream", "command"
+  std::string_view profile;  // "memory_state", "stream", "command", "robot_state", ...
 };
 std::vector<TopicDescription> standard_topics();
 

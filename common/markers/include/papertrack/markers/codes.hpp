@@ -17,6 +17,8 @@ namespace papertrack::markers {
 inline constexpr int kBarCount = 4;
 inline constexpr int kMaxDotsPerBar = 5;
 inline constexpr int kValidCodeCount = 60;
+/// Ids of all codes, valid or not: 6^4 (four base-6 digits), so ids are 0..kIdCount - 1.
+inline constexpr int kIdCount = 1296;
 
 /// Dot counts of the four bars, sorted ascending (n0 <= n1 <= n2 <= n3). Bar i of a printed marker
 /// (top to bottom) carries counts[i] dots.
@@ -30,7 +32,7 @@ struct MarkerCode {
 /// id = n0 + 6 n1 + 36 n2 + 216 n3 (base 6, n0 the lowest digit).
 int marker_id(const MarkerCode& code);
 
-/// The code of any (possibly invalid) id in 0..1295, as base-6 digits.
+/// The code of any (possibly invalid) id in 0..kIdCount - 1, as base-6 digits.
 MarkerCode code_of_id(int id);
 
 /// True for the 60 codes of the family: sorted, counts in 0..5, not all equal, odd dot total.

@@ -1,12 +1,22 @@
-#include "papertrack/dds/validate.hpp"
+#include "papertrack/dds/paper2d.hpp"
 
 #include <algorithm>
 #include <bitset>
 #include <cmath>
 
 #include "papertrack/dds/sample.hpp"
+#include "papertrack/markers/codes.hpp"
 
 namespace papertrack::dds {
+
+Paper2DHeader header_of(const Paper2DMsg& m) {
+  return {std::string(text(m.camera_id)),
+          m.frame_number,
+          m.capture_time_ns,
+          static_cast<int>(m.width_px),
+          static_cast<int>(m.height_px),
+          static_cast<double>(m.detect_duration_ms)};
+}
 
 std::string_view to_string(DropReason reason) {
   switch (reason) {
@@ -63,7 +73,7 @@ std::optional<DropReason> Paper2DValidator::check(const Paper2DMsg& m) const {
   auto inside = [&](const double* xy) {
     return xy[0] >= lo && xy[1] >= lo && xy[0] <= x_max && xy[1] <= y_max;
   };
-  std::bitset<1296> seen;
+  std::bitset<markers::kIdCount> seen;
   // Non-finite values are checked first over the whole sample: they are the most dangerous.
   for (const auto& mk : elements(m.markers)) {
     if (!std::isfinite(mk.quality) || !finite(mk.center_px)) return DropReason::kNonFinite;

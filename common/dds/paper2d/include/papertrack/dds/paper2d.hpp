@@ -1,6 +1,9 @@
 #pragma once
-// Checks on what arrives: a Paper2D from a faulty or foreign writer is dropped and counted,
-// never trusted (it would reach the estimation as NaN or as dots of a marker the sheet lacks).
+// Library papertrack::dds_paper2d: a received Paper2D's header, and the checks every sample passes
+// before use. A Paper2D from a faulty or foreign writer is dropped and counted, never trusted (it
+// would reach the estimation as NaN or as dots of a marker the sheet lacks). Converting the
+// markers: convert_detections.hpp (from the detector) and convert_observations.hpp (to the
+// estimation).
 
 #include <array>
 #include <cstdint>
@@ -13,6 +16,16 @@
 #include "papertrack/markers/sheet_layout.hpp"
 
 namespace papertrack::dds {
+
+struct Paper2DHeader {
+  std::string camera_id;
+  std::uint64_t frame_number = 0;
+  std::int64_t capture_time_ns = 0;
+  int width_px = 0;
+  int height_px = 0;
+  double detect_duration_ms = 0.0;
+};
+Paper2DHeader header_of(const Paper2DMsg& message);
 
 enum class DropReason {
   kUnknownCamera,    // a camera id the receiver has no calibration for
@@ -52,6 +65,8 @@ class Paper2DValidator {
 
   /// Centres may lie this far outside the image (pixels) before the sample is dropped.
   static constexpr double kImageMarginPx = 2.0;
+
+  const markers::SheetLayout& layout() const { return layout_; }
 
  private:
   markers::SheetLayout layout_;

@@ -1,0 +1,32 @@
+#pragma once
+// Library papertrack::dds_paper3d: the Paper3D topic and models::PaperState.
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "papertrack/dds/sample.hpp"
+#include "papertrack/dds/topics.hpp"
+#include "papertrack/models/paper_model.hpp"
+
+namespace papertrack::dds {
+
+papertrack_msg_ModelKind to_msg(models::ModelKind kind);
+models::ModelKind from_msg(papertrack_msg_ModelKind kind);
+
+/// A camera frame (its Paper2D) that a model update took in.
+struct FrameRef {
+  std::string camera_id;
+  std::uint64_t frame_number = 0;
+  std::int64_t capture_time_ns = 0;
+};
+/// The state, and the frames the update took in. Throws std::length_error when the grid, the
+/// marker list or the frames (kMaxCameras) exceed the bounds, or a camera id is too long.
+Owned<Paper3DMsg> to_paper3d(const models::PaperState& state,
+                             std::span<const FrameRef> frames = {});
+/// Nodes come back in single precision (the wire's); paper_mm is rebuilt as the regular grid.
+models::PaperState to_paper_state(const Paper3DMsg& message);
+std::vector<FrameRef> frames_of(const Paper3DMsg& message);
+
+}  // namespace papertrack::dds

@@ -1,0 +1,125 @@
+#include "papertrack/dds/convert_paper3d.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+
+#include "papertrack/dds/convert_values.hpp"
+
+namespace papertrack::dds {
+
+papertrack_msg_ModelKind to_msg(models::ModelKind kind) {
+  switch (kind) {
+    case models::ModelKind::kPhysics:
+      return papertrack_msg_MODEL_PHYSICS;
+    case models::ModelKind::kIsometric:
+      return papertrack_msg_MODEL_ISOMETRIC;
+    case models::ModelKind::kSoftMax:
+      break;
+  }
+  return papertrack_msg_MODEL_SOFTMAX;
+}
+models::ModelKind from_msg(papertrack_msg_ModelKind kind) {
+  switch (kind) {
+    case papertrack_msg_MODEL_PHYSICS:
+      return models::ModelKind::kPhysics;
+    case papertrack_msg_MODEL_ISOMETRIC:
+      return models::ModelKind::kIsometric;
+    default:
+      return models::ModelKind::kSoftMax;
+  }
+}
+
+namespace {
+void put3f(std::span<float> out, std::size_t i, const Eigen::Vector3d& v) {
+  for (int k = 0; k < 3; ++k)
+    out[3 * i + k] = static_cast<float>(v[k]);
+}
+Eigen::Vector3d get3f(std::span<const float> in, std::size_t i) {
+  return {in[3 * i], in[3 * i + 1], in[3 * i + 2]};
+}
+}  // namespace
+
+Owned<Paper3DMsg> to_paper3d(const models::PaperState& s, std::span<const FrameRef> frames) {
+  Owned<Paper3DMsg> m;
+  m->model = to_msg(s.kind);
+  m->update_number = s.updates;
+  m->data_time_ns = to_ns(s.data_time_s);
+  auto refs = resize(m->frames, frames.size(), kMaxCameras);
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    assign(refs[i].camera_id, frames[i].camera_id);
+    refs[i].frame_number = frames[i].frame_number;
+    refs[i].capture_time_ns = frames[i].capture_time_ns;
+  }
+  m->initialised = s.initialised;
+  m->stale = s.stale;
+  m->face_up = to_msg(s.face_up);
+  m->world_T_sheet = to_msg(s.world_T_sheet);
+  const auto& g = s.surface;
+  const std::size_t n = static_cast<std::size_t>(std::max(0, g.cols)) * std::max(0, g.rows);
+  if (g.nodes_m.size() != n || g.normals.size() != g.nodes_m.size())
+    throw std::invalid_argument("to_paper3d: the grid's node or normal count is not cols x rows");
+  if (g.cols > 0xffff || g.rows > 0xffff) throw std::length_error("to_paper3d: grid too large");
+  m->grid_cols = static_cast<std::uint16_t>(g.cols);
+  m->grid_rows = static_cast<std::uint16_t>(g.rows);
+  if (!g.paper_mm.empty()) {
+    m->paper_width_mm = g.paper_mm.back().x();
+    m->paper_height_mm = g.paper_mm.back().y();
+  }
+  if (n > kMaxNodes) throw std::length_error("to_paper3d: more than kMaxNodes nodes");
+  auto nodes = resize(m->nodes_m, 3 * n, kMaxNodeCoords);
+  auto normals = resize(m->normals, 3 * n, kMaxNodeCoords);
+  for (std::size_t i = 0; i < n; ++i) {
+    put3f(nodes, i, g.nodes_m[i]);
+    put3f(normals, i, g.normals[i]);
+  }
+  auto ms = resize(m->markers, s.markers.size(), kMaxMarkers);
+  for (std::size_t i = 0; i < ms.size(); ++i) {
+    ms[i].id = static_cast<std::uint16_t>(s.markers[i].id);
+    ms[i].seen = s.markers[i].seen;
+    ms[i].world_T_marker = to_msg(s.markers[i].world_T_marker);
+  }
+  m->residual_rms_m = s.residual_rms_m;
+  m->update_duration_s = s.update_duration_s;
+  return m;
+}
+
+std::vector<FrameRef> frames_of(const Paper3DMsg& m) {
+  std::vector<FrameRef> frames;
+  for (const auto& f : elements(m.frames))
+    frames.push_back({std::string(text(f.camera_id)), f.frame_number, f.capture_time_ns});
+  return frames;
+}
+
+models::PaperState to_paper_state(const Paper3DMsg& m) {
+  models::PaperState s;
+  s.kind = from_msg(m.model);
+  s.updates = m.update_number;
+  s.data_time_s = to_seconds(m.data_time_ns);
+  s.initialised = m.initialised;
+  s.stale = m.stale;
+  s.face_up = from_msg(m.face_up);
+  s.world_T_sheet = from_msg(m.world_T_sheet);
+  auto& g = s.surface;
+  g.cols = m.grid_cols;
+  g.rows = m.grid_rows;
+  const auto nodes = elements(m.nodes_m);
+  const auto normals = elements(m.normals);
+  const std::size_t n =
+      std::min({static_cast<std::size_t>(g.cols) * g.rows, nodes.size() / 3, normals.size() / 3});
+  if (n != static_cast<std::size_t>(g.cols) * g.rows) g.cols = g.rows = 0;  // malformed: no grid
+  for (int r = 0; r < g.rows; ++r)
+    for (int c = 0; c < g.cols; ++c)
+      g.paper_mm.emplace_back(g.cols > 1 ? c * m.paper_width_mm / (g.cols - 1) : 0.0,
+                              g.rows > 1 ? r * m.paper_height_mm / (g.rows - 1) : 0.0);
+  for (std::size_t i = 0; i < g.paper_mm.size(); ++i) {
+    g.nodes_m.push_back(get3f(nodes, i));
+    g.normals.push_back(get3f(normals, i));
+  }
+  for (const auto& mk : elements(m.markers))
+    s.markers.push_back({mk.id, mk.seen, from_msg(mk.world_T_marker)});
+  s.residual_rms_m = m.residual_rms_m;
+  s.update_duration_s = m.update_duration_s;
+  return s;
+}
+
+}  // namespace papertrack::dds
