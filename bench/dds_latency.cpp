@@ -49,7 +49,8 @@ dds::Owned<dds::Paper2DMsg> sheet_frame() {
   return dds::to_paper2d({"cam0", 1, dds::now_ns(), 1280, 960, 1.0}, ms);
 }
 
-// The model of a 21 x 25 node grid (issue 4's 4 x 4 quads per marker) with 30 marker poses.
+// The model of a 21 x 25 node grid (4 x 4 quads per marker, the models' default) with 30 marker
+// poses.
 dds::Owned<dds::Paper3DMsg> sheet_model() {
   models::PaperState s;
   s.surface = models::make_paper_grid(markers::SheetSpec{}, 21, 25);

@@ -1,7 +1,7 @@
-// The paper models against the simulator's ground truth (issue 4, "Accuracy, measured"): every
-// model over every world scenario with 0, 25, 50 and 75 % of the markers hidden by hands resting
-// on the sheet (sim::plan_hands_to_hide: occluders, not deleted data), through the whole pipeline:
-// five rendered default-rig cameras, the detector, the tracker.
+// The paper models against the simulator's ground truth (docs/accuracy.md, "Accuracy, measured"):
+// every model over every world scenario with 0, 25, 50 and 75 % of the markers hidden by hands
+// resting on the sheet (sim::plan_hands_to_hide: occluders, not deleted data), through the whole
+// pipeline: five rendered default-rig cameras, the detector, the tracker.
 //
 //   build/bench/model_accuracy [--scenarios a,b] [--hidden 0,25,50,75] [--models m,n]
 //                              [--rounds N] [--seed S] [--async] [--markdown FILE] [--plot FILE]

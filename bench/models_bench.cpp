@@ -1,4 +1,4 @@
-// The paper models' update for 30 markers seen by the default rig's 5 cameras (issue 4 targets:
+// The paper models' update for 30 markers seen by the default rig's 5 cameras (targets:
 // soft-max <= 0.2 ms, physics with 10 substeps <= 2.5 ms), and the whole tracker step (estimation
 // + model) per camera delivery. docs/models.md has the figures.
 #include <benchmark/benchmark.h>

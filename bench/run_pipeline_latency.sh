@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# End-to-end latency of the running system (issue 5): the demo's services on loopback DDS, five
+# End-to-end latency of the running system: the demo's services on loopback DDS, five
 # synthetic cameras at 15 and 30 Hz, each paper model; capture time -> Paper3D arrival at a
 # subscriber (the demo's own reader), per frame, split at the frame's Paper2D arriving, and CPU
 # per service. Twice: cameras that render every frame on this machine, and cameras that replay

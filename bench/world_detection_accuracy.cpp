@@ -1,5 +1,6 @@
-// The detector on the synthetic world (issue 3's figures): every scenario, every camera of the
-// default rig, rendered by sim::MeshRenderer, scored against sim::compute_ground_truth.
+// The detector on the synthetic world (the figures of docs/accuracy.md): every scenario, every
+// camera of the default rig, rendered by sim::MeshRenderer, scored against
+// sim::compute_ground_truth.
 //
 //   build/bench/world_detection_accuracy [--seeds N] [--misses]   (markdown table on stdout)
 //

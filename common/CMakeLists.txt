@@ -1,6 +1,7 @@
 # Libraries in dependency order; each has one job (docs/architecture.md).
 add_subdirectory(cli)
 add_subdirectory(stats)
+add_subdirectory(text)
 add_subdirectory(robot)
 add_subdirectory(process)
 add_subdirectory(markers)
@@ -16,7 +17,7 @@ add_subdirectory(evaluation)
 
 # Everything, for tests and tools that use the whole stack.
 add_library(papertrack_all INTERFACE)
-target_link_libraries(papertrack_all INTERFACE papertrack::cli papertrack::stats papertrack::robot papertrack::process papertrack::markers papertrack::markers_files
+target_link_libraries(papertrack_all INTERFACE papertrack::cli papertrack::stats papertrack::text papertrack::robot papertrack::process papertrack::markers papertrack::markers_files
   papertrack::geometry papertrack::vision papertrack::vision_io
   papertrack::camera papertrack::sim papertrack::estimation papertrack::estimation_vision
   papertrack::models papertrack::tracking papertrack::evaluation papertrack::dds

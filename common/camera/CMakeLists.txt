@@ -14,4 +14,4 @@ find_package(OpenCV 4 REQUIRED COMPONENTS videoio)
 papertrack_library(camera_devices
   SOURCES src/image_folder_source.cpp src/video_capture_source.cpp src/make_frame_source.cpp
   DEPS papertrack::camera
-  PRIVATE_DEPS papertrack::vision_io papertrack::geometry opencv_videoio)
+  PRIVATE_DEPS papertrack::vision_io papertrack::text opencv_videoio)

@@ -7,4 +7,4 @@ papertrack_library(geometry
   SOURCES src/camera.cpp src/calibration_io.cpp src/camera_rig.cpp src/rig_coverage.cpp
           src/default_rig.cpp src/yaml_storage.cpp src/grid_interpolation.cpp
   DEPS Eigen3::Eigen opencv_core opencv_calib3d
-  PRIVATE_DEPS papertrack::stats)
+  PRIVATE_DEPS papertrack::stats papertrack::text)

@@ -36,7 +36,7 @@
 #include "papertrack/dds/topics.hpp"
 #include "papertrack/dds/waitset.hpp"
 #include "papertrack/models/make_model.hpp"
-#include "papertrack/tracking/tracker.hpp"
+#include "papertrack/tracking/modeller.hpp"
 #include "service_support.hpp"
 
 namespace {
@@ -60,168 +60,62 @@ constexpr const char* kUsage =
     "  --duration S       stop after S seconds (default: run until stopped)\n"
     "  --status-period S  a status line on stdout every S seconds (default 5; 0: none)\n";
 
-bool same_calibration(const dds::CameraInfoMsg& a, const dds::CameraInfoMsg& b) {
-  if (a.width_px != b.width_px || a.height_px != b.height_px || a.frame_rate_hz != b.frame_rate_hz)
-    return false;
-  for (int i = 0; i < 9; ++i)
-    if (a.camera_matrix[i] != b.camera_matrix[i] ||
-        a.world_T_camera.rotation[i] != b.world_T_camera.rotation[i])
-      return false;
-  for (int i = 0; i < 5; ++i)
-    if (a.distortion[i] != b.distortion[i]) return false;
-  for (int i = 0; i < 3; ++i)
-    if (a.world_T_camera.translation_m[i] != b.world_T_camera.translation_m[i]) return false;
-  return true;
-}
-
-/// The tracker over the cameras known so far, rebuilt when the set changes.
-class Modeller {
+/// The DDS side of tracking::Modeller: calibrations converted (a bad one dropped and counted),
+/// Paper2D checked against the layout and the known cameras, then converted once to
+/// observations.
+class Paper2DIntake {
  public:
-  Modeller(markers::SheetLayout layout, tracking::TrackerOptions options)
-      : layout_(std::move(layout)), options_(options), validator_(layout_, {}) {}
+  explicit Paper2DIntake(tracking::Modeller& modeller, const markers::SheetLayout& layout)
+      : modeller_(modeller), validator_(layout, {}) {}
 
-  /// Fixed cameras (--rig): CameraInfo is then ignored.
-  void use_rig(const geometry::CameraRig& rig) {
-    fixed_ = true;
-    cameras_.clear();
-    for (const auto& c : rig.cameras())
-      cameras_.emplace(c.id(), c);
-    rebuild();
-  }
-
-  /// A calibration arrived; true when it changed the tracker's cameras.
+  /// A calibration arrived; true when it changed the modeller's cameras.
   bool on_camera_info(const dds::CameraInfoMsg& info) {
-    if (fixed_) return false;
-    const std::string id(dds::text(info.camera_id));
-    auto known = infos_.find(id);
-    if (known != infos_.end() && same_calibration(known->second, info)) return false;
     try {
-      cameras_.insert_or_assign(id, dds::to_camera(info));
+      return modeller_.on_camera(dds::to_camera(info));
     } catch (const std::exception& e) {
-      ++bad_camera_infos_;
-      std::fprintf(stderr, "papertrack-modeller: CameraInfo of '%s' dropped: %s\n", id.c_str(),
-                   e.what());
+      std::fprintf(stderr, "papertrack-modeller: CameraInfo of '%s' dropped: %s\n",
+                   std::string(dds::text(info.camera_id)).c_str(), e.what());
       return false;
     }
-    infos_.insert_or_assign(id, info);
-    // Rebuilt before the next delivery: the calibrations a (re)started modeller receives arrive
-    // together, and one tracker for all of them is built once.
-    dirty_ = true;
-    return true;
   }
 
-  /// One camera's frame: checked and stored for the next update(); true when stored.
+  /// One camera's frame: checked and stored for the next update; true when stored.
   bool on_paper2d(const dds::Paper2DMsg& message) {
-    if (dirty_) rebuild();
+    const auto& ids = modeller_.camera_ids();  // rebuilt first if calibrations changed
+    if (modeller_.rebuilds() != validator_rebuilds_) {
+      validator_ =
+          dds::Paper2DValidator(validator_.layout(), std::set<std::string>(ids.begin(), ids.end()));
+      validator_rebuilds_ = modeller_.rebuilds();
+    }
     if (!validator_.accept(message, drops_)) return false;
-    if (!tracker_) {
+    const std::string_view camera_id = dds::text(message.camera_id);
+    const std::optional<std::size_t> index = modeller_.camera_index(camera_id);
+    if (!index) {
       drops_.add(dds::DropReason::kUnknownCamera);
       return false;
     }
-    const auto index = index_.find(std::string(dds::text(message.camera_id)));
-    if (index == index_.end()) {
-      drops_.add(dds::DropReason::kUnknownCamera);
-      return false;
-    }
-    const auto observations = dds::to_observations(message, layout_, index->second);
-    ++stores_;
-    if (tracker_->store(index->second, dds::to_seconds(message.capture_time_ns), observations)) {
-      dds::FrameRef frame{std::string(dds::text(message.camera_id)), message.frame_number,
-                          message.capture_time_ns};
-      // A camera's newer frame replaces its older one before the model saw it.
-      const auto [it, added] = pending_.try_emplace(index->second, frame);
-      if (!added) {
-        it->second = std::move(frame);
-        ++superseded_;
-      }
-    }
+    modeller_.on_frame({std::string(camera_id), message.frame_number, message.capture_time_ns},
+                       *index, dds::to_observations(message, validator_.layout(), *index));
     return true;
   }
 
-  /// One model update of everything stored since the last; the state to publish, or nullptr when
-  /// nothing was stored. frames() are the frames it took in.
-  const models::PaperState* update() {
-    if (!tracker_ || stores_ == 0) return nullptr;
-    const models::PaperState& state = tracker_->update();
-    frames_.clear();
-    for (auto& [index, frame] : pending_)
-      frames_.push_back(std::move(frame));
-    pending_.clear();
-    // More cameras than a Paper3D lists (kMaxCameras): the newest frames.
-    if (frames_.size() > dds::kMaxCameras) {
-      std::sort(frames_.begin(), frames_.end(),
-                [](const auto& a, const auto& b) { return a.capture_time_ns > b.capture_time_ns; });
-      frames_.resize(dds::kMaxCameras);
-    }
-    deliveries_ += stores_;
-    stores_ = 0;
-    ++updates_;
-    update_s_ += tracker_->last_timing().total_s;
-    estimation_s_ += tracker_->last_timing().estimation_s;
-    return &state;
-  }
-  const std::vector<dds::FrameRef>& frames() const { return frames_; }
-
-  std::size_t camera_count() const { return cameras_.size(); }
   const dds::DropCounter& drops() const { return drops_; }
-  std::uint64_t deliveries() const { return deliveries_; }
-  std::uint64_t updates() const { return updates_; }
-  /// Frames replaced by their camera's next before an update took them in.
-  std::uint64_t superseded() const { return superseded_; }
-  std::uint64_t rebuilds() const { return rebuilds_; }
-  double last_build_s() const { return last_build_s_; }
-  /// Mean tracker time per update since the last call, ms: in all, and of it the estimation.
-  std::pair<double, double> take_mean_update_ms() {
-    const double n = static_cast<double>(updates_ - reported_);
-    const std::pair<double, double> mean =
-        n > 0 ? std::pair(update_s_ * 1e3 / n, estimation_s_ * 1e3 / n) : std::pair(0.0, 0.0);
-    update_s_ = estimation_s_ = 0;
-    reported_ = updates_;
-    return mean;
-  }
 
  private:
-  void rebuild() {
-    std::vector<geometry::PinholeCamera> cameras;
-    std::vector<std::string> ids;
-    for (const auto& [id, camera] : cameras_)
-      ids.push_back(id);
-    std::sort(ids.begin(), ids.end(), geometry::natural_less);
-    index_.clear();
-    for (const auto& id : ids) {
-      index_[id] = cameras.size();
-      cameras.push_back(cameras_.at(id));
-    }
-    const auto start = std::chrono::steady_clock::now();
-    tracker_.emplace(std::move(cameras), layout_, options_);
-    last_build_s_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    validator_ = dds::Paper2DValidator(layout_, std::set<std::string>(ids.begin(), ids.end()));
-    ++rebuilds_;
-    dirty_ = false;
-    // Frames stored in the old tracker (a calibration arrived mid-batch) went with it, and their
-    // camera indices may have changed: none of them will be modelled.
-    pending_.clear();
-    stores_ = 0;
-  }
-
-  markers::SheetLayout layout_;
-  tracking::TrackerOptions options_;
+  tracking::Modeller& modeller_;
   dds::Paper2DValidator validator_;
-  bool fixed_ = false;
-  bool dirty_ = false;  // calibrations changed since the tracker was built
-  std::map<std::string, geometry::PinholeCamera> cameras_;
-  std::map<std::string, dds::CameraInfoMsg> infos_;
-  std::map<std::string, std::size_t> index_;
-  std::optional<tracking::PaperTracker> tracker_;
-  std::map<std::size_t, dds::FrameRef> pending_;  // by camera index: stored, not yet modelled
-  std::vector<dds::FrameRef> frames_;             // the last update's
+  std::uint64_t validator_rebuilds_ = 0;
   dds::DropCounter drops_;
-  std::uint64_t stores_ = 0;  // since the last update
-  std::uint64_t deliveries_ = 0, updates_ = 0, superseded_ = 0, reported_ = 0, rebuilds_ = 0,
-                bad_camera_infos_ = 0;
-  double update_s_ = 0, estimation_s_ = 0;
-  double last_build_s_ = 0;
 };
+
+/// Paper3D's frame list from the modeller's.
+std::vector<dds::FrameRef> frame_refs(const std::vector<tracking::FrameId>& frames) {
+  std::vector<dds::FrameRef> refs;
+  refs.reserve(frames.size());
+  for (const auto& f : frames)
+    refs.push_back({f.camera_id, f.frame_number, f.capture_time_ns});
+  return refs;
+}
 
 int run(const cli::Args& args) {
   const auto started = std::chrono::steady_clock::now();
@@ -238,8 +132,10 @@ int run(const cli::Args& args) {
   options.model = *kind;
   options.max_data_age_s = args.number("--max-age", options.max_data_age_s, 0.001, 10.0);
 
-  Modeller modeller(service::load_layout(args.value("--layout")), options);
+  const markers::SheetLayout layout = service::load_layout(args.value("--layout"));
+  tracking::Modeller modeller(layout, options, dds::kMaxCameras);
   if (const auto rig = args.value("--rig")) modeller.use_rig(service::load_rig(rig));
+  Paper2DIntake intake(modeller, layout);
 
   dds::Participant participant =
       dds::Participant::create(flags.domain_config(), "papertrack-modeller");
@@ -260,17 +156,17 @@ int run(const cli::Args& args) {
   dds::WaitsetLoop loop(participant);
   std::uint64_t published = 0, period_published = 0, period_deliveries = 0;
   loop.on_data(info_reader, [&](const dds::CameraInfoMsg& info, const dds::SampleInfo&) {
-    if (modeller.on_camera_info(info))
+    if (intake.on_camera_info(info))
       std::printf("papertrack-modeller: camera %s, %zu cameras\n",
                   std::string(dds::text(info.camera_id)).c_str(), modeller.camera_count());
   });
   loop.on_data(
       paper2d_reader,
-      [&](const dds::Paper2DMsg& message, const dds::SampleInfo&) { modeller.on_paper2d(message); },
+      [&](const dds::Paper2DMsg& message, const dds::SampleInfo&) { intake.on_paper2d(message); },
       [&] {
         const models::PaperState* state = modeller.update();
         if (state == nullptr) return;
-        paper3d_writer.write(*dds::to_paper3d(*state, modeller.frames()));
+        paper3d_writer.write(*dds::to_paper3d(*state, frame_refs(modeller.frames())));
         if (published == 0)
           std::printf(
               "papertrack-modeller: first Paper3D %.3f s after start (tracker built in %.3f s)\n",
@@ -301,8 +197,8 @@ int run(const cli::Args& args) {
                      frames_per_update, update_ms, estimation_ms,
                      static_cast<unsigned long long>(published),
                      static_cast<unsigned long long>(modeller.superseded()),
-                     static_cast<unsigned long long>(modeller.drops().total()),
-                     modeller.drops().summary().c_str());
+                     static_cast<unsigned long long>(intake.drops().total()),
+                     intake.drops().summary().c_str());
                  std::fflush(stdout);
                  period_published = 0;
                  period_deliveries = modeller.deliveries();
@@ -316,8 +212,8 @@ int run(const cli::Args& args) {
   std::printf("papertrack-modeller: stopped after %llu updates of %llu frames; dropped %llu: %s\n",
               static_cast<unsigned long long>(modeller.updates()),
               static_cast<unsigned long long>(modeller.deliveries()),
-              static_cast<unsigned long long>(modeller.drops().total()),
-              modeller.drops().summary().c_str());
+              static_cast<unsigned long long>(intake.drops().total()),
+              intake.drops().summary().c_str());
   return 0;
 }
 

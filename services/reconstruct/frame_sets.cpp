@@ -4,6 +4,7 @@
 #include <set>
 
 #include "papertrack/geometry/camera_rig.hpp"
+#include "papertrack/text/natural_order.hpp"
 
 namespace papertrack::reconstruct {
 namespace {
@@ -42,7 +43,7 @@ std::vector<FrameSet> frame_sets_of(const fs::path& argument,
     std::vector<std::string> stems;
     for (const auto& [stem, images] : by_frame)
       stems.push_back(stem);
-    std::sort(stems.begin(), stems.end(), geometry::natural_less);
+    std::sort(stems.begin(), stems.end(), text::natural_less);
     for (const auto& stem : stems)
       frames.push_back({(argument / stem).string(), by_frame[stem]});
   } else {

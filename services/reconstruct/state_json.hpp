@@ -1,5 +1,5 @@
 #pragma once
-// A paper model's state as the JSON of issue 4's contract (docs/services/reconstruct.md):
+// A paper model's state as the JSON contract of docs/services/reconstruct.md:
 // world frame of the rig, metres, rotation matrices row-major.
 
 #include <nlohmann/json.hpp>

@@ -178,7 +178,7 @@ TEST_F(Pipeline, Paper3DMatchesTheWorldsGroundTruth) {
   }
   const auto e = errors.summary();
   RecordProperty("surface_rms_mm", std::to_string(e.surface_rms_mm));
-  // Issue 4's target on a flat static sheet: the surface within a few mm.
+  // The modelling target on a flat static sheet (docs/accuracy.md): the surface within a few mm.
   EXPECT_LT(e.surface_rms_mm, 3.0) << "over " << errors.frames << " updates";
   EXPECT_LT(e.surface_max_mm, 8.0);
   EXPECT_LT(e.center_rms_mm, 3.0);

@@ -1,4 +1,4 @@
-// papertrack-detect as a user runs it: the JSON contract of issue 2, and bad input.
+// papertrack-detect as a user runs it: its JSON contract (docs/services/detect.md), and bad input.
 #include <gtest/gtest.h>
 
 #include <fstream>

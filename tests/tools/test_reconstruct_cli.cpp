@@ -1,5 +1,6 @@
-// papertrack-reconstruct as a user runs it: a sequence rendered by papertrack-sim in, issue 4's
-// JSON out, marker centres at the ground truth's; bad input named.
+// papertrack-reconstruct as a user runs it: a sequence rendered by papertrack-sim in, the
+// state JSON (docs/services/reconstruct.md) out, marker centres at the ground truth's; bad input
+// named.
 #include <gtest/gtest.h>
 
 #include <cmath>

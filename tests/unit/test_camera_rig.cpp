@@ -15,6 +15,7 @@
 #include "papertrack/geometry/default_rig.hpp"
 #include "papertrack/geometry/rig_coverage.hpp"
 #include "papertrack/markers/sheet_layout.hpp"
+#include "papertrack/text/natural_order.hpp"
 #include "support/scratch.hpp"
 
 namespace papertrack::geometry {
@@ -44,13 +45,13 @@ void expect_error(const std::function<void()>& action, const std::string& expect
 }
 
 TEST(NaturalOrder, DigitRunsCompareAsNumbers) {
-  EXPECT_TRUE(natural_less("cam2", "cam10"));
-  EXPECT_FALSE(natural_less("cam10", "cam2"));
-  EXPECT_TRUE(natural_less("cam", "cam0"));
-  EXPECT_TRUE(natural_less("cam1", "cam01"));
-  EXPECT_FALSE(natural_less("cam1", "cam1"));
-  EXPECT_TRUE(natural_less("left", "right"));
-  EXPECT_TRUE(natural_less("a9b", "a10a"));
+  EXPECT_TRUE(text::natural_less("cam2", "cam10"));
+  EXPECT_FALSE(text::natural_less("cam10", "cam2"));
+  EXPECT_TRUE(text::natural_less("cam", "cam0"));
+  EXPECT_TRUE(text::natural_less("cam1", "cam01"));
+  EXPECT_FALSE(text::natural_less("cam1", "cam1"));
+  EXPECT_TRUE(text::natural_less("left", "right"));
+  EXPECT_TRUE(text::natural_less("a9b", "a10a"));
 }
 
 TEST(CameraRig, SortsByIdAndRejectsDuplicates) {

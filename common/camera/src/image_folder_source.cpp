@@ -9,7 +9,7 @@
 #include <iostream>
 #include <system_error>
 
-#include "papertrack/geometry/camera_rig.hpp"
+#include "papertrack/text/natural_order.hpp"
 #include "papertrack/vision/image_io.hpp"
 
 namespace papertrack::camera {
@@ -38,7 +38,7 @@ bool has_image_extension(const fs::path& p) {
 }
 
 bool natural_path_less(const fs::path& a, const fs::path& b) {
-  return geometry::natural_less(a.string(), b.string());
+  return text::natural_less(a.string(), b.string());
 }
 
 // The last named component of a path ("a/b/" and "a/b/." give "b").

@@ -7,14 +7,11 @@
 #include <opencv2/core.hpp>
 #include <sstream>
 
+#include "papertrack/text/natural_order.hpp"
 #include "yaml_storage.hpp"
 
 namespace papertrack::geometry {
 namespace {
-
-bool is_digit(char c) {
-  return c >= '0' && c <= '9';
-}
 
 bool is_camera_file(const std::filesystem::path& path) {
   const std::string ext = path.extension().string();
@@ -71,46 +68,16 @@ std::string rig_to_yaml(const CameraRig& rig) {
 
 }  // namespace
 
-bool natural_less(std::string_view a, std::string_view b) {
-  std::size_t i = 0, j = 0;
-  while (i < a.size() && j < b.size()) {
-    if (is_digit(a[i]) && is_digit(b[j])) {
-      std::size_t i_end = i, j_end = j;
-      while (i_end < a.size() && is_digit(a[i_end]))
-        ++i_end;
-      while (j_end < b.size() && is_digit(b[j_end]))
-        ++j_end;
-      // Compare the numbers without leading zeros: longer is larger, then digit by digit.
-      std::string_view x = a.substr(i, i_end - i), y = b.substr(j, j_end - j);
-      const auto strip = [](std::string_view s) {
-        while (s.size() > 1 && s.front() == '0')
-          s.remove_prefix(1);
-        return s;
-      };
-      const std::string_view xs = strip(x), ys = strip(y);
-      if (xs.size() != ys.size()) return xs.size() < ys.size();
-      if (xs != ys) return xs < ys;
-      if (x.size() != y.size()) return x.size() < y.size();  // "01" after "1": fewer zeros first
-      i = i_end;
-      j = j_end;
-    } else {
-      if (a[i] != b[j]) return static_cast<unsigned char>(a[i]) < static_cast<unsigned char>(b[j]);
-      ++i;
-      ++j;
-    }
-  }
-  return a.size() - i < b.size() - j;
-}
-
 CameraRig::CameraRig(std::vector<PinholeCamera> cameras, std::optional<Workspace> workspace,
                      std::string world_frame)
     : cameras_(std::move(cameras)),
       workspace_(std::move(workspace)),
       world_frame_(std::move(world_frame)) {
   if (cameras_.empty()) throw CalibrationError("camera rig: no cameras");
-  std::stable_sort(
-      cameras_.begin(), cameras_.end(),
-      [](const PinholeCamera& a, const PinholeCamera& b) { return natural_less(a.id(), b.id()); });
+  std::stable_sort(cameras_.begin(), cameras_.end(),
+                   [](const PinholeCamera& a, const PinholeCamera& b) {
+                     return text::natural_less(a.id(), b.id());
+                   });
   for (std::size_t i = 1; i < cameras_.size(); ++i) {
     if (cameras_[i].id() == cameras_[i - 1].id()) {
       throw CalibrationError("camera rig: duplicate camera id '" + cameras_[i].id() + "'");

@@ -15,6 +15,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "papertrack/estimation/observation.hpp"
 #include "papertrack/geometry/grid_interpolation.hpp"
 #include "papertrack/models/softmax_model.hpp"
 #include "papertrack/models/surface_grid.hpp"

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <numbers>
 #include <stdexcept>
 
 #include "papertrack/markers/marker_geometry.hpp"
@@ -186,7 +187,6 @@ namespace {
 
 using nlohmann::json;
 using out_json = nlohmann::ordered_json;  // written in a readable order
-constexpr double kPi = 3.14159265358979323846;
 constexpr std::string_view kFormat = "papertrack-gt/1";
 
 struct FlagName {
@@ -233,7 +233,7 @@ out_json view_json(const PointView& v) {
                 : out_json::array({q(v.pixel_px.x(), kPixel), q(v.pixel_px.y(), kPixel)});
   j["visible"] = v.visible();
   j["face"] = markers::to_string(v.face);
-  j["angle_deg"] = q(v.view_angle_rad * 180.0 / kPi, kAngle);
+  j["angle_deg"] = q(v.view_angle_rad * 180.0 / std::numbers::pi, kAngle);
   out_json flags = out_json::array();
   for (const FlagName& f : kFlagNames) {
     if (v.flags & f.bit) flags.push_back(f.name);
@@ -293,7 +293,7 @@ out_json frame_json(const TruthFrame& frame) {
       mj["visible_points"] = v.visible_points;
       mj["height_px"] = q(v.height_px, kPixel);
       mj["min_gap_px"] = q(v.min_gap_px, kPixel);
-      mj["bend_deg"] = q(v.bend_rad * 180.0 / kPi, kAngle);
+      mj["bend_deg"] = q(v.bend_rad * 180.0 / std::numbers::pi, kAngle);
       mj["readable"] = v.readable;
       mj["center"] = view_json(c.points[m.first_point]);
       out_json corners = out_json::array(), dots = out_json::array();
@@ -381,7 +381,8 @@ PointView view_from(const json& j, const std::string& where) {
     v.pixel_px = {p.x, p.y};
   }
   v.face = face_of(field(j, "face", where), where + ".face");
-  v.view_angle_rad = number(field(j, "angle_deg", where), where + ".angle_deg") * kPi / 180.0;
+  v.view_angle_rad =
+      number(field(j, "angle_deg", where), where + ".angle_deg") * std::numbers::pi / 180.0;
   for (const json& f : array(field(j, "flags", where), where + ".flags")) {
     bool known = false;
     const std::string name = f.is_string() ? f.get<std::string>() : f.dump();
@@ -474,7 +475,7 @@ TruthFrame frame_from(const json& j, const std::string& where) {
       mv.visible_points = integer(field(m, "visible_points", wm), wm + ".visible_points");
       mv.height_px = number(field(m, "height_px", wm), wm + ".height_px");
       mv.min_gap_px = number(field(m, "min_gap_px", wm), wm + ".min_gap_px");
-      mv.bend_rad = number(field(m, "bend_deg", wm), wm + ".bend_deg") * kPi / 180.0;
+      mv.bend_rad = number(field(m, "bend_deg", wm), wm + ".bend_deg") * std::numbers::pi / 180.0;
       const json& readable = field(m, "readable", wm);
       if (!readable.is_boolean()) fail(wm + ".readable", "expected true or false");
       mv.readable = readable.get<bool>();

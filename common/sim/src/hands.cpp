@@ -4,14 +4,14 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <stdexcept>
 
 namespace papertrack::sim {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 double radians(double deg) {
-  return deg * kPi / 180.0;
+  return deg * std::numbers::pi / 180.0;
 }
 
 // Closest-point parameters of two segments p0 + s d1 and q0 + t d2, s, t in [0, 1].

@@ -3,14 +3,13 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <numbers>
 #include <stdexcept>
 
 #include "world_random.hpp"
 
 namespace papertrack::sim {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 using Bits = std::vector<std::uint64_t>;  // one bit per marker
 
@@ -152,9 +151,10 @@ HidingPlan plan_hands_to_hide(const Scenario& scenario, const markers::SheetLayo
       spec.x_mm = rng.uniform(25.0, w - 25.0);
       spec.y_mm = rng.uniform(25.0, h - 25.0);
       const double to_edge[4] = {spec.y_mm, w - spec.x_mm, h - spec.y_mm, spec.x_mm};
-      const double outward[4] = {-kPi / 2, 0.0, kPi / 2, kPi};
+      const double outward[4] = {-std::numbers::pi / 2, 0.0, std::numbers::pi / 2,
+                                 std::numbers::pi};
       const int nearest = static_cast<int>(std::min_element(to_edge, to_edge + 4) - to_edge);
-      spec.arm_angle_rad = outward[nearest] + rng.uniform(-50.0, 50.0) * kPi / 180.0;
+      spec.arm_angle_rad = outward[nearest] + rng.uniform(-50.0, 50.0) * std::numbers::pi / 180.0;
       spec.left_hand = rng.coin();
       spec.scale = rng.uniform(0.9, 1.15);
       spec.grey = rng.uniform(120.0, 175.0);

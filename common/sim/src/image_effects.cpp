@@ -12,8 +12,6 @@
 namespace papertrack::sim {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
-
 void check_type(const cv::Mat& image, const char* what) {
   if (image.empty() || (image.type() != CV_8UC1 && image.type() != CV_32FC1))
     throw std::invalid_argument(std::string(what) +
@@ -43,9 +41,9 @@ std::vector<Point2> capsule(Point2 a, Point2 b, double r) {
   std::vector<Point2> poly;
   for (int end = 0; end < 2; ++end) {
     const Point2 c = end == 0 ? b : a;
-    const double start = angle - kPi / 2 + end * kPi;
+    const double start = angle - std::numbers::pi / 2 + end * std::numbers::pi;
     for (int i = 0; i <= kArc; ++i) {
-      const double t = start + kPi * i / kArc;
+      const double t = start + std::numbers::pi * i / kArc;
       poly.push_back({c.x + r * std::cos(t), c.y + r * std::sin(t)});
     }
   }
@@ -56,7 +54,7 @@ std::vector<Point2> ellipse(Point2 c, Point2 axis_u, double ru, double rv, int n
   const Point2 axis_v{-axis_u.y, axis_u.x};
   std::vector<Point2> poly;
   for (int i = 0; i < n; ++i) {
-    const double t = 2 * kPi * i / n;
+    const double t = 2 * std::numbers::pi * i / n;
     const double u = ru * std::cos(t), v = rv * std::sin(t);
     poly.push_back({c.x + u * axis_u.x + v * axis_v.x, c.y + u * axis_u.y + v * axis_v.y});
   }
@@ -94,9 +92,9 @@ void add_gaussian_noise(cv::Mat& image, double sigma_grey, std::uint32_t seed) {
     const double u1 = (static_cast<double>(rng()) + 0.5) / kTwoTo32;  // in (0, 1): log is finite
     const double u2 = static_cast<double>(rng()) / kTwoTo32;
     const double r = std::sqrt(-2.0 * std::log(u1));
-    spare = r * std::sin(2 * kPi * u2);
+    spare = r * std::sin(2 * std::numbers::pi * u2);
     have_spare = true;
-    return r * std::cos(2 * kPi * u2);
+    return r * std::cos(2 * std::numbers::pi * u2);
   };
   transform_pixels(image, [&](int, int, double v) { return v + sigma_grey * normal(); });
 }
@@ -106,7 +104,7 @@ void apply_illumination(cv::Mat& image, const IlluminationGradient& g) {
   if (!(g.ratio >= 1.0) || !std::isfinite(g.ratio))
     throw std::invalid_argument("apply_illumination: ratio must be a finite number >= 1");
   if (g.ratio == 1.0) return;
-  const double a = g.direction_deg * kPi / 180.0;
+  const double a = g.direction_deg * std::numbers::pi / 180.0;
   const double dx = std::cos(a), dy = std::sin(a);
   // Extent of the frame (pixel centres) along the direction.
   double t_min = 0, t_max = 0;
@@ -128,15 +126,16 @@ void apply_illumination(cv::Mat& image, const IlluminationGradient& g) {
 
 Occluder disc_occluder(Point2 center_px, double radius_px, double grey) {
   if (!(radius_px > 0)) throw std::invalid_argument("disc_occluder: radius must be > 0");
-  const int n = std::clamp(static_cast<int>(std::ceil(2 * kPi * radius_px)), 32, 4096);
+  const int n = std::clamp(static_cast<int>(std::ceil(2 * std::numbers::pi * radius_px)), 32, 4096);
   // Vertices slightly outside the circle so that the polygon's area is the disc's.
-  const double r = radius_px * std::sqrt(2 * kPi / (n * std::sin(2 * kPi / n)));
+  const double r =
+      radius_px * std::sqrt(2 * std::numbers::pi / (n * std::sin(2 * std::numbers::pi / n)));
   return {{ellipse(center_px, {1, 0}, r, r, n)}, grey};
 }
 
 Occluder hand_occluder(Point2 c, double w, double pointing_deg, double grey) {
   if (!(w > 0)) throw std::invalid_argument("hand_occluder: palm width must be > 0");
-  const double a = pointing_deg * kPi / 180.0;
+  const double a = pointing_deg * std::numbers::pi / 180.0;
   const Point2 along{std::sin(a), -std::cos(a)};  // towards the finger tips
   const Point2 across{std::cos(a), std::sin(a)};  // towards the thumb
   const auto at = [&](double u_across, double v_along) {

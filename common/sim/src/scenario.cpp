@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <numbers>
 #include <stdexcept>
 
 #include "papertrack/sim/sheet_shapes.hpp"
@@ -11,9 +12,8 @@
 namespace papertrack::sim {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 double radians(double deg) {
-  return deg * kPi / 180.0;
+  return deg * std::numbers::pi / 180.0;
 }
 // 0 -> 0, 1 -> 1 with zero slope at both ends: motions start and stop gently.
 double smoothstep(double x) {
@@ -30,13 +30,13 @@ enum Edge { kTop = 0, kRight = 1, kBottom = 2, kLeft = 3 };
 double outward_angle(Edge e) {
   switch (e) {
     case kTop:
-      return -kPi / 2;
+      return -std::numbers::pi / 2;
     case kRight:
       return 0.0;
     case kBottom:
-      return kPi / 2;
+      return std::numbers::pi / 2;
     case kLeft:
-      return kPi;
+      return std::numbers::pi;
   }
   return 0.0;
 }
@@ -81,7 +81,7 @@ struct TablePose {
 TablePose random_table_pose(detail::WorldRandom& rng, double w_mm, double h_mm,
                             const geometry::Workspace& ws) {
   TablePose p;
-  p.yaw_rad = rng.uniform(0.0, 2 * kPi);
+  p.yaw_rad = rng.uniform(0.0, 2 * std::numbers::pi);
   const double c = std::abs(std::cos(p.yaw_rad)), s = std::abs(std::sin(p.yaw_rad));
   const double hx = 0.5e-3 * (w_mm * c + h_mm * s), hy = 0.5e-3 * (w_mm * s + h_mm * c);
   const double x_lo = ws.x_min_m + hx, x_hi = ws.x_max_m - hx;
@@ -193,7 +193,7 @@ std::unique_ptr<Scenario> build_flipped(Setup& s) {
 
 // The across direction of a bend along paper y (the long side) or paper x.
 double axis_angle(bool along_y) {
-  return along_y ? kPi / 2 : 0.0;
+  return along_y ? std::numbers::pi / 2 : 0.0;
 }
 
 std::unique_ptr<Scenario> build_cylinder(Setup& s) {
@@ -258,10 +258,10 @@ std::unique_ptr<Scenario> build_s_bend(Setup& s) {
   // The profile starts on one edge and runs across the sheet.
   if (along_y) {
     bend.origin_mm = {0.0, from_far_edge ? s.h : 0.0};
-    bend.across_angle_rad = from_far_edge ? -kPi / 2 : kPi / 2;
+    bend.across_angle_rad = from_far_edge ? -std::numbers::pi / 2 : std::numbers::pi / 2;
   } else {
     bend.origin_mm = {from_far_edge ? s.w : 0.0, 0.0};
-    bend.across_angle_rad = from_far_edge ? kPi : 0.0;
+    bend.across_angle_rad = from_far_edge ? std::numbers::pi : 0.0;
   }
   bend.profile = BendProfile({{0.0, 0.5 * length, kappa}, {0.5 * length, length + 1.0, -kappa}});
   SheetMesh mesh = bent_mesh(
@@ -278,7 +278,8 @@ std::unique_ptr<Scenario> build_s_bend(Setup& s) {
 std::unique_ptr<Scenario> build_crease(Setup& s) {
   const TablePose pose = random_table_pose(s.rng, s.w, s.h, s.options.workspace);
   const bool towards_bottom = s.rng.coin();
-  const double angle = (towards_bottom ? kPi / 2 : -kPi / 2) + radians(s.rng.uniform(-20.0, 20.0));
+  const double angle = (towards_bottom ? std::numbers::pi / 2 : -std::numbers::pi / 2) +
+                       radians(s.rng.uniform(-20.0, 20.0));
   const double offset_mm = s.rng.uniform(10.0, 50.0);  // fold line beyond the centre line
   const double fold = radians(s.rng.uniform(40.0, 100.0));
   GeneratorBend bend;
@@ -300,7 +301,7 @@ GeneratorBend lifted_bend(double w, double h, bool grip_at_top, double flat_mm, 
                           double rise_rad) {
   GeneratorBend bend;
   bend.origin_mm = {0.0, grip_at_top ? h : 0.0};
-  bend.across_angle_rad = grip_at_top ? -kPi / 2 : kPi / 2;
+  bend.across_angle_rad = grip_at_top ? -std::numbers::pi / 2 : std::numbers::pi / 2;
   (void)w;
   if (rise_rad > 0) {
     bend.profile = BendProfile({{flat_mm, flat_mm + radius_mm * rise_rad, 1.0 / radius_mm}});
@@ -395,7 +396,7 @@ std::unique_ptr<Scenario> build_slide(Setup& s) {
     const Eigen::Vector2d candidate(s.rng.uniform(x_lo, x_hi), s.rng.uniform(y_lo, y_hi));
     if ((candidate - start).norm() > (end - start).norm()) end = candidate;
   }
-  const double yaw0 = s.rng.uniform(0.0, 2 * kPi);
+  const double yaw0 = s.rng.uniform(0.0, 2 * std::numbers::pi);
   const double yaw1 = yaw0 + radians(s.rng.uniform(-40.0, 40.0));
   const double duration = 4.0;
   const double w = s.w, h = s.h;

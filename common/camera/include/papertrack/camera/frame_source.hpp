@@ -1,5 +1,5 @@
 #pragma once
-// Where a camera's frames come from: one interface for the capture service (issue 5), whatever
+// Where a camera's frames come from: one interface for the capture service, whatever
 // the source: an image folder or glob (dir:, image_folder_source.hpp), a video file (video:) or a
 // V4L2 device (v4l2:) (video_capture_source.hpp), or the synthetic camera (synthetic), which
 // renders the simulated world and lives in papertrack::sim (sim/synthetic_camera.hpp) because

@@ -1,7 +1,7 @@
 #pragma once
-// Asynchronous fusion (issue 4): cameras deliver detections at their own times; the estimate is
-// made from the latest delivery of each camera, as long as it is recent enough compared with the
-// newest one, so that the model can update whenever any camera delivers (as in the paper).
+// Asynchronous fusion (the paper, section V): cameras deliver detections at their own times; the
+// estimate is made from the latest delivery of each camera, as long as it is recent enough compared
+// with the newest one, so that the model can update whenever any camera delivers (as in the paper).
 
 #include <cstddef>
 #include <optional>

@@ -14,6 +14,7 @@
 #include <span>
 #include <vector>
 
+#include "papertrack/estimation/marker_pose.hpp"
 #include "papertrack/estimation/observation.hpp"
 #include "papertrack/estimation/planar_pose.hpp"
 #include "papertrack/estimation/triangulation.hpp"
@@ -39,36 +40,6 @@ struct EstimatorOptions {
   /// and the marker estimated again: with three or more views the one without which the others
   /// agree best, with two the worse-fitting one.
   double max_view_rms_px = 3.0;
-};
-
-enum class PoseSource { kSingleView, kMultiView };
-std::string_view to_string(PoseSource source);
-
-/// One observed dot of an estimated marker, in the world.
-struct EstimatedDot {
-  int bar = 0;
-  int index = 0;
-  Eigen::Vector2d paper_mm = Eigen::Vector2d::Zero();
-  /// Triangulated when views >= 2; otherwise the point of the marker's plane (the pose) at the
-  /// dot's paper position.
-  Eigen::Vector3d world_m = Eigen::Vector3d::Zero();
-  int views = 0;  // of the views used
-};
-
-struct MarkerPose {
-  int marker_id = 0;
-  /// Marker frame (observation.hpp: origin at the marker's centre, x, y, z along paper x, y, z)
-  /// to world; its translation is the marker centre in the world.
-  geometry::Pose3 world_T_marker = geometry::Pose3::Identity();
-  std::vector<EstimatedDot> dots;
-  PoseSource source = PoseSource::kSingleView;
-  int views_used = 0;
-  int views_dropped = 0;  // views that saw the marker but disagreed
-  std::vector<std::size_t> cameras_used;
-  /// RMS reprojection error of the pose over all dots of the views used, pixels.
-  double residual_rms_px = 0.0;
-
-  Eigen::Vector3d center_m() const { return world_T_marker.translation(); }
 };
 
 /// What the last estimate() did with its input.

@@ -1,8 +1,8 @@
 #pragma once
-// How far a paper model's state is from the simulator's ground truth (issue 4, "Accuracy,
-// measured"): the figures of docs/accuracy.md and of the end-to-end integration test. Every
-// figure compares the same paper point in both: a model node with the true sheet at the node's
-// paper position, a marker's centre with the true surface point at the marker's centre.
+// How far a paper model's state is from the simulator's ground truth (docs/accuracy.md,
+// "Accuracy, measured"): the figures of docs/accuracy.md and of the end-to-end integration test.
+// Every figure compares the same paper point in both: a model node with the true sheet at the
+// node's paper position, a marker's centre with the true surface point at the marker's centre.
 
 #include <vector>
 

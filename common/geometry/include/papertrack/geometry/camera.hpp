@@ -19,6 +19,8 @@
 #include <optional>
 #include <string>
 
+#include "papertrack/geometry/pose.hpp"
+
 namespace papertrack::geometry {
 
 /// OpenCV's radial (k1, k2, k3) and tangential (p1, p2) coefficients, in that model's units
@@ -51,9 +53,6 @@ struct CameraIntrinsics {
   double horizontal_fov_rad() const;
   double vertical_fov_rad() const;
 };
-
-/// A rigid transform; `a_T_b` maps coordinates in frame b to frame a.
-using Pose3 = Eigen::Isometry3d;
 
 /// A half-line in the world: origin + s * direction, s >= 0, with |direction| = 1.
 struct Ray3 {

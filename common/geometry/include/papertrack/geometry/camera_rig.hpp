@@ -64,9 +64,6 @@ class CameraRig {
   std::string world_frame_;
 };
 
-/// "cam2" < "cam10": digit runs compare as numbers, the rest byte by byte.
-bool natural_less(std::string_view a, std::string_view b);
-
 /// Loads every camera file of `folder` and its rig.yaml (or rig.yml) if present. Throws
 /// CalibrationError naming the file on a missing or empty folder, a bad file, or two files with the
 /// same camera id.

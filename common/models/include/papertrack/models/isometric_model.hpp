@@ -1,5 +1,5 @@
 #pragma once
-// The isometric paper model (issue 4, model 3; docs/isometric.md): a mesh of nodes over the paper
+// The isometric paper model (the third model; docs/isometric.md): a mesh of nodes over the paper
 // fitted to every dot ray of every camera (so markers seen by one camera count), kept at its paper
 // edge lengths (inextensible), smooth where no dot says otherwise (a weak bending term), and
 // warm-started from the previous frame, whose shape it keeps where markers are hidden (a weak

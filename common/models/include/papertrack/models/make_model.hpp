@@ -1,5 +1,5 @@
 #pragma once
-// The paper models selectable at run time (issue 4): one factory, one options struct holding each
+// The paper models selectable at run time: one factory, one options struct holding each
 // model's options, and the names the command lines use ("softmax", "physics", "isometric").
 
 #include <memory>

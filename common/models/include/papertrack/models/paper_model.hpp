@@ -1,5 +1,5 @@
 #pragma once
-// The paper models (issue 4, docs/models.md): one interface, three implementations selectable at
+// The paper models (docs/models.md): one interface, three implementations selectable at
 // run time. A model turns what the 3D estimation made of the latest detections into the whole
 // sheet: a grid of nodes over the paper with normals, every marker's pose (also where it is
 // hidden), and the sheet's centre frame.
@@ -17,12 +17,13 @@
 #include <string_view>
 #include <vector>
 
-#include "papertrack/estimation/pose_estimator.hpp"
+#include "papertrack/estimation/marker_pose.hpp"
+#include "papertrack/geometry/pose.hpp"
 #include "papertrack/markers/sheet_layout.hpp"
 
 namespace papertrack::models {
 
-using Pose3 = Eigen::Isometry3d;
+using geometry::Pose3;
 
 /// One dot of one marker as one camera saw it, as a ray in the world frame.
 struct DotRay {

@@ -17,7 +17,8 @@ namespace papertrack::models {
 SurfaceGrid make_paper_grid(const markers::SheetSpec& paper, int cols, int rows);
 
 /// cols x rows for `quads_per_marker` quads per marker pitch over the layout's marker grid
-/// (issue 4: 4 x 4 quads per marker): (markers across * quads + 1) x (markers down * quads + 1).
+/// (4 x 4 quads per marker by default, fine enough for a bend within a marker): (markers across *
+/// quads + 1) x (markers down * quads + 1).
 Eigen::Vector2i grid_size_for(const markers::SheetLayout& layout, int quads_per_marker = 4);
 
 /// Recomputes every node's unit normal (paper +z) from its neighbours by central differences.

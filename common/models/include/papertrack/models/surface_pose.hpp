@@ -7,7 +7,7 @@
 #include <span>
 #include <vector>
 
-#include "papertrack/estimation/pose_estimator.hpp"
+#include "papertrack/estimation/marker_pose.hpp"
 #include "papertrack/markers/sheet_layout.hpp"
 #include "papertrack/models/paper_model.hpp"
 

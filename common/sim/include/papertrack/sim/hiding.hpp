@@ -1,6 +1,6 @@
 #pragma once
 // Hands placed to hide a chosen share of the markers from a rig (the occlusion levels of the
-// model evaluation, issue 4: 0, 25, 50, 75 % of the markers hidden by occluders, not by deleting
+// model evaluation: 0, 25, 50, 75 % of the markers hidden by occluders, not by deleting
 // data).
 //
 // "Hidden" means what matters to a reconstruction: no camera sees the marker fully any more

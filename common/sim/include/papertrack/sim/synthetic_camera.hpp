@@ -22,8 +22,8 @@
 namespace papertrack::sim {
 
 /// Where a synthetic camera's world comes from: the state at simulated time t_s, or nothing to
-/// end the stream. A scenario answers scenario.at(t_s); a live feed (issue 5: the WorldState
-/// topic) may ignore t_s and return the latest state it has.
+/// end the stream. A scenario answers scenario.at(t_s); a live feed (the simulator's
+/// WorldState topic) may ignore t_s and return the latest state it has.
 using WorldFeed = std::function<std::optional<WorldState>(double t_s)>;
 
 /// What a plain, decent camera adds: optical blur of 0.7 px, read noise of 2 grey levels and light
