@@ -15,6 +15,7 @@ packages=(
   libapriltag-dev
   nlohmann-json3-dev
   poppler-utils qpdf  # tests check sheet.pdf with pdftoppm and qpdf --check
+  libjpeg-turbo-progs  # tests read JPEGs written by a second encoder (cjpeg, jpegtran)
   iproute2
 )
 

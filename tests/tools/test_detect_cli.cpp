@@ -137,6 +137,74 @@ TEST_F(DetectCli, BadImagesAreReportedAndTheOthersStillProcessed) {
   }
 }
 
+// JPEG camera folders: files of two encoders (OpenCV's libjpeg-turbo through imwrite, and the
+// cjpeg and jpegtran programs), baseline and progressive, several qualities, restart markers,
+// are read and their markers found; a cut-off JPEG is refused like a cut-off PNG.
+TEST_F(DetectCli, JpegFilesOfSeveralEncodersAreRead) {
+  std::vector<std::string> files;
+  const std::vector<std::pair<std::string, std::vector<int>>> opencv_forms = {
+      {"cv_q75.jpg", {cv::IMWRITE_JPEG_QUALITY, 75}},
+      {"cv_q95.jpg", {cv::IMWRITE_JPEG_QUALITY, 95}},
+      {"cv_progressive.jpg", {cv::IMWRITE_JPEG_QUALITY, 90, cv::IMWRITE_JPEG_PROGRESSIVE, 1}},
+      {"cv_restart.jpg", {cv::IMWRITE_JPEG_RST_INTERVAL, 4, cv::IMWRITE_JPEG_OPTIMIZE, 1}},
+  };
+  for (const auto& [name, params] : opencv_forms) {
+    ASSERT_TRUE(cv::imwrite(path(name), grey_, params));
+    files.push_back(name);
+  }
+  cv::Mat colour;
+  cv::cvtColor(grey_, colour, cv::COLOR_GRAY2BGR);
+  ASSERT_TRUE(cv::imwrite(path("cv_colour.jpg"), colour, {cv::IMWRITE_JPEG_QUALITY, 90}));
+  files.push_back("cv_colour.jpg");
+  ASSERT_TRUE(cv::imwrite(path("good.pgm"), grey_));
+  const std::vector<std::pair<std::string, std::vector<std::string>>> cjpeg_forms = {
+      {"cjpeg_q85.jpg", {"-quality", "85"}},
+      {"cjpeg_progressive.jpg", {"-quality", "90", "-progressive"}},
+      {"cjpeg_restart.jpg", {"-quality", "90", "-optimize", "-restart", "1"}},
+  };
+  for (const auto& [name, flags] : cjpeg_forms) {
+    std::vector<std::string> args = flags;
+    args.insert(args.end(), {"-outfile", path(name), path("good.pgm")});
+    const auto r = testing::run_program("/usr/bin/cjpeg", args, dir_);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    files.push_back(name);
+  }
+  const auto t = testing::run_program(
+      "/usr/bin/jpegtran", {"-progressive", "-outfile", path("jpegtran.jpg"), path("cv_q95.jpg")},
+      dir_);
+  ASSERT_EQ(t.exit_code, 0) << t.err;
+  files.push_back("jpegtran.jpg");
+  {
+    std::ifstream in(path("cv_q95.jpg"), std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    std::ofstream(path("truncated.jpg"), std::ios::binary) << bytes.substr(0, bytes.size() * 3 / 4);
+  }
+  std::vector<std::string> args = {"--json"};
+  for (const auto& f : files)
+    args.push_back(path(f));
+  args.push_back(path("truncated.jpg"));
+  const auto r = testing::run_program(kDetect, args, dir_);
+  EXPECT_EQ(r.exit_code, 1);  // the truncated one
+  const auto doc = nlohmann::json::parse(r.out);
+  ASSERT_EQ(doc.at("images").size(), files.size() + 1);
+  for (std::size_t k = 0; k < files.size(); ++k) {
+    const auto& im = doc["images"][k];
+    ASSERT_TRUE(im.at("error").is_null()) << files[k] << ": " << im.at("error");
+    EXPECT_EQ(im.at("markers").size(), 30u) << files[k];
+    double worst_px = 0;
+    for (const auto& m : im["markers"]) {
+      const sim::PlanarMarkerTruth* truth = truth_of(m.at("id"));
+      ASSERT_NE(truth, nullptr) << files[k];
+      worst_px = std::max(worst_px, std::hypot(m["center"][0].get<double>() - truth->center_px.x,
+                                               m["center"][1].get<double>() - truth->center_px.y));
+    }
+    EXPECT_LT(worst_px, 0.5) << files[k];
+  }
+  const auto& cut = doc["images"][files.size()];
+  ASSERT_TRUE(cut.at("error").is_string());
+  EXPECT_NE(cut["error"].get<std::string>().find("truncated"), std::string::npos);
+}
+
 TEST_F(DetectCli, OverlaysAreWritten) {
   const auto r = testing::run_program(
       kDetect, {"--overlay", path("ov.png"), path("good.png"), path("good.png")}, dir_);

@@ -5,12 +5,12 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cstdint>
 #include <cstring>
 #include <fstream>
 #include <iterator>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <string_view>
 
 namespace papertrack::vision {
 
@@ -83,15 +83,66 @@ bool starts_with(const std::vector<unsigned char>& b, std::initializer_list<unsi
   return b.size() >= sig.size() && std::equal(sig.begin(), sig.end(), b.begin());
 }
 
-// Truncated PNG and JPEG files still decode partially with a warning; their end markers tell.
-bool looks_truncated(const std::vector<unsigned char>& b) {
-  auto tail_has = [&](std::string_view marker, std::size_t window) {
-    const std::size_t from = b.size() > window ? b.size() - window : 0;
-    return std::search(b.begin() + static_cast<std::ptrdiff_t>(from), b.end(), marker.begin(),
-                       marker.end()) != b.end();
-  };
-  if (starts_with(b, {0x89, 'P', 'N', 'G'})) return !tail_has("IEND", 16);
-  if (starts_with(b, {0xff, 0xd8})) return !tail_has("\xff\xd9", 64);
+using Bytes = std::vector<unsigned char>;
+
+std::uint32_t big_endian32(const Bytes& b, std::size_t at) {
+  return (std::uint32_t{b[at]} << 24) | (std::uint32_t{b[at + 1]} << 16) |
+         (std::uint32_t{b[at + 2]} << 8) | std::uint32_t{b[at + 3]};
+}
+
+// A PNG is complete when its chain of chunks (length, type, data, CRC) reaches IEND inside the
+// file; bytes after IEND are ignored, as decoders do.
+bool png_complete(const Bytes& b) {
+  std::size_t at = 8;  // after the signature
+  while (at + 12 <= b.size()) {
+    const std::uint64_t length = big_endian32(b, at);
+    const bool iend = std::equal(b.begin() + static_cast<std::ptrdiff_t>(at + 4),
+                                 b.begin() + static_cast<std::ptrdiff_t>(at + 8), "IEND");
+    const std::uint64_t next = at + 12 + length;
+    if (next > b.size()) return false;
+    if (iend) return true;
+    at = static_cast<std::size_t>(next);
+  }
+  return false;
+}
+
+// A JPEG is complete when its markers reach EOI (FF D9): segments with a length are skipped
+// whole (so an EXIF thumbnail's own EOI inside APP1 does not count), entropy-coded data after
+// each SOS (several in a progressive file) is scanned to the next marker (FF 00 is a stuffed
+// byte, FF D0..D7 are restart markers, FF FF fill). Bytes after EOI are ignored, as decoders do.
+bool jpeg_complete(const Bytes& b) {
+  std::size_t at = 2;  // after SOI
+  while (at + 1 < b.size()) {
+    if (b[at] != 0xff) return false;  // not at a marker: corrupt
+    const unsigned char marker = b[at + 1];
+    if (marker == 0xff) {  // fill byte before a marker
+      ++at;
+      continue;
+    }
+    if (marker == 0xd9) return true;                             // EOI
+    if (marker == 0x01 || (marker >= 0xd0 && marker <= 0xd7)) {  // no length
+      at += 2;
+      continue;
+    }
+    if (at + 4 > b.size()) return false;
+    const std::size_t length = (std::size_t{b[at + 2]} << 8) | b[at + 3];
+    if (length < 2) return false;
+    at += 2 + length;
+    if (at > b.size()) return false;
+    if (marker != 0xda) continue;
+    // SOS: entropy-coded data up to the next marker that is not a stuffed byte or a restart.
+    while (at + 1 < b.size()) {
+      if (b[at] == 0xff && b[at + 1] != 0x00 && !(b[at + 1] >= 0xd0 && b[at + 1] <= 0xd7)) break;
+      ++at;
+    }
+  }
+  return false;
+}
+
+// Truncated PNG and JPEG files still decode partially with a warning; their structure tells.
+bool looks_truncated(const Bytes& b) {
+  if (starts_with(b, {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'})) return !png_complete(b);
+  if (starts_with(b, {0xff, 0xd8})) return !jpeg_complete(b);
   return false;
 }
 
