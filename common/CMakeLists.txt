@@ -9,6 +9,7 @@ add_subdirectory(vision)
 add_subdirectory(camera)
 add_subdirectory(sim)
 add_subdirectory(estimation)
+add_subdirectory(calibration)
 add_subdirectory(models)
 add_subdirectory(dds)
 add_subdirectory(tracking)
@@ -18,5 +19,5 @@ add_subdirectory(evaluation)
 add_library(papertrack_all INTERFACE)
 target_link_libraries(papertrack_all INTERFACE papertrack::cli papertrack::stats papertrack::robot papertrack::process papertrack::markers papertrack::markers_files
   papertrack::geometry papertrack::vision papertrack::vision_io
-  papertrack::camera papertrack::sim papertrack::estimation papertrack::estimation_vision
+  papertrack::camera papertrack::sim papertrack::estimation papertrack::estimation_vision papertrack::calibration
   papertrack::models papertrack::tracking papertrack::evaluation papertrack::dds)
