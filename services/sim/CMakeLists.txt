@@ -1,4 +1,5 @@
 papertrack_executable(papertrack-sim
-  SOURCES main.cpp render_sequence.cpp mosaic.cpp live.cpp sim_flags.cpp
+  SOURCES main.cpp render_sequence.cpp render_calibration.cpp mosaic.cpp live.cpp sim_flags.cpp
   DEPS papertrack::cli papertrack::sim papertrack::vision papertrack::geometry papertrack::markers opencv_imgcodecs
-       papertrack::service_support papertrack::dds papertrack::process)
+       papertrack::service_support papertrack::dds papertrack::process
+       nlohmann_json::nlohmann_json)

@@ -13,6 +13,7 @@
 #include "mosaic.hpp"
 #include "papertrack/cli/args.hpp"
 #include "papertrack/sim/scenario.hpp"
+#include "render_calibration.hpp"
 #include "render_sequence.hpp"
 #include "sim_flags.hpp"
 
@@ -26,6 +27,8 @@ constexpr const char* kUsage =
     "Usage: papertrack-sim list\n"
     "       papertrack-sim render --scenario NAME --out DIR [--frames N] [--seed S] [--rig DIR]\n"
     "                             [--layout FILE] [--hands] [--hide FRACTION] [--fps HZ]\n"
+    "       papertrack-sim calibration --out DIR [--frames N] [--seed S] [--rig DIR|random:SEED]\n"
+    "                             [--layout FILE]\n"
     "       papertrack-sim mosaic --scenario NAME --out FILE.png [--seed S] [--time T]\n"
     "                             [--camera ID] [--scale F] [--columns N] [--detections]\n"
     "                             [--noise] [--hands] [--rig DIR] [--layout FILE]\n"
@@ -44,6 +47,12 @@ constexpr const char* kUsage =
     "  --hands          add the scenario's own hands (docs/sim.md, \"Hands\")\n"
     "  --hide FRACTION  add hands that hide this share (0..1) of the markers some camera sees\n"
     "  --fps HZ         frame rate instead of the rig's\n"
+    "calibration  the sheet on a flat board in N random poses (--frames, default 25) in front\n"
+    "        of the rig, with the cameras' blur and noise, for papertrack-calibrate: writes\n"
+    "        DIR/<camera>/<frame:06d>.png (frame 000000: the sheet flat on the table, centred,\n"
+    "        long edge along x), DIR/rig/ (the true rig), DIR/layout.json, DIR/poses.json\n"
+    "        (the sheet's true poses). --rig random:SEED: a random five-camera rig with other\n"
+    "        lenses and stronger distortion (docs/calibration.md)\n"
     "mosaic  renders the scenario at one time with every camera of the rig (or one, --camera) and\n"
     "        writes the views side by side, scaled, as one PNG (docs/sim.md, \"Pictures\")\n"
     "  --time T         seconds into the scenario (default: the middle of a timed one, else 0)\n"
@@ -97,6 +106,31 @@ int render(const cli::Args& args) {
   return 0;
 }
 
+int calibration(const cli::Args& args) {
+  if (args.positional().size() > 1) {
+    throw cli::UsageError("unexpected argument '" + args.positional()[1] + "'");
+  }
+  tool::reject_flags(args, "calibration",
+                     {"--scenario", "--hands", "--hide", "--fps", "--time", "--camera", "--scale",
+                      "--columns", "--detections", "--noise"});
+  tool::CalibrationRenderJob job;
+  job.out = args.required("--out");
+  if (job.out.empty()) throw cli::UsageError("--out needs a folder name");
+  job.poses = args.integer("--frames", 25, 1, 1000);
+  job.seed =
+      static_cast<std::uint32_t>(args.integer("--seed", 1, 0, std::numeric_limits<int>::max()));
+  if (const auto rig = args.value("--rig")) {
+    if (rig->empty()) throw cli::UsageError("--rig needs a folder name or random:SEED");
+    job.rig = *rig;
+  }
+  job.layout = tool::path_flag(args, "--layout", "a file name");
+  const tool::CalibrationRenderSummary s = tool::render_calibration(job);
+  std::printf(
+      "papertrack-sim: calibration (seed %u): %d frames x %d cameras from %s -> %s, %.1f s\n",
+      job.seed, s.frames, s.cameras, s.rig_source.c_str(), job.out.string().c_str(), s.seconds);
+  return 0;
+}
+
 int mosaic(const cli::Args& args) {
   if (args.positional().size() > 1) {
     throw cli::UsageError("unexpected argument '" + args.positional()[1] + "'");
@@ -144,12 +178,14 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (args.positional().empty())
-      throw cli::UsageError("expected a command: list, render, mosaic or run");
+      throw cli::UsageError("expected a command: list, render, calibration, mosaic or run");
     const std::string& command = args.positional().front();
     if (command == "list") return list(args);
     if (command == "render") return render(args);
     if (command == "mosaic") return mosaic(args);
+    if (command == "calibration") return calibration(args);
     if (command == "run") return tool::run_live(args);
-    throw cli::UsageError("unknown command '" + command + "' (list, render, mosaic or run)");
+    throw cli::UsageError("unknown command '" + command +
+                          "' (list, render, calibration, mosaic or run)");
   });
 }

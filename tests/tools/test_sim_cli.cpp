@@ -210,7 +210,7 @@ TEST_F(SimCli, MosaicWritesEveryViewSideBySide) {
 
 TEST_F(SimCli, BadCommandLinesAreUsageErrors) {
   const std::string out = (dir_ / "x").string();
-  expect_failure({}, 2, "expected a command: list, render, mosaic or run");
+  expect_failure({}, 2, "expected a command: list, render, calibration, mosaic or run");
   expect_failure({"draw"}, 2, "unknown command 'draw'");
   expect_failure({"list", "extra"}, 2, "unexpected argument 'extra'");
   expect_failure({"render", "--out", out}, 2, "--scenario is required");

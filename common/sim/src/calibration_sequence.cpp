@@ -79,8 +79,8 @@ std::vector<SheetPlacement> calibration_placements(
       if (normal.z() < 0.2) continue;  // a board held face up, towards the rig
       const double turn = draws.uniform(0, 2 * kPi);
       const Eigen::Vector3d x_axis = Eigen::AngleAxisd(turn, normal) * any_perpendicular(normal);
-      // front normal = -(x cross y), so y = normal cross x.
-      const Eigen::Vector3d y_axis = normal.cross(x_axis);
+      // front normal = -(x cross y), so y = x cross normal.
+      const Eigen::Vector3d y_axis = x_axis.cross(normal);
       SheetPlacement p;
       p.x_axis = x_axis;
       p.y_axis = y_axis;
