@@ -30,19 +30,23 @@ using namespace papertrack;
 namespace fs = std::filesystem;
 constexpr double kPi = 3.14159265358979323846;
 
-// The whole image through the estimated intrinsics: max px difference over a grid.
-double image_reprojection_px(const geometry::PinholeCamera& truth,
-                             const geometry::CameraIntrinsics& estimate) {
+// The whole image through the estimated intrinsics: max and RMS px difference over a grid.
+struct ImageError {
+  double max_px = 0, rms_px = 0;
+};
+ImageError image_reprojection_px(const geometry::PinholeCamera& truth,
+                                 const geometry::CameraIntrinsics& estimate) {
   const geometry::PinholeCamera est("estimate", estimate, geometry::Pose3::Identity());
-  double worst = 0;
+  double worst = 0, sum_sq = 0;
   for (int j = 0; j <= 24; ++j)
     for (int i = 0; i <= 32; ++i) {
       const Eigen::Vector2d pixel(i * (truth.width_px() - 1) / 32.0,
                                   j * (truth.height_px() - 1) / 24.0);
       const Eigen::Vector2d back = est.distort_and_scale(truth.undistort(pixel));
       worst = std::max(worst, (back - pixel).norm());
+      sum_sq += (back - pixel).squaredNorm();
     }
-  return worst;
+  return {worst, std::sqrt(sum_sq / (25 * 33))};
 }
 
 double angle_deg(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
@@ -164,24 +168,26 @@ int run(const cli::Args& args) {
     const double fx = 100 * std::abs(k.fx / t.intrinsics().fx - 1);
     const double fy = 100 * std::abs(k.fy / t.intrinsics().fy - 1);
     const double pp = std::hypot(k.cx - t.intrinsics().cx, k.cy - t.intrinsics().cy);
-    const double img = image_reprojection_px(t, k);
+    const ImageError img = image_reprojection_px(t, k);
     const double pos = (result.rig[c].position_world() - t.position_world()).norm() * 1e3;
     const double rot =
         angle_deg(result.rig[c].world_T_camera().linear(), t.world_T_camera().linear());
     const double values[6] = {
-        std::max(fx, fy), pp, img, pos, rot, result.cameras[c].reprojection_rms_px};
+        std::max(fx, fy), pp, img.max_px, pos, rot, result.cameras[c].reprojection_rms_px};
     for (int i = 0; i < 6; ++i)
       worst[i] = std::max(worst[i], values[i]);
-    std::printf("| %s | ours | %d | %.3f | %.4f | %.4f | %.3f | %.3f | %.3f | %.4f |\n",
+    std::printf("| %s | ours | %d | %.3f | %.4f | %.4f | %.3f | %.3f (%.3f) | %.3f | %.4f |\n",
                 ids[c].c_str(), result.cameras[c].views, result.cameras[c].reprojection_rms_px, fx,
-                fy, pp, img, pos, rot);
+                fy, pp, img.max_px, img.rms_px, pos, rot);
     const auto ck = intrinsics_of(cv_k[c], cv_dist[c], t.width_px(), t.height_px());
-    std::printf("| %s | cv::calibrateCamera | %zu | %.3f | %.4f | %.4f | %.3f | %.3f | | |\n",
-                ids[c].c_str(), views_of[c].size(), cv_rms[c],
-                100 * std::abs(ck.fx / t.intrinsics().fx - 1),
-                100 * std::abs(ck.fy / t.intrinsics().fy - 1),
-                std::hypot(ck.cx - t.intrinsics().cx, ck.cy - t.intrinsics().cy),
-                image_reprojection_px(t, ck));
+    const ImageError cv_img = image_reprojection_px(t, ck);
+    std::printf(
+        "| %s | cv::calibrateCamera | %zu | %.3f | %.4f | %.4f | %.3f | %.3f (%.3f) | | |\n",
+        ids[c].c_str(), views_of[c].size(), cv_rms[c],
+        100 * std::abs(ck.fx / t.intrinsics().fx - 1),
+        100 * std::abs(ck.fy / t.intrinsics().fy - 1),
+        std::hypot(ck.cx - t.intrinsics().cx, ck.cy - t.intrinsics().cy), cv_img.max_px,
+        cv_img.rms_px);
   }
   std::printf(
       "\nworst over the cameras (ours): focal %.4f %%, principal point %.3f px, image "

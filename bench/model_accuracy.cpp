@@ -5,6 +5,7 @@
 //
 //   build/bench/model_accuracy [--scenarios a,b] [--hidden 0,25,50,75] [--models m,n]
 //                              [--rounds N] [--seed S] [--async] [--markdown FILE] [--plot FILE]
+//                              [--tracker-rig DIR]
 //
 // Cameras are synchronised (all five film round k at t = k / 15 s, delivered one after another),
 // and the models are scored after each round, from the third on, against the truth at t; with
@@ -48,7 +49,9 @@ constexpr const char* kUsage =
     "Every paper model over every scenario and occlusion level, through rendering, detection and\n"
     "tracking, against the ground truth; markdown tables on stdout (or FILE), an error plot PNG.\n"
     "  --rounds N   camera rounds per static scenario (default 8; timed ones: 15 Hz over their\n"
-    "               duration, at least N)\n";
+    "               duration, at least N)\n"
+    "  --tracker-rig DIR  track with this rig folder (e.g. a calibrated one) instead of the\n"
+    "               true default rig the images are rendered with\n";
 
 constexpr double kCameraRateHz = 15.0;
 constexpr int kWarmupRounds = 2;
@@ -145,6 +148,12 @@ int run(const cli::Args& args) {
   const auto layout = markers::SheetLayout::make({});
   const geometry::CameraRig rig = geometry::make_default_rig(kCameraRateHz);
   const std::vector<geometry::PinholeCamera>& cameras = rig.cameras();
+  const auto tracker_rig_dir = args.value("--tracker-rig");
+  const geometry::CameraRig tracker_rig =
+      tracker_rig_dir ? geometry::load_rig(*tracker_rig_dir) : rig;
+  for (std::size_t c = 0; c < cameras.size(); ++c)
+    if (tracker_rig.size() != rig.size() || tracker_rig[c].id() != cameras[c].id())
+      throw std::runtime_error("--tracker-rig: not the default rig's cameras");
   sim::MeshRenderer renderer(layout);
   std::vector<vision::MarkerDetector> detectors(cameras.size());
   const sim::FrameEffects effects = sim::typical_camera_effects();
@@ -167,7 +176,7 @@ int run(const cli::Args& args) {
         options.model = kind;
         // One round of the five cameras spans 1/15 s: keep every camera of the round.
         options.max_data_age_s = 1.0 / kCameraRateHz;
-        trackers.emplace_back(cameras, layout, options);
+        trackers.emplace_back(tracker_rig.cameras(), layout, options);
       }
       const int rounds = std::max(
           rounds_min, static_cast<int>(std::ceil(scenario->duration_s() * kCameraRateHz)) + 1);
@@ -259,9 +268,9 @@ int run(const cli::Args& args) {
 
 int main(int argc, char** argv) {
   return cli::run_main("model_accuracy", [&] {
-    const cli::Args args(
-        argc, argv,
-        {"--scenarios", "--hidden", "--models", "--rounds", "--seed", "--markdown", "--plot"});
+    const cli::Args args(argc, argv,
+                         {"--scenarios", "--hidden", "--models", "--rounds", "--seed", "--markdown",
+                          "--plot", "--tracker-rig"});
     return run(args);
   });
 }
