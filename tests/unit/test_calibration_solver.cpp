@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <random>
 #include <set>
 
@@ -43,8 +44,11 @@ Scene make_scene(geometry::CameraRig rig, int poses, std::uint32_t seed = 3) {
   return {std::move(rig), std::move(placements)};
 }
 
-// Every dot each camera sees, projected exactly (plus Gaussian noise of noise_px).
-CalibrationProblem project(const Scene& scene, double noise_px = 0.0, std::uint32_t seed = 7) {
+// Every dot each camera sees, projected exactly (plus Gaussian noise of noise_px). The sheet of
+// frame `bent_frame` sags by up to bend_m along its normal (a parabola along paper y).
+CalibrationProblem project(const Scene& scene, double noise_px = 0.0, std::uint32_t seed = 7,
+                           std::optional<std::size_t> bent_frame = std::nullopt,
+                           double bend_m = 0.0) {
   std::mt19937 rng(seed);
   const auto gauss = [&] {  // Box-Muller: portable, unlike std::normal_distribution
     const double u1 = (static_cast<double>(rng()) + 1.0) / 4294967297.0;
@@ -67,7 +71,11 @@ CalibrationProblem project(const Scene& scene, double noise_px = 0.0, std::uint3
         obs.marker_id = marker.id;
         obs.center_paper_mm = {marker.center_mm.x, marker.center_mm.y};
         for (const markers::PlacedDot& dot : marker.dots) {
-          const Eigen::Vector3d p = scene.placements[f].point_m(dot.center_mm.x, dot.center_mm.y);
+          Eigen::Vector3d p = scene.placements[f].point_m(dot.center_mm.x, dot.center_mm.y);
+          if (bent_frame == f) {
+            const double v = 2 * dot.center_mm.y / layout().spec().height_mm - 1;
+            p += bend_m * (1 - v * v) * scene.placements[f].front_normal();
+          }
           if (!camera.sees(p, 2.0)) continue;
           Eigen::Vector2d px = *camera.project(p);
           if (noise_px > 0) px += noise_px * Eigen::Vector2d(gauss(), gauss());
@@ -224,6 +232,33 @@ TEST(CalibrationSolver, FixedDistortionTermsKeepTheirStart) {
   // The start values come from cv::calibrateCamera, which frees k3 and p: what stays fixed is
   // its estimate, not the truth; with p and k3 fixed the fit cannot be exact for cam0 (k3 != 0).
   EXPECT_GT(result.cameras[0].reprojection_rms_px, 1e-6);
+}
+
+TEST(CalibrationSolver, ASheetThatIsNotFlatIsReported) {
+  const Scene scene = make_scene(geometry::make_default_rig(), 10);
+  CalibrationOptions options = table_options();
+  options.covariance = false;
+  const auto flat = calibration::calibrate_rig(project(scene, 0.05), options);
+  EXPECT_TRUE(flat.warnings.empty()) << flat.warnings.front();
+  const auto bent = calibration::calibrate_rig(project(scene, 0.05, 7, 4, 0.004), options);
+  ASSERT_EQ(bent.warnings.size(), 1u);
+  EXPECT_NE(bent.warnings[0].find("not have been flat in 1 frame(s): frame4"), std::string::npos)
+      << bent.warnings[0];
+}
+
+TEST(CalibrationSolver, PoorlyConstrainedCamerasAreWarnedAbout) {
+  const Scene scene = make_scene(geometry::make_default_rig(), 3);  // 4 frames: < 5 views
+  CalibrationOptions options = table_options();
+  options.covariance = false;
+  const auto result = calibration::calibrate_rig(project(scene, 0.05), options);
+  bool few = false, corners = false;
+  for (const auto& camera : result.cameras)
+    for (const auto& w : camera.warnings) {
+      few = few || w.find("few views") != std::string::npos;
+      corners = corners || w.find("image corners never covered") != std::string::npos;
+    }
+  EXPECT_TRUE(few);
+  EXPECT_TRUE(corners);
 }
 
 // Bad input: one line that says why.
