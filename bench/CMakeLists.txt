@@ -45,4 +45,5 @@ target_compile_definitions(dds_latency PRIVATE PAPERTRACK_SOURCE_DIR="${PROJECT_
 # The rig calibration against the truth and OpenCV's anchor (docs/calibration.md).
 add_executable(calibration_accuracy calibration_accuracy.cpp)
 target_compile_options(calibration_accuracy PRIVATE ${PAPERTRACK_WARNINGS})
-target_link_libraries(calibration_accuracy PRIVATE papertrack_all papertrack::calibration opencv_calib3d)
+target_link_libraries(calibration_accuracy PRIVATE papertrack_all papertrack::calibration opencv_calib3d
+                      nlohmann_json::nlohmann_json)

@@ -4,6 +4,12 @@
 // cv::stereoCalibrate on every pair of cameras that share views (the anchor).
 //
 //   build/bench/calibration_accuracy --sequence DIR [--table NAME] [--write-rig DIR]
+//                                    [--true-dots NOISE_PX]
+//
+// --true-dots replaces every detected dot's pixel by its true projection (the sequence's
+// poses.json through the true rig) plus Gaussian noise of NOISE_PX per axis: the same views and
+// dots without the detector's errors, which separates the solver's and the poses' share of the
+// error from the detector's.
 //
 // Errors per camera: focal lengths (relative), principal point (px), the whole image's
 // reprojection through the estimated intrinsics (max over a 33 x 25 pixel grid: the true lens
@@ -13,8 +19,11 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <opencv2/calib3d.hpp>
+#include <random>
 
 #include "papertrack/calibration/rig_calibration.hpp"
 #include "papertrack/cli/args.hpp"
@@ -45,6 +54,26 @@ ImageError image_reprojection_px(const geometry::PinholeCamera& truth,
       const Eigen::Vector2d back = est.distort_and_scale(truth.undistort(pixel));
       worst = std::max(worst, (back - pixel).norm());
       sum_sq += (back - pixel).squaredNorm();
+    }
+  return {worst, std::sqrt(sum_sq / (25 * 33))};
+}
+
+// The whole image through the estimated camera, pose included: each grid pixel's true ray meets
+// the table (or, looking above it, a point 1 m out), and the estimated camera projects that point.
+// A principal point traded against the camera's rotation costs nothing here, as in tracking.
+ImageError world_reprojection_px(const geometry::PinholeCamera& truth,
+                                 const geometry::PinholeCamera& estimate) {
+  double worst = 0, sum_sq = 0;
+  for (int j = 0; j <= 24; ++j)
+    for (int i = 0; i <= 32; ++i) {
+      const Eigen::Vector2d pixel(i * (truth.width_px() - 1) / 32.0,
+                                  j * (truth.height_px() - 1) / 24.0);
+      const geometry::Ray3 ray = truth.back_project(pixel);
+      const double s = ray.direction.z() < -1e-3 ? -ray.origin.z() / ray.direction.z() : 1.0;
+      const auto back = estimate.project(ray.at(s));
+      const double e = back ? (*back - pixel).norm() : 1e9;
+      worst = std::max(worst, e);
+      sum_sq += e * e;
     }
   return {worst, std::sqrt(sum_sq / (25 * 33))};
 }
@@ -117,6 +146,28 @@ int run(const cli::Args& args) {
   }
   const double detect_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - detect_start).count();
+  if (args.has("--true-dots")) {
+    const double noise_px = args.number("--true-dots", 0.0, 0.0, 10.0);
+    const nlohmann::json poses = nlohmann::json::parse(std::ifstream(sequence / "poses.json"));
+    std::map<std::string, geometry::Pose3> world_T_sheet;
+    for (const auto& frame : poses.at("frames")) {
+      Eigen::Matrix4d m;
+      for (int i = 0; i < 16; ++i)
+        m(i / 4, i % 4) = frame.at("world_T_sheet")[static_cast<std::size_t>(i)].get<double>();
+      world_T_sheet[frame.at("name").get<std::string>()] = geometry::Pose3(m);
+    }
+    std::mt19937 rng(1);
+    std::normal_distribution<double> gauss(0.0, noise_px);
+    for (auto& view : problem.views)
+      for (auto& marker : view.markers)
+        for (auto& dot : marker.dots) {
+          const Eigen::Vector3d p =
+              world_T_sheet.at(stems[view.frame_index]) *
+              Eigen::Vector3d(dot.paper_mm.x() * 1e-3, dot.paper_mm.y() * 1e-3, 0.0);
+          dot.pixel_px =
+              *truth[view.camera_index].project(p) + Eigen::Vector2d(gauss(rng), gauss(rng));
+        }
+  }
 
   calibration::CalibrationOptions options;
   const std::string table = args.value("--table").value_or("000000");
@@ -158,10 +209,11 @@ int run(const cli::Args& args) {
       sequence.string().c_str(), ids.size(), stems.size(), detect_s, solve_s, ids.size(),
       cv_single_s);
   std::printf(
-      "| camera | method | views | RMS px | fx err %% | fy err %% | pp err px | image reproj. max "
-      "px | position err mm | orientation err deg |\n");
-  std::printf("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+      "| camera | method | views | RMS px | fx err %% | fy err %% | pp err px | intrinsics: image "
+      "max (RMS) px | with pose: image max (RMS) px | position err mm | orientation err deg |\n");
+  std::printf("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   double worst[6] = {0, 0, 0, 0, 0, 0};
+  double worst_world = 0;
   for (std::size_t c = 0; c < ids.size(); ++c) {
     const auto& t = truth[c];
     const auto& k = result.rig[c].intrinsics();
@@ -169,6 +221,7 @@ int run(const cli::Args& args) {
     const double fy = 100 * std::abs(k.fy / t.intrinsics().fy - 1);
     const double pp = std::hypot(k.cx - t.intrinsics().cx, k.cy - t.intrinsics().cy);
     const ImageError img = image_reprojection_px(t, k);
+    const ImageError world = world_reprojection_px(t, result.rig[c]);
     const double pos = (result.rig[c].position_world() - t.position_world()).norm() * 1e3;
     const double rot =
         angle_deg(result.rig[c].world_T_camera().linear(), t.world_T_camera().linear());
@@ -176,13 +229,16 @@ int run(const cli::Args& args) {
         std::max(fx, fy), pp, img.max_px, pos, rot, result.cameras[c].reprojection_rms_px};
     for (int i = 0; i < 6; ++i)
       worst[i] = std::max(worst[i], values[i]);
-    std::printf("| %s | ours | %d | %.3f | %.4f | %.4f | %.3f | %.3f (%.3f) | %.3f | %.4f |\n",
-                ids[c].c_str(), result.cameras[c].views, result.cameras[c].reprojection_rms_px, fx,
-                fy, pp, img.max_px, img.rms_px, pos, rot);
+    std::printf(
+        "| %s | ours | %d | %.3f | %.4f | %.4f | %.3f | %.3f (%.3f) | %.3f (%.3f) | %.3f | %.4f "
+        "|\n",
+        ids[c].c_str(), result.cameras[c].views, result.cameras[c].reprojection_rms_px, fx, fy, pp,
+        img.max_px, img.rms_px, world.max_px, world.rms_px, pos, rot);
+    worst_world = std::max(worst_world, world.max_px);
     const auto ck = intrinsics_of(cv_k[c], cv_dist[c], t.width_px(), t.height_px());
     const ImageError cv_img = image_reprojection_px(t, ck);
     std::printf(
-        "| %s | cv::calibrateCamera | %zu | %.3f | %.4f | %.4f | %.3f | %.3f (%.3f) | | |\n",
+        "| %s | cv::calibrateCamera | %zu | %.3f | %.4f | %.4f | %.3f | %.3f (%.3f) | | | |\n",
         ids[c].c_str(), views_of[c].size(), cv_rms[c],
         100 * std::abs(ck.fx / t.intrinsics().fx - 1),
         100 * std::abs(ck.fy / t.intrinsics().fy - 1),
@@ -253,7 +309,7 @@ int run(const cli::Args& args) {
 
 int main(int argc, char** argv) {
   return cli::run_main("calibration_accuracy", [&] {
-    const cli::Args args(argc, argv, {"--sequence", "--table", "--write-rig"}, {});
+    const cli::Args args(argc, argv, {"--sequence", "--table", "--write-rig", "--true-dots"}, {});
     return run(args);
   });
 }

@@ -61,8 +61,9 @@ std::vector<SheetPlacement> calibration_placements(
     const geometry::PinholeCamera& camera = cameras[static_cast<std::size_t>(k) % cameras.size()];
     bool found = false;
     for (int attempt = 0; attempt < 10000 && !found; ++attempt) {
-      const Eigen::Vector2d pixel(draws.uniform(0.1, 0.9) * camera.width_px(),
-                                  draws.uniform(0.1, 0.9) * camera.height_px());
+      const Eigen::Vector2d pixel(
+          draws.uniform(options.min_pixel, options.max_pixel) * camera.width_px(),
+          draws.uniform(options.min_pixel, options.max_pixel) * camera.height_px());
       const geometry::Ray3 ray = camera.back_project(pixel);
       if (ray.direction.z() > -0.2) continue;  // must come down to the table
       const double height = draws.uniform(options.min_height_m, options.max_height_m);
@@ -85,12 +86,14 @@ std::vector<SheetPlacement> calibration_placements(
       p.x_axis = x_axis;
       p.y_axis = y_axis;
       p.origin_m = centre - 1e-3 * (0.5 * width_mm * x_axis + 0.5 * height_mm * y_axis);
-      bool ok = true;
+      bool above = true;
+      int seen = 0;
       for (const auto& c : corners) {
         const Eigen::Vector3d q = p.point_m(c[0], c[1]);
-        ok = ok && q.z() > 0.01 && camera.sees(q, 5.0);
+        above = above && q.z() > 0.01;
+        seen += camera.sees(q, 5.0) ? 1 : 0;
       }
-      if (ok) {
+      if (above && seen >= options.min_corners_seen && camera.sees(centre)) {
         out.push_back(p);
         found = true;
       }

@@ -23,13 +23,21 @@ struct CalibrationPosesOptions {
   double max_height_m = 0.40;
   double min_tilt_deg = 15.0;  // of the sheet against the line of sight of the camera it faces
   double max_tilt_deg = 45.0;
+  /// Where the centre's pixel is drawn, as a share of the image's width and height.
+  double min_pixel = 0.1;
+  double max_pixel = 0.9;
+  /// Corners of the sheet the camera it faces must see (4: the whole sheet). With fewer, part of
+  /// the sheet lies outside the image and its dots reach the image's edges and corners, where the
+  /// distortion is strongest.
+  int min_corners_seen = 4;
 };
 
 /// The board poses: pose k faces camera k mod N, its centre on that camera's line of sight
 /// through a random pixel, tilted away from the line of sight by a random angle about a random
-/// axis, with a random turn about its normal; kept only when that camera sees the whole sheet and
-/// it stays above the table. Throws std::invalid_argument for an empty rig or bad options, and
-/// std::runtime_error when no such pose is found for a camera.
+/// axis, with a random turn about its normal; kept only when that camera sees the centre and
+/// min_corners_seen corners of the sheet and the sheet stays above the table. Throws
+/// std::invalid_argument for an empty rig or bad options, and std::runtime_error when no such pose
+/// is found for a camera.
 std::vector<SheetPlacement> calibration_placements(
     const std::vector<geometry::PinholeCamera>& cameras, double width_mm, double height_mm,
     std::uint32_t seed, const CalibrationPosesOptions& options = {});
