@@ -52,8 +52,7 @@ constexpr const char* kUsage =
     "                     sheet's centre the origin, its long edge x). Default: the first\n"
     "                     camera's frame\n"
     "  --intrinsics DIR   take the intrinsics from this rig folder; solve only for poses\n"
-    "  --fix-distortion TERMS  keep these distortion terms at their start value, e.g. k3 or\n"
-    "                     p1,p2,k3\n"
+    "  --fix-distortion TERMS  keep these distortion terms at 0, e.g. k3 or p1,p2,k3\n"
     "  --json             print the report as one JSON document\n"
     "Exit: 0 calibrated, 1 the data cannot support a calibration (the reason on stderr), 2 bad\n"
     "command line.\n";

@@ -221,7 +221,7 @@ TEST(CalibrationSolver, KnownIntrinsicsSolveOnlyThePoses) {
   EXPECT_LT(compare(scene.rig, result.rig).position_m, 1e-3);
 }
 
-TEST(CalibrationSolver, FixedDistortionTermsKeepTheirStart) {
+TEST(CalibrationSolver, FixedDistortionTermsStayZero) {
   const Scene scene = make_scene(geometry::make_default_rig(), 10);
   CalibrationOptions options = table_options();
   options.covariance = false;
@@ -229,9 +229,14 @@ TEST(CalibrationSolver, FixedDistortionTermsKeepTheirStart) {
   options.fixed_distortion.p1 = true;
   options.fixed_distortion.p2 = true;
   const auto result = calibration::calibrate_rig(project(scene), options);
-  // The start values come from cv::calibrateCamera, which frees k3 and p: what stays fixed is
-  // its estimate, not the truth; with p and k3 fixed the fit cannot be exact for cam0 (k3 != 0).
-  EXPECT_GT(result.cameras[0].reprojection_rms_px, 1e-6);
+  for (const auto& camera : result.rig.cameras()) {
+    EXPECT_EQ(camera.intrinsics().distortion.k3, 0.0) << camera.id();
+    EXPECT_EQ(camera.intrinsics().distortion.p1, 0.0) << camera.id();
+    EXPECT_EQ(camera.intrinsics().distortion.p2, 0.0) << camera.id();
+    EXPECT_NE(camera.intrinsics().distortion.k2, 0.0) << camera.id();
+  }
+  // The true lenses have tangential terms (and cam0 a k3): exact dots no longer fit exactly.
+  EXPECT_GT(result.cameras[0].reprojection_rms_px, 1e-3);
 }
 
 TEST(CalibrationSolver, ASheetThatIsNotFlatIsReported) {

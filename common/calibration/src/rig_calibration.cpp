@@ -402,7 +402,16 @@ CalibrationResult calibrate_rig(const CalibrationProblem& problem,
 
   detail::BaState state;
   for (std::size_t c = 0; c < camera_count; ++c) {
-    state.intrinsics.push_back(initial[c].intrinsics);
+    IntrinsicBlock k = initial[c].intrinsics;
+    if (!options.known_intrinsics) {
+      const FixedDistortion& fixed = options.fixed_distortion;
+      if (fixed.k1) k[4] = 0;
+      if (fixed.k2) k[5] = 0;
+      if (fixed.p1) k[6] = 0;
+      if (fixed.p2) k[7] = 0;
+      if (fixed.k3) k[8] = 0;
+    }
+    state.intrinsics.push_back(k);
     state.camera_T_ref.push_back(block_of(*camera_T_ref[c]));
   }
   state.ref_T_sheet.assign(frame_count, PoseBlock{0, 0, 0, 0, 0, 1});

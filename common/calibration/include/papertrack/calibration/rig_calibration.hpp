@@ -5,11 +5,11 @@
 //
 // The method: per camera an initial intrinsic guess from its views (cv::calibrateCamera on the
 // dots, Zhang's homography method inside), initial camera poses from views seen by several
-// cameras at once (a breadth-first spanning tree over the camera-view graph, each edge the shared
-// view with the most dots), then one joint bundle adjustment in Ceres over all intrinsics (fx, fy,
-// cx, cy, k1, k2, p1, p2, k3), all camera poses and all sheet poses, with a Huber loss on the
-// dots' sub-pixel centres; dots that still miss by more than `outlier_px` are dropped and the
-// adjustment is run once more. Standard deviations come from ceres::Covariance.
+// cameras at once (a maximum spanning tree over the camera-view graph from the first camera,
+// each edge the shared view with the most dots), then one joint bundle adjustment in Ceres over
+// all intrinsics (fx, fy, cx, cy, k1, k2, p1, p2, k3), all camera poses and all sheet poses, with
+// a Huber loss on the dots' sub-pixel centres; dots that still miss by more than `outlier_px`
+// are dropped and the adjustment is run once more. Standard deviations come from ceres::Covariance.
 //
 // The sheet frame is the paper's (markers.md) in metres: a dot at paper (x, y) mm is the point
 // (x / 1000, y / 1000, 0). Offline only: no images (the caller detects), no DDS.
@@ -52,8 +52,9 @@ struct CalibrationProblem {
   std::vector<SheetView> views;
 };
 
-/// Which of the five distortion terms stay fixed (at the start value: 0, or the given
-/// intrinsics').
+/// Which of the five distortion terms stay fixed at 0 (as OpenCV's CALIB_FIX_K3 and
+/// CALIB_ZERO_TANGENT_DIST do): for lenses whose model has fewer terms, or views too few to fix
+/// them. With known intrinsics every term keeps its given value anyway.
 struct FixedDistortion {
   bool k1 = false, k2 = false, p1 = false, p2 = false, k3 = false;
 };
@@ -69,8 +70,9 @@ struct CalibrationOptions {
   double huber_px = 1.0;
   /// After the first adjustment, dots further off than this are outliers and dropped.
   double outlier_px = 2.0;
-  /// A view's dots are first checked against one homography (RANSAC) with this tolerance:
-  /// a marker with a wrong id, or a wrong dot, lands far from where the rest put it.
+  /// Each marker's dots are first predicted by the homography of its 8 nearest neighbours' dots
+  /// (small enough that the lens hardly bends it): a marker with a wrong id lands a marker pitch
+  /// away and is dropped when its median error exceeds this, as is any dot further off.
   double homography_tolerance_px = 15.0;
   int max_iterations = 200;
   bool covariance = true;
