@@ -45,13 +45,17 @@ class CalibrateCli : public ::testing::Test {
     EXPECT_NE(r.err.find(part), std::string::npos) << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
   }
-  // A copy of the sequence's camera folders, for breaking.
+  // A copy of the sequence's first six frames, for breaking (fewer images: a faster test).
   static fs::path copy_of_sequence(const std::string& name) {
     const fs::path copy = *dir_ / name;
     fs::remove_all(copy);
-    fs::create_directories(copy);
-    for (const char* camera : {"cam0", "cam1", "cam2", "cam3", "cam4"})
-      fs::copy(seq() / camera, copy / camera, fs::copy_options::recursive);
+    for (const char* camera : {"cam0", "cam1", "cam2", "cam3", "cam4"}) {
+      fs::create_directories(copy / camera);
+      for (int k = 0; k < 6; ++k) {
+        const std::string file = "00000" + std::to_string(k) + ".png";
+        fs::copy_file(seq() / camera / file, copy / camera / file);
+      }
+    }
     return copy;
   }
   static fs::path* dir_;
@@ -150,9 +154,11 @@ TEST_F(CalibrateCli, BadInputIsOneLineAndExit1) {
 
   // Not connected: cam4's images in frames of their own.
   const fs::path apart = copy_of_sequence("apart");
-  for (const auto& entry : fs::directory_iterator(seq() / "cam4"))
-    fs::rename(apart / "cam4" / entry.path().filename(),
-               apart / "cam4" / ("solo" + entry.path().filename().string()));
+  std::vector<fs::path> files;
+  for (const auto& entry : fs::directory_iterator(apart / "cam4"))
+    files.push_back(entry.path());
+  for (const fs::path& image : files)
+    fs::rename(image, image.parent_path() / ("solo" + image.filename().string()));
   expect_failure({"--out", out, apart.string()}, 1, "the rig cannot be connected: cam4");
 
   // Degenerate: the sheet only ever flat on the table (three placements).
