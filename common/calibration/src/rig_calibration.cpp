@@ -108,9 +108,13 @@ ViewDots checked_view(const SheetView& view, double tolerance_px) {
         image.emplace_back(dot.pixel_px.x(), dot.pixel_px.y());
       }
     cv::Mat h;
-    if (plane.size() >= 8) h = cv::findHomography(plane, image, cv::RANSAC, 3.0);
+    try {
+      if (plane.size() >= 8) h = cv::findHomography(plane, image, cv::RANSAC, 3.0);
+    } catch (const cv::Exception&) {
+      h = cv::Mat();  // degenerate neighbours: the marker is kept unchecked
+    }
     std::vector<bool> keep(markers[m].dots.size(), true);
-    if (!h.empty()) {
+    if (!h.empty() && !markers[m].dots.empty()) {
       std::vector<cv::Point2d> mine, predicted;
       for (const auto& dot : markers[m].dots)
         mine.emplace_back(dot.paper_mm.x(), dot.paper_mm.y());
@@ -227,7 +231,7 @@ Initial initial_from_opencv(const std::string& id, const std::vector<const ViewD
   return init;
 }
 
-Initial initial_from_known(const geometry::CameraIntrinsics& known,
+Initial initial_from_known(const std::string& id, const geometry::CameraIntrinsics& known,
                            const std::vector<const ViewDots*>& views) {
   Initial init;
   init.intrinsics = block_of(known);
@@ -237,7 +241,12 @@ Initial initial_from_known(const geometry::CameraIntrinsics& known,
   const cv::Mat dist = (cv::Mat_<double>(1, 5) << d.k1, d.k2, d.p1, d.p2, d.k3);
   for (const ViewDots* v : views) {
     cv::Mat rvec, tvec;
-    cv::solvePnP(cv_points(*v), cv_pixels(*v), k, dist, rvec, tvec);
+    try {
+      cv::solvePnP(cv_points(*v), cv_pixels(*v), k, dist, rvec, tvec);
+    } catch (const cv::Exception& e) {
+      throw CalibrationFailure("camera " + id + ": no pose of the sheet (cv::solvePnP: " + e.err +
+                               ")");
+    }
     init.camera_T_sheet[v->frame] = pose_of_cv(rvec, tvec);
   }
   return init;
@@ -350,7 +359,7 @@ CalibrationResult calibrate_rig(const CalibrationProblem& problem,
     if (options.known_intrinsics) k_guess = (*options.known_intrinsics)[c].camera_matrix();
     tilt_deg[c] = max_tilt_between_deg(rough_normals(views_of[c], k_guess));
     if (options.known_intrinsics) {
-      initial[c] = initial_from_known((*options.known_intrinsics)[c], views_of[c]);
+      initial[c] = initial_from_known(id, (*options.known_intrinsics)[c], views_of[c]);
       continue;
     }
     if (views_of[c].size() < 2)
