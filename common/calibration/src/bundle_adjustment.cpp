@@ -111,9 +111,11 @@ BaSummary run_bundle_adjustment(const std::vector<BaDot>& dots, BaState& state,
   solver_options.linear_solver_type = ceres::DENSE_SCHUR;
   solver_options.linear_solver_ordering = ordering;
   solver_options.max_num_iterations = options.max_iterations;
-  solver_options.function_tolerance = 1e-15;
-  solver_options.gradient_tolerance = 1e-15;
-  solver_options.parameter_tolerance = 1e-14;
+  // Tight enough for exact data to come back to 1e-6 (parameters to ~1e-10 relative), loose
+  // enough that data which cannot fit exactly (noise, a bent sheet) stops within tens of steps.
+  solver_options.function_tolerance = 1e-12;
+  solver_options.gradient_tolerance = 1e-12;
+  solver_options.parameter_tolerance = 1e-10;
   solver_options.num_threads = 2;
   ceres::Solver::Summary solver_summary;
   ceres::Solve(solver_options, &problem, &solver_summary);

@@ -451,7 +451,10 @@ CalibrationResult calibrate_rig(const CalibrationProblem& problem,
   ba.fixed_distortion = options.fixed_distortion;
   ba.huber_px = options.huber_px;
   ba.max_iterations = options.max_iterations;
+  // The first pass only has to find the outliers.
+  ba.max_iterations = std::min(options.max_iterations, 30);
   detail::BaSummary summary = detail::run_bundle_adjustment(dots, state, ba);
+  ba.max_iterations = options.max_iterations;
   if (!summary.usable) throw CalibrationFailure("the bundle adjustment failed: " + summary.message);
   int iterations = summary.iterations;
 
