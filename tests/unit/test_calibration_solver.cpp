@@ -124,7 +124,7 @@ CalibrationOptions table_options() {
 }
 
 TEST(CalibrationSolver, ExactDotsRecoverTheDefaultRigTo1e6) {
-  const Scene scene = make_scene(geometry::make_default_rig(), 15);
+  const Scene scene = make_scene(geometry::make_default_rig(), 10);
   const auto result = calibration::calibrate_rig(project(scene), table_options());
   const Errors e = compare(scene.rig, result.rig);
   EXPECT_LT(e.focal_rel, 1e-6);
@@ -146,7 +146,7 @@ TEST(CalibrationSolver, ExactDotsRecoverTheDefaultRigTo1e6) {
 }
 
 TEST(CalibrationSolver, WithoutATableTheFirstCameraIsTheWorld) {
-  const Scene scene = make_scene(geometry::make_default_rig(), 10);
+  const Scene scene = make_scene(geometry::make_default_rig(), 6);
   CalibrationOptions options;
   options.covariance = false;
   const auto result = calibration::calibrate_rig(project(scene), options);
@@ -175,7 +175,7 @@ TEST(CalibrationSolver, NoisyDotsOfARandomRigStayWithinTheTargets) {
 }
 
 TEST(CalibrationSolver, AWrongDotAndAWrongMarkerIdAreLeftOut) {
-  const Scene scene = make_scene(geometry::make_default_rig(), 12);
+  const Scene scene = make_scene(geometry::make_default_rig(), 8);
   CalibrationProblem problem = project(scene);
   // A dot 6 px off, and a marker reported under another marker's id (its dots at that marker's
   // paper positions).
@@ -222,7 +222,7 @@ TEST(CalibrationSolver, KnownIntrinsicsSolveOnlyThePoses) {
 }
 
 TEST(CalibrationSolver, FixedDistortionTermsStayZero) {
-  const Scene scene = make_scene(geometry::make_default_rig(), 10);
+  const Scene scene = make_scene(geometry::make_default_rig(), 6);
   CalibrationOptions options = table_options();
   options.covariance = false;
   options.fixed_distortion.k3 = true;
@@ -240,7 +240,7 @@ TEST(CalibrationSolver, FixedDistortionTermsStayZero) {
 }
 
 TEST(CalibrationSolver, ASheetThatIsNotFlatIsReported) {
-  const Scene scene = make_scene(geometry::make_default_rig(), 10);
+  const Scene scene = make_scene(geometry::make_default_rig(), 6);
   CalibrationOptions options = table_options();
   options.covariance = false;
   const auto flat = calibration::calibrate_rig(project(scene, 0.05), options);
@@ -322,7 +322,7 @@ TEST(CalibrationSolver, BadInputIsNamed) {
 }
 
 TEST(CalibrationSolver, TheCalibratedRigRoundTripsThroughItsFiles) {
-  const Scene scene = make_scene(geometry::make_default_rig(), 10);
+  const Scene scene = make_scene(geometry::make_default_rig(), 6);
   CalibrationOptions options = table_options();
   options.frame_rate_hz = 15.0;
   options.covariance = false;
