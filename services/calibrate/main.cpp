@@ -22,6 +22,7 @@
 #include "papertrack/estimation/from_detections.hpp"
 #include "papertrack/geometry/camera_rig.hpp"
 #include "papertrack/markers/sheet_layout.hpp"
+#include "papertrack/text/natural_order.hpp"
 #include "papertrack/vision/image_io.hpp"
 #include "papertrack/vision/marker_detector.hpp"
 
@@ -255,7 +256,7 @@ int run(const cli::Args& args) {
       for (const auto& id : cameras_in(argument))
         found.insert(id);
     ids.assign(found.begin(), found.end());
-    std::sort(ids.begin(), ids.end(), geometry::natural_less);
+    std::sort(ids.begin(), ids.end(), text::natural_less);
     for (const auto& id : ids)
       if (!geometry::is_valid_camera_id(id))
         throw std::runtime_error("'" + id + "' is not a usable camera id ([A-Za-z0-9_.-])");
