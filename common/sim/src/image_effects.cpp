@@ -103,25 +103,33 @@ void apply_illumination(cv::Mat& image, const IlluminationGradient& g) {
   check_type(image, "apply_illumination");
   if (!(g.ratio >= 1.0) || !std::isfinite(g.ratio))
     throw std::invalid_argument("apply_illumination: ratio must be a finite number >= 1");
-  if (g.ratio == 1.0) return;
+  if (g.ratio == 1.0 || image.total() < 2) return;
+  const IlluminationGains gains = illumination_gains(g, image.cols, image.rows);
+  transform_pixels(image,
+                   [&](int x, int y, double v) { return v * gains.column[x] * gains.row[y]; });
+}
+
+IlluminationGains illumination_gains(const IlluminationGradient& g, int width_px, int height_px) {
+  IlluminationGains gains{std::vector<double>(std::max(0, width_px), 1.0),
+                          std::vector<double>(std::max(0, height_px), 1.0)};
+  if (g.ratio == 1.0) return gains;
   const double a = g.direction_deg * std::numbers::pi / 180.0;
   const double dx = std::cos(a), dy = std::sin(a);
   // Extent of the frame (pixel centres) along the direction.
   double t_min = 0, t_max = 0;
-  for (const double cx : {0.0, image.cols - 1.0})
-    for (const double cy : {0.0, image.rows - 1.0}) {
+  for (const double cx : {0.0, width_px - 1.0})
+    for (const double cy : {0.0, height_px - 1.0}) {
       t_min = std::min(t_min, cx * dx + cy * dy);
       t_max = std::max(t_max, cx * dx + cy * dy);
     }
-  if (!(t_max > t_min)) return;  // a single pixel
+  if (!(t_max > t_min)) return gains;  // a single pixel
   // gain = ratio^-(t - t_min) / (t_max - t_min) = exp(k (x dx + y dy - t_min)): separable.
   const double k = -std::log(g.ratio) / (t_max - t_min);
-  std::vector<double> column_gain(image.cols), row_gain(image.rows);
-  for (int x = 0; x < image.cols; ++x)
-    column_gain[x] = std::exp(k * x * dx);
-  for (int y = 0; y < image.rows; ++y)
-    row_gain[y] = std::exp(k * (y * dy - t_min));
-  transform_pixels(image, [&](int x, int y, double v) { return v * column_gain[x] * row_gain[y]; });
+  for (int x = 0; x < width_px; ++x)
+    gains.column[x] = std::exp(k * x * dx);
+  for (int y = 0; y < height_px; ++y)
+    gains.row[y] = std::exp(k * (y * dy - t_min));
+  return gains;
 }
 
 Occluder disc_occluder(Point2 center_px, double radius_px, double grey) {

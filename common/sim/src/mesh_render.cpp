@@ -172,26 +172,12 @@ struct Shading {
   }
 };
 
-// The gains of apply_illumination (image_effects.cpp): gain(x, y) = column[x] * row[y].
+// The gains of apply_illumination (image_effects.hpp), in the frame's single precision.
 void illumination_gains(const IlluminationGradient& g, cv::Size size, std::vector<float>& column,
                         std::vector<float>& row) {
-  column.assign(size.width, 1.0f);
-  row.assign(size.height, 1.0f);
-  if (g.ratio == 1.0) return;
-  const double a = g.direction_deg * 3.14159265358979323846 / 180.0;
-  const double dx = std::cos(a), dy = std::sin(a);
-  double t_min = 0, t_max = 0;
-  for (const double cx : {0.0, size.width - 1.0})
-    for (const double cy : {0.0, size.height - 1.0}) {
-      t_min = std::min(t_min, cx * dx + cy * dy);
-      t_max = std::max(t_max, cx * dx + cy * dy);
-    }
-  if (!(t_max > t_min)) return;
-  const double k = -std::log(g.ratio) / (t_max - t_min);
-  for (int x = 0; x < size.width; ++x)
-    column[x] = static_cast<float>(std::exp(k * x * dx));
-  for (int y = 0; y < size.height; ++y)
-    row[y] = static_cast<float>(std::exp(k * (y * dy - t_min)));
+  const IlluminationGains gains = sim::illumination_gains(g, size.width, size.height);
+  column.assign(gains.column.begin(), gains.column.end());
+  row.assign(gains.row.begin(), gains.row.end());
 }
 
 // ---------------------------------------------------------------------------------------------

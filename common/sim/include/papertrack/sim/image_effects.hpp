@@ -34,6 +34,14 @@ struct IlluminationGradient {
   double direction_deg = 0.0;
 };
 void apply_illumination(cv::Mat& image, const IlluminationGradient& gradient);
+/// The gains apply_illumination multiplies by, separable: gain(x, y) = column[x] * row[y] (all 1
+/// for ratio 1 or a single pixel); for renderers that light the frame while they draw it.
+struct IlluminationGains {
+  std::vector<double> column;  // width_px
+  std::vector<double> row;     // height_px
+};
+IlluminationGains illumination_gains(const IlluminationGradient& gradient, int width_px,
+                                     int height_px);
 
 /// Something between camera and sheet: the union of polygons (pixel coordinates, any
 /// orientation), of one grey level, drawn with exact area anti-aliasing.
