@@ -34,6 +34,7 @@ namespace calibration = papertrack::calibration;
 namespace geometry = papertrack::geometry;
 namespace markers = papertrack::markers;
 namespace reconstruct = papertrack::reconstruct;
+namespace text = papertrack::text;
 namespace vision = papertrack::vision;
 namespace estimation = papertrack::estimation;
 using nlohmann::json;
