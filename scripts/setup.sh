@@ -7,6 +7,7 @@ packages=(
   build-essential cmake ninja-build ccache pkg-config git
   clang-format
   libeigen3-dev
+  libboost-dev  # Boost.Statechart (header-only): the task controller's state machine
   libopencv-dev libopencv-contrib-dev
   libbullet-dev
   libceres-dev
