@@ -13,10 +13,11 @@ add_subdirectory(models)
 add_subdirectory(dds)
 add_subdirectory(tracking)
 add_subdirectory(evaluation)
+add_subdirectory(task)
 
 # Everything, for tests and tools that use the whole stack.
 add_library(papertrack_all INTERFACE)
 target_link_libraries(papertrack_all INTERFACE papertrack::cli papertrack::stats papertrack::robot papertrack::process papertrack::markers papertrack::markers_files
   papertrack::geometry papertrack::vision papertrack::vision_io
   papertrack::camera papertrack::sim papertrack::estimation papertrack::estimation_vision
-  papertrack::models papertrack::tracking papertrack::evaluation papertrack::dds)
+  papertrack::models papertrack::tracking papertrack::evaluation papertrack::dds papertrack::task)

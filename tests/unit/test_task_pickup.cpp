@@ -1,0 +1,510 @@
+// The pick-up state machine (common/task/pickup_controller.hpp), driven by scripted PaperState
+// and RobotState sequences: a sheet made analytically (support/paper_states.hpp) and a scripted
+// robot that moves its hands towards the commanded targets at bounded speed, stops fingertips on
+// the table, and holds the sheet when the test says the pinch closed on it.
+#include <gtest/gtest.h>
+
+#include <functional>
+
+#include "papertrack/robot/hand_geometry.hpp"
+#include "papertrack/task/pickup_controller.hpp"
+#include "support/paper_states.hpp"
+
+namespace papertrack::task {
+namespace {
+
+using robot::HandSide;
+
+std::size_t side_index(HandSide side) {
+  return side == HandSide::kLeft ? 0 : 1;
+}
+
+struct Rig {
+  explicit Rig(PickupConfig c = {}) : config(c), controller(c) {
+    robot.hands.resize(2);
+    for (HandSide side : {HandSide::kLeft, HandSide::kRight}) {
+      robot::HandState& h = hand(side);
+      h.hand = side;
+      h.world_T_wrist.translation() =
+          Eigen::Vector3d(0.4, side == HandSide::kLeft ? 0.3 : -0.3, 0.3);
+      h.finger_opening_m = 0.08;
+      h.fingertips.resize(geometry(side).fingertips.size());
+    }
+  }
+
+  robot::HandState& hand(HandSide side) { return robot.hands[side_index(side)]; }
+  const robot::HandGeometry& geometry(HandSide side) const {
+    return side == HandSide::kLeft ? config.left_hand : config.right_hand;
+  }
+
+  // The scripted world ---------------------------------------------------------------------------
+  testing::SheetPlacement placement{{0.42, 0.02}, 0.4};
+  testing::HeightField shape = testing::flat_sheet();
+  bool paper_on = true;
+  bool right_tip_blocked = false;  // the right hand's third fingertip never reports contact
+  bool paper_stale = false;
+  bool robot_on = true;
+  bool robot_moves = true;
+  bool bulge_forms = true;  // closing the right hand raises a ridge
+  double bulge_height_m = 0.03;
+  bool pinch_holds = true;    // a closed left hand holds the sheet
+  bool sheet_follows = true;  // a held sheet rises with the left hand
+  double paper_latency_s = 0.03;
+  double paper_period_s = 1.0 / 15.0;
+  std::function<void(Rig&)> script;  // runs every step, before the samples are made
+
+  // Kinematics: hands move towards their targets at the commanded speed (0.2 m/s by default),
+  // fingers at 0.1 m/s; fingertips stop on the table.
+  void move_hands(double dt) {
+    for (const robot::HandCommand& c : targets) {
+      robot::HandState& h = hand(c.hand);
+      const robot::HandGeometry& g = geometry(c.hand);
+      const double speed = c.max_speed_m_s > 0 ? c.max_speed_m_s : 0.2;
+      Eigen::Vector3d target = c.world_T_wrist_target.translation();
+      target.z() = std::max(target.z(), g.fingertip_radius_m + g.finger_length_m);  // the table
+      const Eigen::Vector3d d = target - h.world_T_wrist.translation();
+      const double step = std::min(d.norm(), speed * dt);
+      if (d.norm() > 0) h.world_T_wrist.translation() += d.normalized() * step;
+      h.world_T_wrist.linear() = c.world_T_wrist_target.linear();
+      const double opening = std::clamp(c.finger_opening_m, g.min_opening_m, g.max_opening_m);
+      h.finger_opening_m += std::clamp(opening - h.finger_opening_m, -0.1 * dt, 0.1 * dt);
+      h.reached = (target - h.world_T_wrist.translation()).norm() < 1e-4;
+    }
+    for (HandSide side : {HandSide::kLeft, HandSide::kRight}) {
+      robot::HandState& h = hand(side);
+      const auto tips =
+          robot::fingertips_in_world_m(geometry(side), h.world_T_wrist, h.finger_opening_m);
+      for (std::size_t i = 0; i < tips.size(); ++i) {
+        h.fingertips[i].position_m = tips[i];
+        h.fingertips[i].in_contact = tips[i].z() <= geometry(side).fingertip_radius_m + 0.002;
+        if (side == HandSide::kRight && i == 2 && right_tip_blocked)
+          h.fingertips[i].in_contact = false;
+      }
+    }
+  }
+
+  void world(double) {
+    robot::HandState& right = hand(HandSide::kRight);
+    robot::HandState& left = hand(HandSide::kLeft);
+    if (bulge_forms && right.finger_opening_m < config.bulge_open_m - 0.04 && !bulged) {
+      bulged = true;
+      ridge = testing::raised_cosine_ridge(148.5, 150.0, bulge_height_m);
+    }
+    const double tip_z = left.world_T_wrist.translation().z() - config.left_hand.finger_length_m;
+    const bool closed = left.finger_opening_m <= config.left_hand.min_opening_m + 0.002;
+    left.holding = pinch_holds && closed && (left.holding || tip_z < 0.05);
+    if (left.holding && !held) held_at_z = tip_z;
+    held = left.holding;
+    const double raise = held && sheet_follows ? std::max(0.0, tip_z - held_at_z) : 0.0;
+    const testing::HeightField base = bulged ? ridge : testing::flat_sheet();
+    shape = [base, raise](const Eigen::Vector2d& p) { return base(p) + raise; };
+  }
+
+  void step(double dt = 0.01) {
+    now += dt;
+    if (script) script(*this);
+    if (robot_moves) move_hands(dt);
+    world(dt);
+    if (paper_on && now >= next_paper_s) {
+      next_paper_s = now + paper_period_s;
+      models::PaperState paper = testing::make_paper_state(placement, shape, now - paper_latency_s);
+      paper.stale = paper_stale;
+      if (paper_stale)
+        paper.data_time_s = last_data_s;
+      else
+        last_data_s = paper.data_time_s;
+      controller.on_paper(paper, now);
+      collect();
+    }
+    if (robot_on) {
+      robot.time_s = now;
+      controller.on_robot(robot, now);
+      collect();
+    }
+    controller.on_tick(now);
+    collect();
+  }
+
+  void collect() {
+    if (auto c = controller.take_command()) {
+      commands.push_back(*c);
+      for (const robot::HandCommand& h : c->hands) {
+        auto it = std::find_if(targets.begin(), targets.end(),
+                               [&](const robot::HandCommand& t) { return t.hand == h.hand; });
+        if (it == targets.end())
+          targets.push_back(h);
+        else
+          *it = h;
+      }
+    }
+    for (TaskTransition& t : controller.take_transitions())
+      transitions.push_back(std::move(t));
+  }
+
+  // Steps until a state whose path contains `path` has been entered (true; it may have been left
+  // again within the same step) or max_s passes (false).
+  bool run_until(const std::string& path, double max_s) {
+    const double end = now + max_s;
+    while (now < end) {
+      const std::size_t seen = transitions.size();
+      step();
+      for (std::size_t i = seen; i < transitions.size(); ++i)
+        if (transitions[i].to_path.find(path) != std::string::npos) return true;
+    }
+    return false;
+  }
+  void run_for(double s) {
+    const double end = now + s;
+    while (now < end)
+      step();
+  }
+
+  std::vector<std::string> leaves() const {
+    std::vector<std::string> out;
+    for (const TaskTransition& t : transitions)
+      out.push_back(t.to_path);
+    return out;
+  }
+  const TaskTransition& last() const { return transitions.back(); }
+
+  PickupConfig config;
+  PickupController controller;
+  robot::RobotState robot;
+  std::vector<robot::HandCommand> targets;
+  std::vector<robot::RobotCommand> commands;
+  std::vector<TaskTransition> transitions;
+  double now = 0.0;
+  double next_paper_s = 0.0;
+  double last_data_s = 0.0;
+  bool bulged = false, held = false;
+  double held_at_z = 0.0;
+  testing::HeightField ridge = testing::flat_sheet();
+};
+
+const std::vector<std::string> kHappyPath = {"pickup/wait_sheet",
+                                             "pickup/attempt/bulge/approach",
+                                             "pickup/attempt/bulge/lower",
+                                             "pickup/attempt/bulge/close",
+                                             "pickup/attempt/bulge/measure",
+                                             "pickup/attempt/pinch/pregrasp",
+                                             "pickup/attempt/pinch/descend",
+                                             "pickup/attempt/pinch/close",
+                                             "pickup/attempt/handover",
+                                             "pickup/attempt/lift",
+                                             "pickup/attempt/hold",
+                                             "pickup/succeeded"};
+
+TEST(PickupController, PicksTheSheetUpThroughEveryStateInOrder) {
+  Rig rig;
+  ASSERT_TRUE(rig.run_until("succeeded", 40.0)) << rig.controller.status().active_path;
+  EXPECT_EQ(rig.leaves(), kHappyPath);
+  const TaskStatus& status = rig.controller.status();
+  EXPECT_EQ(status.outcome, TaskOutcome::kSucceeded);
+  EXPECT_EQ(status.retries, 0);
+  EXPECT_EQ(status.transitions, kHappyPath.size());
+  for (std::size_t i = 1; i < rig.transitions.size(); ++i) {
+    const TaskTransition& t = rig.transitions[i];
+    EXPECT_FALSE(t.reason.empty()) << t.to_path;
+    EXPECT_EQ(t.from_path, rig.transitions[i - 1].to_path);
+    EXPECT_NEAR(t.time_in_previous_s, t.time_s - rig.transitions[i - 1].time_s, 1e-9);
+    EXPECT_TRUE(t.event == "paper" || t.event == "robot" || t.event == "tick") << t.event;
+  }
+  EXPECT_EQ(rig.transitions[0].event, "start");
+  // The guards' timing: still for 0.5 s before approaching; closing takes 2 s; holding 2 s.
+  EXPECT_GE(rig.transitions[1].time_in_previous_s, rig.config.still_window_s);
+  EXPECT_GE(rig.transitions[4].time_in_previous_s, rig.config.bulge_close_s);
+  EXPECT_GE(rig.transitions[11].time_in_previous_s, rig.config.hold_s);
+  EXPECT_EQ(rig.transitions[11].leaf, "succeeded");
+  EXPECT_EQ(rig.transitions[4].event, "robot");  // closed: the hand reported it
+  EXPECT_EQ(rig.transitions[5].event, "paper");  // measured: a Paper3D after the close
+  ASSERT_TRUE(status.bulge.has_value());
+  EXPECT_NEAR(status.bulge->bulge_height_m, rig.bulge_height_m, 0.003);
+  // The pinch closes across the ridge at the edge nearest the left hand, near the ridge top.
+  const robot::HandState& left = rig.hand(HandSide::kLeft);
+  const Eigen::Vector3d ridge_top_near = testing::sheet_point_m(
+      rig.placement, {}, testing::raised_cosine_ridge(148.5, 150.0, 0.03), {210.0, 148.5});
+  const Eigen::Vector3d ridge_top_far = testing::sheet_point_m(
+      rig.placement, {}, testing::raised_cosine_ridge(148.5, 150.0, 0.03), {0.0, 148.5});
+  const Eigen::Vector3d across_sheet = (ridge_top_near - ridge_top_far).normalized();
+  EXPECT_NEAR(std::abs(left.world_T_wrist.linear().col(0).dot(across_sheet)), 0.0, 1e-6);
+  // Lifted: the pinch at the lift height, the right hand open and away.
+  EXPECT_NEAR(left.world_T_wrist.translation().z() - rig.config.left_hand.finger_length_m,
+              rig.config.lift_height_m, 0.006);
+  EXPECT_TRUE(left.holding);
+  EXPECT_GT(rig.hand(HandSide::kRight).finger_opening_m, rig.config.bulge_open_m - 0.005);
+}
+
+TEST(PickupController, RightHandAlignsWithTheSheetAndSpreadsAlongItsLongAxis) {
+  Rig rig;
+  ASSERT_TRUE(rig.run_until("bulge/lower", 10.0));
+  const robot::HandState& right = rig.hand(HandSide::kRight);
+  const Eigen::Vector3d long_axis(std::cos(rig.placement.yaw_rad), std::sin(rig.placement.yaw_rad),
+                                  0);
+  EXPECT_GT(std::abs(right.world_T_wrist.linear().col(0).dot(long_axis)), 0.9999);
+  const auto tips = robot::fingertips_in_world_m(rig.config.right_hand, right.world_T_wrist,
+                                                 right.finger_opening_m);
+  Eigen::Vector3d centre = 0.5 * (tips[0] + 0.5 * (tips[1] + tips[2]));
+  EXPECT_NEAR(centre.x(), rig.placement.centre_m.x(), 0.005);
+  EXPECT_NEAR(centre.y(), rig.placement.centre_m.y(), 0.005);
+  // Lowering stops when all three fingertips touch; the bulge starts there.
+  ASSERT_TRUE(rig.run_until("bulge/close", 5.0));
+  for (const auto& f : rig.hand(HandSide::kRight).fingertips)
+    EXPECT_TRUE(f.in_contact);
+  EXPECT_EQ(rig.last().reason, "all 3 right fingertips touch");
+}
+
+TEST(PickupController, ClosesTheFingersWhileTheWristRises) {
+  Rig rig;
+  ASSERT_TRUE(rig.run_until("bulge/close", 10.0));
+  const double z0 = rig.hand(HandSide::kRight).world_T_wrist.translation().z();
+  rig.run_for(1.0);  // half the closing time
+  const robot::HandState& right = rig.hand(HandSide::kRight);
+  const double opening_half = 0.5 * (rig.config.bulge_open_m + rig.config.bulge_closed_m);
+  EXPECT_NEAR(right.finger_opening_m, opening_half, 0.006);
+  EXPECT_NEAR(right.world_T_wrist.translation().z() - z0, 0.5 * rig.config.bulge_rise_m, 0.001);
+}
+
+TEST(PickupController, WaitsUntilTheSheetIsStill) {
+  Rig rig;
+  rig.script = [](Rig& r) {
+    if (r.now < 2.0) r.placement.centre_m.x() = 0.42 + 0.05 * r.now;  // sliding at 5 cm/s
+  };
+  ASSERT_TRUE(rig.run_until("approach", 10.0));
+  // Still: moved at most 3 mm within the 0.5 s window; at 5 cm/s the last 3 mm take 0.06 s.
+  EXPECT_GE(rig.now, 2.0 + rig.config.still_window_s - rig.config.still_translation_m / 0.05);
+  EXPECT_LT(rig.now, 2.0 + rig.config.still_window_s + 0.15);
+}
+
+TEST(PickupController, WaitsWhileThePaperIsStaleOrMissing) {
+  Rig rig;
+  rig.paper_stale = true;
+  rig.run_for(3.0);
+  EXPECT_EQ(rig.controller.status().leaf, "wait_sheet");
+  rig.paper_stale = false;
+  ASSERT_TRUE(rig.run_until("approach", 2.0));
+}
+
+TEST(PickupController, SheetFaceDownAbortsWithARetreat) {
+  Rig rig;
+  rig.placement.face_down = true;
+  ASSERT_TRUE(rig.run_until("abort", 5.0));
+  EXPECT_EQ(rig.controller.status().cause, "sheet face down");
+  ASSERT_TRUE(rig.run_until("failed", 10.0));
+  EXPECT_EQ(rig.controller.status().outcome, TaskOutcome::kFailed);
+  EXPECT_EQ(rig.controller.status().cause, "sheet face down");
+  EXPECT_EQ(rig.last().reason, "both hands up and open");
+  // The retreat: both hands up (>= 0.2 m, 0.1 m above where they were) and open.
+  for (HandSide side : {HandSide::kLeft, HandSide::kRight}) {
+    const robot::HandState& h = rig.hand(side);
+    EXPECT_NEAR(h.world_T_wrist.translation().z(), 0.4, rig.config.reach_tolerance_m + 1e-9);
+    EXPECT_NEAR(h.finger_opening_m, rig.geometry(side).max_opening_m,
+                rig.config.opening_tolerance_m + 1e-9);
+  }
+}
+
+TEST(PickupController, NoSheetAtAllTimesOutIntoAbort) {
+  PickupConfig config;
+  config.wait_sheet_timeout_s = 3.0;
+  Rig rig(config);
+  rig.paper_on = false;
+  ASSERT_TRUE(rig.run_until("abort", 4.0));
+  EXPECT_GT(rig.now, 3.0);
+  EXPECT_NE(rig.controller.status().cause.find("no tracked still sheet"), std::string::npos);
+}
+
+TEST(PickupController, SheetLostDuringTheAttemptRetriesFromWaiting) {
+  Rig rig;
+  ASSERT_TRUE(rig.run_until("bulge/lower", 10.0));
+  rig.paper_on = false;
+  ASSERT_TRUE(rig.run_until("recover", 1.0));
+  EXPECT_NE(rig.last().reason.find("sheet lost"), std::string::npos) << rig.last().reason;
+  EXPECT_EQ(rig.last().retries, 1);
+  EXPECT_EQ(rig.last().event, "tick");
+  // More than the bound, less than twice.
+  EXPECT_GT(rig.last().time_s - rig.last_data_s, rig.config.stale_after_s);
+  rig.paper_on = true;
+  ASSERT_TRUE(rig.run_until("wait_sheet", 5.0));
+  const auto waiting = std::find_if(rig.transitions.rbegin(), rig.transitions.rend(),
+                                    [](const TaskTransition& t) { return t.leaf == "wait_sheet"; });
+  EXPECT_EQ(waiting->reason, "both hands up and open");
+  EXPECT_EQ(waiting->from_path, "pickup/recover");
+  ASSERT_TRUE(rig.run_until("succeeded", 40.0));
+  EXPECT_EQ(rig.controller.status().retries, 1);
+}
+
+TEST(PickupController, BulgeTooSmallRetriesThenAborts) {
+  PickupConfig config;
+  config.max_retries = 2;
+  Rig rig(config);
+  rig.bulge_forms = false;
+  ASSERT_TRUE(rig.run_until("failed", 80.0)) << rig.controller.status().active_path;
+  int too_small = 0;
+  for (const TaskTransition& t : rig.transitions)
+    if (t.reason.find("bulge too small") != std::string::npos) ++too_small;
+  EXPECT_EQ(too_small, 3);  // two retries, then the abort
+  EXPECT_EQ(rig.controller.status().retries, 2);
+  EXPECT_NE(rig.controller.status().cause.find("bulge too small: 0 mm < 15 mm (no retries left)"),
+            std::string::npos)
+      << rig.controller.status().cause;
+}
+
+TEST(PickupController, ASmallBulgeIsMeasuredAsTooSmall) {
+  Rig rig;
+  rig.bulge_height_m = 0.008;
+  ASSERT_TRUE(rig.run_until("recover", 20.0));
+  EXPECT_NE(rig.last().reason.find("bulge too small: 8 mm < 15 mm"), std::string::npos)
+      << rig.last().reason;
+  EXPECT_EQ(rig.transitions[rig.transitions.size() - 2].leaf, "measure");
+}
+
+TEST(PickupController, PinchSlipRetriesThePinchWhileTheBulgeStands) {
+  Rig rig;
+  rig.pinch_holds = false;
+  ASSERT_TRUE(rig.run_until("pinch/close", 20.0));
+  ASSERT_TRUE(rig.run_until("pinch/pregrasp", 3.0));
+  EXPECT_NE(rig.last().reason.find("pinch slipped: left hand not holding after 2.00 s"),
+            std::string::npos)
+      << rig.last().reason;
+  EXPECT_EQ(rig.last().from_path, "pickup/attempt/pinch/close");
+  EXPECT_EQ(rig.last().retries, 1);
+  // The right hand kept the bulge: still closed.
+  EXPECT_LT(rig.hand(HandSide::kRight).finger_opening_m, rig.config.bulge_closed_m + 0.005);
+  rig.pinch_holds = true;
+  ASSERT_TRUE(rig.run_until("succeeded", 30.0));
+}
+
+TEST(PickupController, SheetNotRisingWithTheHandIsASlip) {
+  Rig rig;
+  rig.sheet_follows = false;
+  ASSERT_TRUE(rig.run_until("attempt/lift", 30.0));
+  ASSERT_TRUE(rig.run_until("recover", 5.0));
+  EXPECT_NE(rig.last().reason.find("the tracked sheet rose 0 mm"), std::string::npos)
+      << rig.last().reason;
+  EXPECT_EQ(rig.last().event, "paper");
+}
+
+TEST(PickupController, DroppedWhileHoldingIsASlip) {
+  Rig rig;
+  ASSERT_TRUE(rig.run_until("attempt/hold", 30.0));
+  rig.run_for(0.5);
+  rig.pinch_holds = false;
+  ASSERT_TRUE(rig.run_until("recover", 0.1));
+  // The robot says the hand lost it, or the model shows the sheet fell: whichever comes first.
+  EXPECT_NE(rig.last().reason.find("while holding"), std::string::npos) << rig.last().reason;
+  EXPECT_EQ(rig.last().from_path, "pickup/attempt/hold");
+}
+
+TEST(PickupController, ApproachTimeoutRetries) {
+  PickupConfig config;
+  config.approach_timeout_s = 1.0;
+  Rig rig(config);
+  rig.robot_moves = false;
+  ASSERT_TRUE(rig.run_until("approach", 5.0));
+  ASSERT_TRUE(rig.run_until("recover", 1.1));
+  EXPECT_NE(rig.last().reason.find("approach timed out after 1.00 s (retry 1 of 3)"),
+            std::string::npos)
+      << rig.last().reason;
+  EXPECT_GT(rig.last().time_in_previous_s, 1.0);
+  EXPECT_LT(rig.last().time_in_previous_s, 1.02);
+}
+
+TEST(PickupController, FingertipsThatNeverAllTouchTimeOut) {
+  Rig rig;
+  rig.right_tip_blocked = true;
+  ASSERT_TRUE(rig.run_until("bulge/lower", 10.0));
+  ASSERT_TRUE(rig.run_until("recover", rig.config.lower_timeout_s + 0.1));
+  EXPECT_NE(rig.last().reason.find("did not all touch within 5.00 s"), std::string::npos)
+      << rig.last().reason;
+  EXPECT_EQ(rig.last().from_path, "pickup/attempt/bulge/lower");
+}
+
+TEST(PickupController, RetriesAreBoundedThenAbortRetreats) {
+  PickupConfig config;
+  config.max_retries = 3;
+  config.approach_timeout_s = 0.5;
+  Rig rig(config);
+  // The hands reach the retreat poses but never the sheet: every approach times out.
+  rig.script = [](Rig& r) { r.robot_moves = r.controller.status().leaf != "approach"; };
+  ASSERT_TRUE(rig.run_until("failed", 60.0));
+  int retries = 0;
+  for (const TaskTransition& t : rig.transitions)
+    if (t.to_path == "pickup/recover") ++retries;
+  EXPECT_EQ(retries, 3);
+  EXPECT_EQ(rig.controller.status().retries, 3);
+  EXPECT_NE(rig.controller.status().cause.find("no retries left"), std::string::npos);
+  const auto& t = rig.transitions;
+  EXPECT_EQ(t[t.size() - 2].to_path, "pickup/abort");
+  EXPECT_EQ(t[t.size() - 2].from_path, "pickup/attempt/bulge/approach");
+}
+
+TEST(PickupController, RobotStateLostAborts) {
+  Rig rig;
+  ASSERT_TRUE(rig.run_until("bulge/lower", 10.0));
+  rig.robot_on = false;
+  ASSERT_TRUE(rig.run_until("abort", 1.0));
+  EXPECT_EQ(rig.controller.status().cause, "robot state lost");
+  EXPECT_GT(rig.now - rig.robot.time_s, rig.config.robot_stale_after_s);
+}
+
+TEST(PickupController, ResendsTheCurrentCommandOnTicks) {
+  Rig rig;
+  rig.robot_moves = false;  // stuck in the approach: the targets do not change
+  ASSERT_TRUE(rig.run_until("approach", 5.0));
+  rig.commands.clear();
+  rig.run_for(1.0);
+  // Every 0.1 s, the same targets, sequence numbers one apart.
+  ASSERT_GE(rig.commands.size(), 9u);
+  ASSERT_LE(rig.commands.size(), 11u);
+  for (std::size_t i = 1; i < rig.commands.size(); ++i) {
+    const robot::RobotCommand& a = rig.commands[i - 1];
+    const robot::RobotCommand& b = rig.commands[i];
+    EXPECT_EQ(b.sequence_number, a.sequence_number + 1);
+    EXPECT_NEAR(b.time_s - a.time_s, 0.1, 0.011);
+    ASSERT_EQ(a.hands.size(), b.hands.size());
+    for (std::size_t h = 0; h < a.hands.size(); ++h)
+      EXPECT_TRUE(a.hands[h].world_T_wrist_target.isApprox(b.hands[h].world_T_wrist_target));
+  }
+  // Well within the robot's 0.3 s deadline.
+  EXPECT_LT(rig.config.command_period_s, 0.3);
+}
+
+TEST(PickupController, BadInputIsAClearError) {
+  PickupController controller;
+  robot::RobotState one_hand;
+  one_hand.hands.resize(1);
+  one_hand.hands[0].hand = HandSide::kRight;
+  EXPECT_THROW(controller.on_robot(one_hand, 0.0), std::invalid_argument);
+  EXPECT_THROW(controller.on_tick(std::nan("")), std::invalid_argument);
+  PickupConfig bad;
+  bad.stale_after_s = -1.0;
+  EXPECT_THROW(PickupController{bad}, std::invalid_argument);
+  bad = {};
+  bad.close_timeout_s = 1.0;  // shorter than the closing itself
+  EXPECT_THROW(PickupController{bad}, std::invalid_argument);
+}
+
+TEST(PickupController, TrustedMarkersOnlyIgnoresUnseenOnes) {
+  // Through the whole controller: with every marker unseen and only trusted ones allowed, the
+  // bulge (from marker centres) cannot be measured.
+  PickupConfig config;
+  config.bulge_samples = BulgeSamples::kMarkerCentres;
+  config.bulge_trusted_only = true;
+  config.max_retries = 0;
+  Rig rig(config);
+  ASSERT_TRUE(rig.run_until("bulge/measure", 20.0));
+  // Paper samples from now on: every marker unseen.
+  const double end = rig.now + 1.0;
+  while (rig.now < end && rig.controller.status().leaf == "measure") {
+    rig.now += 0.01;
+    models::PaperState paper = testing::make_paper_state(rig.placement, rig.shape, rig.now - 0.03);
+    for (auto& m : paper.markers)
+      m.seen = false;
+    rig.controller.on_paper(paper, rig.now);
+    rig.collect();
+  }
+  EXPECT_EQ(rig.controller.status().leaf, "abort");
+  EXPECT_NE(rig.controller.status().cause.find("bulge not measurable"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace papertrack::task
