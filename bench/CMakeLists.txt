@@ -18,7 +18,7 @@ endif()
 add_executable(pose_accuracy pose_accuracy.cpp)
 target_compile_options(pose_accuracy PRIVATE ${PAPERTRACK_WARNINGS})
 target_link_libraries(pose_accuracy PRIVATE papertrack_all)
-foreach(target pose_bench pose_accuracy models_bench)
+foreach(target pose_bench pose_accuracy models_bench task_bench)
   target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 endforeach()
 

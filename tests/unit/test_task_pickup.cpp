@@ -1,7 +1,5 @@
 // The pick-up state machine (common/task/pickup_controller.hpp), driven by scripted PaperState
-// and RobotState sequences: a sheet made analytically (support/paper_states.hpp) and a scripted
-// robot that moves its hands towards the commanded targets at bounded speed, stops fingertips on
-// the table, and holds the sheet when the test says the pinch closed on it.
+// and RobotState sequences (support/scripted_pickup.hpp).
 #include <gtest/gtest.h>
 
 #include <functional>
@@ -9,177 +7,13 @@
 #include "papertrack/robot/hand_geometry.hpp"
 #include "papertrack/task/pickup_controller.hpp"
 #include "support/paper_states.hpp"
+#include "support/scripted_pickup.hpp"
 
 namespace papertrack::task {
 namespace {
 
 using robot::HandSide;
-
-std::size_t side_index(HandSide side) {
-  return side == HandSide::kLeft ? 0 : 1;
-}
-
-struct Rig {
-  explicit Rig(PickupConfig c = {}) : config(c), controller(c) {
-    robot.hands.resize(2);
-    for (HandSide side : {HandSide::kLeft, HandSide::kRight}) {
-      robot::HandState& h = hand(side);
-      h.hand = side;
-      h.world_T_wrist.translation() =
-          Eigen::Vector3d(0.4, side == HandSide::kLeft ? 0.3 : -0.3, 0.3);
-      h.finger_opening_m = 0.08;
-      h.fingertips.resize(geometry(side).fingertips.size());
-    }
-  }
-
-  robot::HandState& hand(HandSide side) { return robot.hands[side_index(side)]; }
-  const robot::HandGeometry& geometry(HandSide side) const {
-    return side == HandSide::kLeft ? config.left_hand : config.right_hand;
-  }
-
-  // The scripted world ---------------------------------------------------------------------------
-  testing::SheetPlacement placement{{0.42, 0.02}, 0.4};
-  testing::HeightField shape = testing::flat_sheet();
-  bool paper_on = true;
-  bool right_tip_blocked = false;  // the right hand's third fingertip never reports contact
-  bool paper_stale = false;
-  bool robot_on = true;
-  bool robot_moves = true;
-  bool bulge_forms = true;  // closing the right hand raises a ridge
-  double bulge_height_m = 0.03;
-  bool pinch_holds = true;    // a closed left hand holds the sheet
-  bool sheet_follows = true;  // a held sheet rises with the left hand
-  double paper_latency_s = 0.03;
-  double paper_period_s = 1.0 / 15.0;
-  std::function<void(Rig&)> script;  // runs every step, before the samples are made
-
-  // Kinematics: hands move towards their targets at the commanded speed (0.2 m/s by default),
-  // fingers at 0.1 m/s; fingertips stop on the table.
-  void move_hands(double dt) {
-    for (const robot::HandCommand& c : targets) {
-      robot::HandState& h = hand(c.hand);
-      const robot::HandGeometry& g = geometry(c.hand);
-      const double speed = c.max_speed_m_s > 0 ? c.max_speed_m_s : 0.2;
-      Eigen::Vector3d target = c.world_T_wrist_target.translation();
-      target.z() = std::max(target.z(), g.fingertip_radius_m + g.finger_length_m);  // the table
-      const Eigen::Vector3d d = target - h.world_T_wrist.translation();
-      const double step = std::min(d.norm(), speed * dt);
-      if (d.norm() > 0) h.world_T_wrist.translation() += d.normalized() * step;
-      h.world_T_wrist.linear() = c.world_T_wrist_target.linear();
-      const double opening = std::clamp(c.finger_opening_m, g.min_opening_m, g.max_opening_m);
-      h.finger_opening_m += std::clamp(opening - h.finger_opening_m, -0.1 * dt, 0.1 * dt);
-      h.reached = (target - h.world_T_wrist.translation()).norm() < 1e-4;
-    }
-    for (HandSide side : {HandSide::kLeft, HandSide::kRight}) {
-      robot::HandState& h = hand(side);
-      const auto tips =
-          robot::fingertips_in_world_m(geometry(side), h.world_T_wrist, h.finger_opening_m);
-      for (std::size_t i = 0; i < tips.size(); ++i) {
-        h.fingertips[i].position_m = tips[i];
-        h.fingertips[i].in_contact = tips[i].z() <= geometry(side).fingertip_radius_m + 0.002;
-        if (side == HandSide::kRight && i == 2 && right_tip_blocked)
-          h.fingertips[i].in_contact = false;
-      }
-    }
-  }
-
-  void world(double) {
-    robot::HandState& right = hand(HandSide::kRight);
-    robot::HandState& left = hand(HandSide::kLeft);
-    if (bulge_forms && right.finger_opening_m < config.bulge_open_m - 0.04 && !bulged) {
-      bulged = true;
-      ridge = testing::raised_cosine_ridge(148.5, 150.0, bulge_height_m);
-    }
-    const double tip_z = left.world_T_wrist.translation().z() - config.left_hand.finger_length_m;
-    const bool closed = left.finger_opening_m <= config.left_hand.min_opening_m + 0.002;
-    left.holding = pinch_holds && closed && (left.holding || tip_z < 0.05);
-    if (left.holding && !held) held_at_z = tip_z;
-    held = left.holding;
-    const double raise = held && sheet_follows ? std::max(0.0, tip_z - held_at_z) : 0.0;
-    const testing::HeightField base = bulged ? ridge : testing::flat_sheet();
-    shape = [base, raise](const Eigen::Vector2d& p) { return base(p) + raise; };
-  }
-
-  void step(double dt = 0.01) {
-    now += dt;
-    if (script) script(*this);
-    if (robot_moves) move_hands(dt);
-    world(dt);
-    if (paper_on && now >= next_paper_s) {
-      next_paper_s = now + paper_period_s;
-      models::PaperState paper = testing::make_paper_state(placement, shape, now - paper_latency_s);
-      paper.stale = paper_stale;
-      if (paper_stale)
-        paper.data_time_s = last_data_s;
-      else
-        last_data_s = paper.data_time_s;
-      controller.on_paper(paper, now);
-      collect();
-    }
-    if (robot_on) {
-      robot.time_s = now;
-      controller.on_robot(robot, now);
-      collect();
-    }
-    controller.on_tick(now);
-    collect();
-  }
-
-  void collect() {
-    if (auto c = controller.take_command()) {
-      commands.push_back(*c);
-      for (const robot::HandCommand& h : c->hands) {
-        auto it = std::find_if(targets.begin(), targets.end(),
-                               [&](const robot::HandCommand& t) { return t.hand == h.hand; });
-        if (it == targets.end())
-          targets.push_back(h);
-        else
-          *it = h;
-      }
-    }
-    for (TaskTransition& t : controller.take_transitions())
-      transitions.push_back(std::move(t));
-  }
-
-  // Steps until a state whose path contains `path` has been entered (true; it may have been left
-  // again within the same step) or max_s passes (false).
-  bool run_until(const std::string& path, double max_s) {
-    const double end = now + max_s;
-    while (now < end) {
-      const std::size_t seen = transitions.size();
-      step();
-      for (std::size_t i = seen; i < transitions.size(); ++i)
-        if (transitions[i].to_path.find(path) != std::string::npos) return true;
-    }
-    return false;
-  }
-  void run_for(double s) {
-    const double end = now + s;
-    while (now < end)
-      step();
-  }
-
-  std::vector<std::string> leaves() const {
-    std::vector<std::string> out;
-    for (const TaskTransition& t : transitions)
-      out.push_back(t.to_path);
-    return out;
-  }
-  const TaskTransition& last() const { return transitions.back(); }
-
-  PickupConfig config;
-  PickupController controller;
-  robot::RobotState robot;
-  std::vector<robot::HandCommand> targets;
-  std::vector<robot::RobotCommand> commands;
-  std::vector<TaskTransition> transitions;
-  double now = 0.0;
-  double next_paper_s = 0.0;
-  double last_data_s = 0.0;
-  bool bulged = false, held = false;
-  double held_at_z = 0.0;
-  testing::HeightField ridge = testing::flat_sheet();
-};
+using Rig = testing::ScriptedPickup;
 
 const std::vector<std::string> kHappyPath = {"pickup/wait_sheet",
                                              "pickup/attempt/bulge/approach",
