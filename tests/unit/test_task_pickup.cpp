@@ -2,6 +2,7 @@
 // and RobotState sequences (support/scripted_pickup.hpp).
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <functional>
 
 #include "papertrack/robot/hand_geometry.hpp"
@@ -250,6 +251,55 @@ TEST(PickupController, FingertipsThatNeverAllTouchTimeOut) {
   EXPECT_NE(rig.last().reason.find("did not all touch within 5.00 s"), std::string::npos)
       << rig.last().reason;
   EXPECT_EQ(rig.last().from_path, "pickup/attempt/bulge/lower");
+}
+
+// Every state's own failure: reach it, break the world there, see the retry it takes.
+TEST(PickupController, EveryStateFailsIntoItsRetry) {
+  struct Case {
+    const char* state;
+    std::function<void(Rig&)> breaks;
+    const char* to;
+    const char* reason;
+  };
+  const auto stuck = [](Rig& r) { r.robot_moves = false; };
+  const std::vector<Case> cases = {
+      {"bulge/close", stuck, "recover", "closing the right hand timed out after 4.00 s"},
+      {"bulge/measure", [](Rig& r) { r.paper_stale = true; }, "recover",
+       "no fresh Paper3D of the bulge within 0.40 s"},
+      {"pinch/pregrasp", stuck, "recover", "pre-grasp timed out after 8.00 s"},
+      {"pinch/descend", stuck, "recover", "descent to the grasp timed out after 4.00 s"},
+      {"attempt/handover", stuck, "recover", "hand-over timed out after 4.00 s"},
+      {"attempt/handover", [](Rig& r) { r.pinch_holds = false; }, "recover",
+       "pinch slipped during the hand-over"},
+      {"attempt/lift", stuck, "recover", "lift timed out after 8.00 s"},
+      {"attempt/lift", [](Rig& r) { r.pinch_holds = false; }, "recover",
+       "pinch slipped while lifting"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(std::string(c.state) + " -> " + c.reason);
+    Rig rig;
+    ASSERT_TRUE(rig.run_until(c.state, 40.0));
+    c.breaks(rig);
+    ASSERT_TRUE(rig.run_until(c.to, 10.0));
+    EXPECT_EQ(rig.last().from_path.substr(rig.last().from_path.size() - std::strlen(c.state)),
+              c.state);
+    EXPECT_EQ(rig.last().reason, std::string(c.reason) + " (retry 1 of 3)");
+  }
+}
+
+TEST(PickupController, RetreatsThatNeverArriveTimeOut) {
+  // A retreat before a retry that never arrives aborts; an abort's that never arrives fails.
+  PickupConfig config;
+  config.approach_timeout_s = 1.0;
+  Rig rig(config);
+  ASSERT_TRUE(rig.run_until("approach", 5.0));
+  rig.robot_moves = false;
+  ASSERT_TRUE(rig.run_until("recover", 2.0));
+  ASSERT_TRUE(rig.run_until("abort", config.retreat_timeout_s + 0.1));
+  EXPECT_EQ(rig.controller.status().cause, "retreat before a retry timed out after 6.00 s");
+  ASSERT_TRUE(rig.run_until("failed", config.retreat_timeout_s + 0.1));
+  EXPECT_EQ(rig.last().reason, "retreat timed out after 6.00 s");
+  EXPECT_EQ(rig.controller.status().outcome, TaskOutcome::kFailed);
 }
 
 TEST(PickupController, RetriesAreBoundedThenAbortRetreats) {

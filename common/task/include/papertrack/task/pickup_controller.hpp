@@ -90,7 +90,7 @@ struct PickupConfig {
   double approach_timeout_s = 8.0;
   double lower_timeout_s = 5.0;
   double close_timeout_s = 4.0;  // bulge_close_s + 2 s to settle
-  double measure_timeout_s = 1.0;
+  double measure_timeout_s = 0.4;  // below stale_after_s: a hidden bulge is reported as such
   double pregrasp_timeout_s = 8.0;
   double descend_timeout_s = 4.0;
   double pinch_timeout_s = 2.0;
