@@ -37,7 +37,7 @@ void BM_PaperToCommandMeasure(benchmark::State& state) {
     std::optional<robot::RobotCommand> command = rig.controller.take_command();
     const Clock::time_point t1 = Clock::now();
     benchmark::DoNotOptimize(command);
-    if (!command || rig.controller.status().leaf != "pregrasp") {
+    if (!command || rig.controller.state().leaf_state != "pregrasp") {
       state.SkipWithError("the Paper3D of the bulge did not lead to the pre-grasp");
       return;
     }
@@ -71,7 +71,7 @@ void BM_PaperInLift(benchmark::State& state) {
     state.SetIterationTime(s);
     samples_s.push_back(s);
   }
-  if (rig.controller.status().leaf != "lift") state.SkipWithError("left lift");
+  if (rig.controller.state().leaf_state != "lift") state.SkipWithError("left lift");
   report(state, std::move(samples_s));
 }
 BENCHMARK(BM_PaperInLift)->UseManualTime()->Unit(benchmark::kMicrosecond);

@@ -1,5 +1,6 @@
 #pragma once
-// The pick-up controller in a scripted world, for its tests and benchmark: the sheet made
+// The pick-up controller in a scripted world, for its tests, its benchmark and its integration
+// test over DDS (ScriptedWorld alone): the sheet made
 // analytically (paper_states.hpp), delivered as Paper3D at 15 Hz with 30 ms latency; a robot
 // that moves its hands towards the commanded targets at bounded speed, stops fingertips on the
 // table, raises a ridge when the right hand has closed, holds the sheet when the left hand has
@@ -8,6 +9,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -26,8 +28,10 @@ inline std::size_t side_index(HandSide side) {
   return side == HandSide::kLeft ? 0 : 1;
 }
 
-struct ScriptedPickup {
-  explicit ScriptedPickup(task::PickupConfig c = {}) : config(c), controller(c) {
+/// The world alone (sheet, robot and the Paper3D it yields), driven by RobotCommands: the part
+/// an integration test plays over DDS against papertrack-task.
+struct ScriptedWorld {
+  explicit ScriptedWorld(task::PickupConfig c = {}) : config(c) {
     robot.hands.resize(2);
     for (HandSide side : {HandSide::kLeft, HandSide::kRight}) {
       robot::HandState& h = hand(side);
@@ -58,7 +62,6 @@ struct ScriptedPickup {
   bool sheet_follows = true;  // a held sheet rises with the left hand
   double paper_latency_s = 0.03;
   double paper_period_s = 1.0 / 15.0;
-  std::function<void(ScriptedPickup&)> script;  // runs every step, before the samples are made
 
   // Kinematics: hands move towards their targets at the commanded speed (0.2 m/s by default),
   // fingers at 0.1 m/s; fingertips stop on the table.
@@ -107,20 +110,58 @@ struct ScriptedPickup {
     shape = [base, raise](const Eigen::Vector2d& p) { return base(p) + raise; };
   }
 
+  /// The world dt later: hands moved (unless robot_moves is false), the sheet after them.
+  void advance(double dt) {
+    if (robot_moves) move_hands(dt);
+    world(dt);
+  }
+  /// The Paper3D due by now (paper_period_s apart, paper_latency_s old), or nothing.
+  std::optional<models::PaperState> paper_due() {
+    if (!paper_on || now < next_paper_s) return std::nullopt;
+    next_paper_s = now + paper_period_s;
+    models::PaperState paper = make_paper_state(placement, shape, now - paper_latency_s);
+    paper.stale = paper_stale;
+    if (paper_stale)
+      paper.data_time_s = last_data_s;
+    else
+      last_data_s = paper.data_time_s;
+    return paper;
+  }
+  /// A command's hands replace their targets.
+  void apply(const robot::RobotCommand& command) {
+    for (const robot::HandCommand& h : command.hands) {
+      auto it = std::find_if(targets.begin(), targets.end(),
+                             [&](const robot::HandCommand& t) { return t.hand == h.hand; });
+      if (it == targets.end())
+        targets.push_back(h);
+      else
+        *it = h;
+    }
+  }
+
+  PickupConfig config;
+  robot::RobotState robot;
+  std::vector<robot::HandCommand> targets;
+  double now = 0.0;
+  double next_paper_s = 0.0;
+  double last_data_s = 0.0;
+  bool bulged = false, held = false;
+  double held_at_z = 0.0;
+  HeightField ridge = flat_sheet();
+};
+
+/// The world with the controller in the loop, stepped in simulated time.
+struct ScriptedPickup : ScriptedWorld {
+  explicit ScriptedPickup(task::PickupConfig c = {}) : ScriptedWorld(c), controller(c) {}
+
+  std::function<void(ScriptedPickup&)> script;  // runs every step, before the samples are made
+
   void step(double dt = 0.01) {
     now += dt;
     if (script) script(*this);
-    if (robot_moves) move_hands(dt);
-    world(dt);
-    if (paper_on && now >= next_paper_s) {
-      next_paper_s = now + paper_period_s;
-      models::PaperState paper = make_paper_state(placement, shape, now - paper_latency_s);
-      paper.stale = paper_stale;
-      if (paper_stale)
-        paper.data_time_s = last_data_s;
-      else
-        last_data_s = paper.data_time_s;
-      controller.on_paper(paper, now);
+    advance(dt);
+    if (auto paper = paper_due()) {
+      controller.on_paper(*paper, now);
       collect();
     }
     if (robot_on) {
@@ -135,14 +176,7 @@ struct ScriptedPickup {
   void collect() {
     if (auto c = controller.take_command()) {
       commands.push_back(*c);
-      for (const robot::HandCommand& h : c->hands) {
-        auto it = std::find_if(targets.begin(), targets.end(),
-                               [&](const robot::HandCommand& t) { return t.hand == h.hand; });
-        if (it == targets.end())
-          targets.push_back(h);
-        else
-          *it = h;
-      }
+      apply(*c);
     }
     for (TaskTransition& t : controller.take_transitions())
       transitions.push_back(std::move(t));
@@ -156,7 +190,7 @@ struct ScriptedPickup {
       const std::size_t seen = transitions.size();
       step();
       for (std::size_t i = seen; i < transitions.size(); ++i)
-        if (transitions[i].to_path.find(path) != std::string::npos) return true;
+        if (robot::path_string(transitions[i].state).find(path) != std::string::npos) return true;
     }
     return false;
   }
@@ -169,23 +203,14 @@ struct ScriptedPickup {
   std::vector<std::string> leaves() const {
     std::vector<std::string> out;
     for (const TaskTransition& t : transitions)
-      out.push_back(t.to_path);
+      out.push_back(robot::path_string(t.state));
     return out;
   }
   const TaskTransition& last() const { return transitions.back(); }
 
-  PickupConfig config;
   PickupController controller;
-  robot::RobotState robot;
-  std::vector<robot::HandCommand> targets;
   std::vector<robot::RobotCommand> commands;
   std::vector<TaskTransition> transitions;
-  double now = 0.0;
-  double next_paper_s = 0.0;
-  double last_data_s = 0.0;
-  bool bulged = false, held = false;
-  double held_at_z = 0.0;
-  HeightField ridge = flat_sheet();
 };
 
 }  // namespace papertrack::testing

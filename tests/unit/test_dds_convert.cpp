@@ -157,6 +157,26 @@ TEST(DdsConvert, PaperStateRoundTrip) {
   EXPECT_EQ(back.markers[1].seen, s.markers[1].seen);
   EXPECT_EQ(back.markers[4].id, s.markers[4].id);
   EXPECT_EQ(back.residual_rms_m, 0.0012);
+  EXPECT_FALSE(why_malformed(*msg).has_value()) << *why_malformed(*msg);
+  // What the task controller refuses to act on.
+  const auto reason = [&](auto edit) {
+    auto bad = to_paper3d(s);
+    edit(*bad);
+    return why_malformed(*bad).value_or("");
+  };
+  const float nanf = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_EQ(reason([](Paper3DMsg& m) { m.world_T_sheet.translation_m[1] = INFINITY; }),
+            "world_T_sheet is not finite");
+  EXPECT_EQ(reason([&](Paper3DMsg& m) { elements(m.nodes_m)[7] = nanf; }), "a node is not finite");
+  EXPECT_EQ(reason([&](Paper3DMsg& m) { elements(m.normals)[0] = nanf; }),
+            "a normal is not finite");
+  EXPECT_EQ(reason([](Paper3DMsg& m) { m.grid_rows = 24; }),
+            "1575 node and 1575 normal coordinates for a 21 x 24 grid");
+  EXPECT_EQ(reason([](Paper3DMsg& m) { m.paper_width_mm = 0; }), "paper size is not positive");
+  EXPECT_EQ(reason([](Paper3DMsg& m) {
+              elements(m.markers)[2].world_T_marker.rotation[4] = std::nan("");
+            }),
+            "marker " + std::to_string(elements(msg->markers)[2].id) + "'s pose is not finite");
   // A grid whose node count is not cols x rows is refused.
   g.nodes_m.pop_back();
   EXPECT_THROW(to_paper3d(s), std::invalid_argument);

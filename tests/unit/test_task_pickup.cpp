@@ -31,29 +31,31 @@ const std::vector<std::string> kHappyPath = {"pickup/wait_sheet",
 
 TEST(PickupController, PicksTheSheetUpThroughEveryStateInOrder) {
   Rig rig;
-  ASSERT_TRUE(rig.run_until("succeeded", 40.0)) << rig.controller.status().active_path;
+  ASSERT_TRUE(rig.run_until("succeeded", 40.0)) << robot::path_string(rig.controller.state());
   EXPECT_EQ(rig.leaves(), kHappyPath);
-  const TaskStatus& status = rig.controller.status();
-  EXPECT_EQ(status.outcome, TaskOutcome::kSucceeded);
-  EXPECT_EQ(status.retries, 0);
+  const robot::TaskState& status = rig.controller.state();
+  EXPECT_EQ(status.outcome, robot::TaskOutcome::kSucceeded);
+  EXPECT_EQ(status.retries, 0u);
   EXPECT_EQ(status.transitions, kHappyPath.size());
   for (std::size_t i = 1; i < rig.transitions.size(); ++i) {
     const TaskTransition& t = rig.transitions[i];
-    EXPECT_FALSE(t.reason.empty()) << t.to_path;
-    EXPECT_EQ(t.from_path, rig.transitions[i - 1].to_path);
-    EXPECT_NEAR(t.time_in_previous_s, t.time_s - rig.transitions[i - 1].time_s, 1e-9);
-    EXPECT_TRUE(t.event == "paper" || t.event == "robot" || t.event == "tick") << t.event;
+    EXPECT_FALSE(t.state.reason.empty()) << robot::path_string(t.state);
+    EXPECT_EQ(t.from_path, robot::path_string(rig.transitions[i - 1].state));
+    EXPECT_NEAR(t.time_in_previous_s, t.state.time_s - rig.transitions[i - 1].state.time_s, 1e-9);
+    EXPECT_TRUE(t.state.last_event == "paper" || t.state.last_event == "robot" ||
+                t.state.last_event == "tick")
+        << t.state.last_event;
   }
-  EXPECT_EQ(rig.transitions[0].event, "start");
+  EXPECT_EQ(rig.transitions[0].state.last_event, "start");
   // The guards' timing: still for 0.5 s before approaching; closing takes 2 s; holding 2 s.
   EXPECT_GE(rig.transitions[1].time_in_previous_s, rig.config.still_window_s);
   EXPECT_GE(rig.transitions[4].time_in_previous_s, rig.config.bulge_close_s);
   EXPECT_GE(rig.transitions[11].time_in_previous_s, rig.config.hold_s);
-  EXPECT_EQ(rig.transitions[11].leaf, "succeeded");
-  EXPECT_EQ(rig.transitions[4].event, "robot");  // closed: the hand reported it
-  EXPECT_EQ(rig.transitions[5].event, "paper");  // measured: a Paper3D after the close
-  ASSERT_TRUE(status.bulge.has_value());
-  EXPECT_NEAR(status.bulge->bulge_height_m, rig.bulge_height_m, 0.003);
+  EXPECT_EQ(rig.transitions[11].state.leaf_state, "succeeded");
+  EXPECT_EQ(rig.transitions[4].state.last_event, "robot");  // closed: the hand reported it
+  EXPECT_EQ(rig.transitions[5].state.last_event, "paper");  // measured: a Paper3D after the close
+  ASSERT_TRUE(rig.controller.bulge().has_value());
+  EXPECT_NEAR(rig.controller.bulge()->bulge_height_m, rig.bulge_height_m, 0.003);
   // The pinch closes across the ridge at the edge nearest the left hand, near the ridge top.
   const robot::HandState& left = rig.hand(HandSide::kLeft);
   const Eigen::Vector3d ridge_top_near = testing::sheet_point_m(
@@ -85,7 +87,7 @@ TEST(PickupController, RightHandAlignsWithTheSheetAndSpreadsAlongItsLongAxis) {
   ASSERT_TRUE(rig.run_until("bulge/close", 5.0));
   for (const auto& f : rig.hand(HandSide::kRight).fingertips)
     EXPECT_TRUE(f.in_contact);
-  EXPECT_EQ(rig.last().reason, "all 3 right fingertips touch");
+  EXPECT_EQ(rig.last().state.reason, "all 3 right fingertips touch");
 }
 
 TEST(PickupController, ClosesTheFingersWhileTheWristRises) {
@@ -114,7 +116,7 @@ TEST(PickupController, WaitsWhileThePaperIsStaleOrMissing) {
   Rig rig;
   rig.paper_stale = true;
   rig.run_for(3.0);
-  EXPECT_EQ(rig.controller.status().leaf, "wait_sheet");
+  EXPECT_EQ(rig.controller.state().leaf_state, "wait_sheet");
   rig.paper_stale = false;
   ASSERT_TRUE(rig.run_until("approach", 2.0));
 }
@@ -123,11 +125,11 @@ TEST(PickupController, SheetFaceDownAbortsWithARetreat) {
   Rig rig;
   rig.placement.face_down = true;
   ASSERT_TRUE(rig.run_until("abort", 5.0));
-  EXPECT_EQ(rig.controller.status().cause, "sheet face down");
+  EXPECT_EQ(rig.controller.state().failure_cause, "sheet face down");
   ASSERT_TRUE(rig.run_until("failed", 10.0));
-  EXPECT_EQ(rig.controller.status().outcome, TaskOutcome::kFailed);
-  EXPECT_EQ(rig.controller.status().cause, "sheet face down");
-  EXPECT_EQ(rig.last().reason, "both hands up and open");
+  EXPECT_EQ(rig.controller.state().outcome, robot::TaskOutcome::kFailed);
+  EXPECT_EQ(rig.controller.state().failure_cause, "sheet face down");
+  EXPECT_EQ(rig.last().state.reason, "both hands up and open");
   // The retreat: both hands up (>= 0.2 m, 0.1 m above where they were) and open.
   for (HandSide side : {HandSide::kLeft, HandSide::kRight}) {
     const robot::HandState& h = rig.hand(side);
@@ -144,7 +146,7 @@ TEST(PickupController, NoSheetAtAllTimesOutIntoAbort) {
   rig.paper_on = false;
   ASSERT_TRUE(rig.run_until("abort", 4.0));
   EXPECT_GT(rig.now, 3.0);
-  EXPECT_NE(rig.controller.status().cause.find("no tracked still sheet"), std::string::npos);
+  EXPECT_NE(rig.controller.state().failure_cause.find("no tracked still sheet"), std::string::npos);
 }
 
 TEST(PickupController, SheetLostDuringTheAttemptRetriesFromWaiting) {
@@ -152,19 +154,21 @@ TEST(PickupController, SheetLostDuringTheAttemptRetriesFromWaiting) {
   ASSERT_TRUE(rig.run_until("bulge/lower", 10.0));
   rig.paper_on = false;
   ASSERT_TRUE(rig.run_until("recover", 1.0));
-  EXPECT_NE(rig.last().reason.find("sheet lost"), std::string::npos) << rig.last().reason;
-  EXPECT_EQ(rig.last().retries, 1);
-  EXPECT_EQ(rig.last().event, "tick");
+  EXPECT_NE(rig.last().state.reason.find("sheet lost"), std::string::npos)
+      << rig.last().state.reason;
+  EXPECT_EQ(rig.last().state.retries, 1u);
+  EXPECT_EQ(rig.last().state.last_event, "tick");
   // More than the bound, less than twice.
-  EXPECT_GT(rig.last().time_s - rig.last_data_s, rig.config.stale_after_s);
+  EXPECT_GT(rig.last().state.time_s - rig.last_data_s, rig.config.stale_after_s);
   rig.paper_on = true;
   ASSERT_TRUE(rig.run_until("wait_sheet", 5.0));
-  const auto waiting = std::find_if(rig.transitions.rbegin(), rig.transitions.rend(),
-                                    [](const TaskTransition& t) { return t.leaf == "wait_sheet"; });
-  EXPECT_EQ(waiting->reason, "both hands up and open");
+  const auto waiting =
+      std::find_if(rig.transitions.rbegin(), rig.transitions.rend(),
+                   [](const TaskTransition& t) { return t.state.leaf_state == "wait_sheet"; });
+  EXPECT_EQ(waiting->state.reason, "both hands up and open");
   EXPECT_EQ(waiting->from_path, "pickup/recover");
   ASSERT_TRUE(rig.run_until("succeeded", 40.0));
-  EXPECT_EQ(rig.controller.status().retries, 1);
+  EXPECT_EQ(rig.controller.state().retries, 1u);
 }
 
 TEST(PickupController, BulgeTooSmallRetriesThenAborts) {
@@ -172,24 +176,25 @@ TEST(PickupController, BulgeTooSmallRetriesThenAborts) {
   config.max_retries = 2;
   Rig rig(config);
   rig.bulge_forms = false;
-  ASSERT_TRUE(rig.run_until("failed", 80.0)) << rig.controller.status().active_path;
+  ASSERT_TRUE(rig.run_until("failed", 80.0)) << robot::path_string(rig.controller.state());
   int too_small = 0;
   for (const TaskTransition& t : rig.transitions)
-    if (t.reason.find("bulge too small") != std::string::npos) ++too_small;
+    if (t.state.reason.find("bulge too small") != std::string::npos) ++too_small;
   EXPECT_EQ(too_small, 3);  // two retries, then the abort
-  EXPECT_EQ(rig.controller.status().retries, 2);
-  EXPECT_NE(rig.controller.status().cause.find("bulge too small: 0 mm < 15 mm (no retries left)"),
-            std::string::npos)
-      << rig.controller.status().cause;
+  EXPECT_EQ(rig.controller.state().retries, 2u);
+  EXPECT_NE(
+      rig.controller.state().failure_cause.find("bulge too small: 0 mm < 15 mm (no retries left)"),
+      std::string::npos)
+      << rig.controller.state().failure_cause;
 }
 
 TEST(PickupController, ASmallBulgeIsMeasuredAsTooSmall) {
   Rig rig;
   rig.bulge_height_m = 0.008;
   ASSERT_TRUE(rig.run_until("recover", 20.0));
-  EXPECT_NE(rig.last().reason.find("bulge too small: 8 mm < 15 mm"), std::string::npos)
-      << rig.last().reason;
-  EXPECT_EQ(rig.transitions[rig.transitions.size() - 2].leaf, "measure");
+  EXPECT_NE(rig.last().state.reason.find("bulge too small: 8 mm < 15 mm"), std::string::npos)
+      << rig.last().state.reason;
+  EXPECT_EQ(rig.transitions[rig.transitions.size() - 2].state.leaf_state, "measure");
 }
 
 TEST(PickupController, PinchSlipRetriesThePinchWhileTheBulgeStands) {
@@ -197,11 +202,11 @@ TEST(PickupController, PinchSlipRetriesThePinchWhileTheBulgeStands) {
   rig.pinch_holds = false;
   ASSERT_TRUE(rig.run_until("pinch/close", 20.0));
   ASSERT_TRUE(rig.run_until("pinch/pregrasp", 3.0));
-  EXPECT_NE(rig.last().reason.find("pinch slipped: left hand not holding after 2.00 s"),
+  EXPECT_NE(rig.last().state.reason.find("pinch slipped: left hand not holding after 2.00 s"),
             std::string::npos)
-      << rig.last().reason;
+      << rig.last().state.reason;
   EXPECT_EQ(rig.last().from_path, "pickup/attempt/pinch/close");
-  EXPECT_EQ(rig.last().retries, 1);
+  EXPECT_EQ(rig.last().state.retries, 1u);
   // The right hand kept the bulge: still closed.
   EXPECT_LT(rig.hand(HandSide::kRight).finger_opening_m, rig.config.bulge_closed_m + 0.005);
   rig.pinch_holds = true;
@@ -213,9 +218,9 @@ TEST(PickupController, SheetNotRisingWithTheHandIsASlip) {
   rig.sheet_follows = false;
   ASSERT_TRUE(rig.run_until("attempt/lift", 30.0));
   ASSERT_TRUE(rig.run_until("recover", 5.0));
-  EXPECT_NE(rig.last().reason.find("the tracked sheet rose 0 mm"), std::string::npos)
-      << rig.last().reason;
-  EXPECT_EQ(rig.last().event, "paper");
+  EXPECT_NE(rig.last().state.reason.find("the tracked sheet rose 0 mm"), std::string::npos)
+      << rig.last().state.reason;
+  EXPECT_EQ(rig.last().state.last_event, "paper");
 }
 
 TEST(PickupController, DroppedWhileHoldingIsASlip) {
@@ -225,7 +230,8 @@ TEST(PickupController, DroppedWhileHoldingIsASlip) {
   rig.pinch_holds = false;
   ASSERT_TRUE(rig.run_until("recover", 0.1));
   // The robot says the hand lost it, or the model shows the sheet fell: whichever comes first.
-  EXPECT_NE(rig.last().reason.find("while holding"), std::string::npos) << rig.last().reason;
+  EXPECT_NE(rig.last().state.reason.find("while holding"), std::string::npos)
+      << rig.last().state.reason;
   EXPECT_EQ(rig.last().from_path, "pickup/attempt/hold");
 }
 
@@ -236,9 +242,9 @@ TEST(PickupController, ApproachTimeoutRetries) {
   rig.robot_moves = false;
   ASSERT_TRUE(rig.run_until("approach", 5.0));
   ASSERT_TRUE(rig.run_until("recover", 1.1));
-  EXPECT_NE(rig.last().reason.find("approach timed out after 1.00 s (retry 1 of 3)"),
+  EXPECT_NE(rig.last().state.reason.find("approach timed out after 1.00 s (retry 1 of 3)"),
             std::string::npos)
-      << rig.last().reason;
+      << rig.last().state.reason;
   EXPECT_GT(rig.last().time_in_previous_s, 1.0);
   EXPECT_LT(rig.last().time_in_previous_s, 1.02);
 }
@@ -248,8 +254,8 @@ TEST(PickupController, FingertipsThatNeverAllTouchTimeOut) {
   rig.right_tip_blocked = true;
   ASSERT_TRUE(rig.run_until("bulge/lower", 10.0));
   ASSERT_TRUE(rig.run_until("recover", rig.config.lower_timeout_s + 0.1));
-  EXPECT_NE(rig.last().reason.find("did not all touch within 5.00 s"), std::string::npos)
-      << rig.last().reason;
+  EXPECT_NE(rig.last().state.reason.find("did not all touch within 5.00 s"), std::string::npos)
+      << rig.last().state.reason;
   EXPECT_EQ(rig.last().from_path, "pickup/attempt/bulge/lower");
 }
 
@@ -283,7 +289,7 @@ TEST(PickupController, EveryStateFailsIntoItsRetry) {
     ASSERT_TRUE(rig.run_until(c.to, 10.0));
     EXPECT_EQ(rig.last().from_path.substr(rig.last().from_path.size() - std::strlen(c.state)),
               c.state);
-    EXPECT_EQ(rig.last().reason, std::string(c.reason) + " (retry 1 of 3)");
+    EXPECT_EQ(rig.last().state.reason, std::string(c.reason) + " (retry 1 of 3)");
   }
 }
 
@@ -296,10 +302,10 @@ TEST(PickupController, RetreatsThatNeverArriveTimeOut) {
   rig.robot_moves = false;
   ASSERT_TRUE(rig.run_until("recover", 2.0));
   ASSERT_TRUE(rig.run_until("abort", config.retreat_timeout_s + 0.1));
-  EXPECT_EQ(rig.controller.status().cause, "retreat before a retry timed out after 6.00 s");
+  EXPECT_EQ(rig.controller.state().failure_cause, "retreat before a retry timed out after 6.00 s");
   ASSERT_TRUE(rig.run_until("failed", config.retreat_timeout_s + 0.1));
-  EXPECT_EQ(rig.last().reason, "retreat timed out after 6.00 s");
-  EXPECT_EQ(rig.controller.status().outcome, TaskOutcome::kFailed);
+  EXPECT_EQ(rig.last().state.reason, "retreat timed out after 6.00 s");
+  EXPECT_EQ(rig.controller.state().outcome, robot::TaskOutcome::kFailed);
 }
 
 TEST(PickupController, RetriesAreBoundedThenAbortRetreats) {
@@ -308,17 +314,34 @@ TEST(PickupController, RetriesAreBoundedThenAbortRetreats) {
   config.approach_timeout_s = 0.5;
   Rig rig(config);
   // The hands reach the retreat poses but never the sheet: every approach times out.
-  rig.script = [](Rig& r) { r.robot_moves = r.controller.status().leaf != "approach"; };
+  rig.script = [](Rig& r) { r.robot_moves = r.controller.state().leaf_state != "approach"; };
   ASSERT_TRUE(rig.run_until("failed", 60.0));
   int retries = 0;
   for (const TaskTransition& t : rig.transitions)
-    if (t.to_path == "pickup/recover") ++retries;
+    if (robot::path_string(t.state) == "pickup/recover") ++retries;
   EXPECT_EQ(retries, 3);
-  EXPECT_EQ(rig.controller.status().retries, 3);
-  EXPECT_NE(rig.controller.status().cause.find("no retries left"), std::string::npos);
+  EXPECT_EQ(rig.controller.state().retries, 3u);
+  EXPECT_NE(rig.controller.state().failure_cause.find("no retries left"), std::string::npos);
   const auto& t = rig.transitions;
-  EXPECT_EQ(t[t.size() - 2].to_path, "pickup/abort");
+  EXPECT_EQ(robot::path_string(t[t.size() - 2].state), "pickup/abort");
   EXPECT_EQ(t[t.size() - 2].from_path, "pickup/attempt/bulge/approach");
+}
+
+TEST(PickupController, AHandLeftAtTheSheetRetreatsBeforeTheFirstAttempt) {
+  // A controller restarted mid-task: the right hand still rests on the sheet.
+  Rig rig;
+  robot::HandState& right = rig.hand(HandSide::kRight);
+  right.world_T_wrist.translation() =
+      Eigen::Vector3d(0.42, 0.02, rig.config.right_hand.finger_length_m + 0.001);
+  ASSERT_TRUE(rig.run_until("approach", 20.0)) << robot::path_string(rig.controller.state());
+  const std::vector<std::string> expected = {"pickup/wait_sheet", "pickup/recover",
+                                             "pickup/wait_sheet", "pickup/attempt/bulge/approach"};
+  EXPECT_EQ(rig.leaves(), expected);
+  EXPECT_NE(rig.transitions[1].state.reason.find("right hand at the sheet before an attempt"),
+            std::string::npos)
+      << rig.transitions[1].state.reason;
+  EXPECT_EQ(rig.transitions[2].state.reason, "both hands up and open");  // then it approached
+  EXPECT_EQ(rig.transitions[2].state.retries, 1u);
 }
 
 TEST(PickupController, RobotStateLostAborts) {
@@ -326,7 +349,7 @@ TEST(PickupController, RobotStateLostAborts) {
   ASSERT_TRUE(rig.run_until("bulge/lower", 10.0));
   rig.robot_on = false;
   ASSERT_TRUE(rig.run_until("abort", 1.0));
-  EXPECT_EQ(rig.controller.status().cause, "robot state lost");
+  EXPECT_EQ(rig.controller.state().failure_cause, "robot state lost");
   EXPECT_GT(rig.now - rig.robot.time_s, rig.config.robot_stale_after_s);
 }
 
@@ -378,7 +401,7 @@ TEST(PickupController, TrustedMarkersOnlyIgnoresUnseenOnes) {
   ASSERT_TRUE(rig.run_until("bulge/measure", 20.0));
   // Paper samples from now on: every marker unseen.
   const double end = rig.now + 1.0;
-  while (rig.now < end && rig.controller.status().leaf == "measure") {
+  while (rig.now < end && rig.controller.state().leaf_state == "measure") {
     rig.now += 0.01;
     models::PaperState paper = testing::make_paper_state(rig.placement, rig.shape, rig.now - 0.03);
     for (auto& m : paper.markers)
@@ -386,8 +409,8 @@ TEST(PickupController, TrustedMarkersOnlyIgnoresUnseenOnes) {
     rig.controller.on_paper(paper, rig.now);
     rig.collect();
   }
-  EXPECT_EQ(rig.controller.status().leaf, "abort");
-  EXPECT_NE(rig.controller.status().cause.find("bulge not measurable"), std::string::npos);
+  EXPECT_EQ(rig.controller.state().leaf_state, "abort");
+  EXPECT_NE(rig.controller.state().failure_cause.find("bulge not measurable"), std::string::npos);
 }
 
 }  // namespace

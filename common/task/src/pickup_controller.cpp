@@ -104,7 +104,7 @@ struct Machine : sc::state_machine<Machine, WaitSheet> {
   std::string reason;
   std::string cause;
   int retries = 0;
-  TaskOutcome outcome = TaskOutcome::kRunning;
+  robot::TaskOutcome outcome = robot::TaskOutcome::kRunning;
 
   // The hands' current targets (re-sent periodically) and whether they changed.
   std::array<std::optional<HandCommand>, 2> targets;
@@ -394,12 +394,14 @@ struct Abort : Node<Abort, Machine> {
 
 struct Succeeded : Node<Succeeded, Machine> {
   explicit Succeeded(my_context ctx) : Node(ctx, "succeeded") {
-    m().outcome = TaskOutcome::kSucceeded;
+    m().outcome = robot::TaskOutcome::kSucceeded;
   }
 };
 
 struct Failed : Node<Failed, Machine> {
-  explicit Failed(my_context ctx) : Node(ctx, "failed") { m().outcome = TaskOutcome::kFailed; }
+  explicit Failed(my_context ctx) : Node(ctx, "failed") {
+    m().outcome = robot::TaskOutcome::kFailed;
+  }
 };
 
 // --- Guards and actions ------------------------------------------------------------------------
@@ -408,6 +410,14 @@ sc::result WaitSheet::decide() {
   Machine& mc = m();
   if (in_state_s() > cfg().wait_sheet_timeout_s)
     return fail_task("no tracked still sheet within " + seconds(cfg().wait_sheet_timeout_s));
+  // A hand that touches or holds something before any attempt was left there (by a controller
+  // that died mid-task and was restarted): both hands up and open before anything else.
+  if (mc.robot_fresh())
+    for (HandSide side : {HandSide::kLeft, HandSide::kRight})
+      if (mc.any_touch(side) || mc.holding(side))
+        return retry<Recover>(std::string(side == HandSide::kLeft ? "left" : "right") +
+                              " hand at the sheet before an attempt (left by an earlier "
+                              "controller?): both hands retreat first");
   if (!mc.paper_fresh()) return discard_event();
   if (mc.paper->face_up == markers::Face::kBack) return fail_task("sheet face down");
   // Lying on the table (front normal within 30 degrees of up): the hand's approach is from above.
@@ -717,13 +727,6 @@ sc::result Abort::react(const EvTick&) {
   return discard_event();
 }
 
-std::string joined(const std::vector<std::string>& path) {
-  std::string text = "pickup";
-  for (const std::string& p : path)
-    text += "/" + p;
-  return text;
-}
-
 }  // namespace
 
 // --- The controller ----------------------------------------------------------------------------
@@ -760,18 +763,6 @@ void PickupConfig::validate() const {
     throw std::invalid_argument("PickupConfig: bulge_closed_m must be below bulge_open_m");
   if (right_hand.fingertips.empty() || left_hand.fingertips.empty())
     throw std::invalid_argument("PickupConfig: a hand without fingertips");
-}
-
-const char* to_string(TaskOutcome outcome) {
-  switch (outcome) {
-    case TaskOutcome::kRunning:
-      return "running";
-    case TaskOutcome::kSucceeded:
-      return "succeeded";
-    case TaskOutcome::kFailed:
-      return "failed";
-  }
-  return "?";
 }
 
 std::vector<SheetSample> bulge_samples(const models::PaperState& paper,
@@ -823,19 +814,14 @@ struct PickupController::Impl {
       machine.initiate();
       record("start", "", now_s, "the task starts");
     }
-    const std::string from = joined(machine.path);
+    const std::string from = robot::path_string(state);
     const double from_entered_s = machine.entered_s.back();
     const std::uint64_t entries = machine.entries;
     machine.process_event(event);
     if (machine.entries != entries) record(name, from, from_entered_s, machine.reason);
 
-    status.last_event = name;
-    status.time_in_state_s = now_s - machine.entered_s.back();
-    status.retries = machine.retries;
-    status.outcome = machine.outcome;
-    status.cause = machine.cause;
-    status.bulge = machine.bulge;
-
+    state.time_s = now_s;
+    state.time_in_state_s = now_s - machine.entered_s.back();
     if (machine.command_changed || (std::string_view(name) == "tick" && last_sent_s &&
                                     now_s - *last_sent_s >= config.command_period_s - 1e-9))
       emit(now_s);
@@ -843,23 +829,18 @@ struct PickupController::Impl {
 
   void record(const char* event, const std::string& from, double from_entered_s,
               const std::string& reason) {
-    TaskTransition t;
-    t.time_s = machine.now_s;
-    t.from_path = from;
-    t.to_path = joined(machine.path);
-    t.leaf = machine.path.back();
-    t.time_in_previous_s = from.empty() ? 0.0 : machine.now_s - from_entered_s;
-    t.event = event;
-    t.reason = reason;
-    t.retries = machine.retries;
-    t.outcome = machine.outcome;
-    t.cause = machine.cause;
-    transitions.push_back(t);
-    status.active_path = t.to_path;
-    status.leaf = t.leaf;
-    status.state_entered_s = machine.now_s;
-    status.last_reason = reason;
-    ++status.transitions;
+    state.time_s = machine.now_s;
+    state.active_path = {"pickup"};  // the machine's root, which Machine::path leaves out
+    state.active_path.insert(state.active_path.end(), machine.path.begin(), machine.path.end());
+    state.leaf_state = machine.path.back();
+    state.time_in_state_s = 0.0;
+    state.last_event = event;
+    state.reason = reason;
+    ++state.transitions;
+    state.retries = static_cast<std::uint32_t>(machine.retries);
+    state.outcome = machine.outcome;
+    state.failure_cause = machine.cause;
+    transitions.push_back({state, from, from.empty() ? 0.0 : machine.now_s - from_entered_s});
   }
 
   void emit(double now_s) {
@@ -877,7 +858,7 @@ struct PickupController::Impl {
   PickupConfig config;
   Machine machine;
   bool started = false;
-  TaskStatus status;
+  robot::TaskState state;
   std::vector<TaskTransition> transitions;
   std::optional<robot::RobotCommand> pending;
   std::optional<double> last_sent_s;
@@ -930,8 +911,11 @@ std::vector<TaskTransition> PickupController::take_transitions() {
   return std::exchange(impl_->transitions, {});
 }
 
-const TaskStatus& PickupController::status() const {
-  return impl_->status;
+const robot::TaskState& PickupController::state() const {
+  return impl_->state;
+}
+const std::optional<BulgeEstimate>& PickupController::bulge() const {
+  return impl_->machine.bulge;
 }
 const PickupConfig& PickupController::config() const {
   return impl_->config;

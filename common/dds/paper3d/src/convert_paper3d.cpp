@@ -1,6 +1,8 @@
 #include "papertrack/dds/convert_paper3d.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <iterator>
 #include <stdexcept>
 
 #include "papertrack/dds/convert_values.hpp"
@@ -88,6 +90,41 @@ std::vector<FrameRef> frames_of(const Paper3DMsg& m) {
   for (const auto& f : elements(m.frames))
     frames.push_back({std::string(text(f.camera_id)), f.frame_number, f.capture_time_ns});
   return frames;
+}
+
+namespace {
+bool finite_pose(const papertrack_msg_Pose& pose) {
+  return std::all_of(std::begin(pose.rotation), std::end(pose.rotation),
+                     [](double v) { return std::isfinite(v); }) &&
+         std::all_of(std::begin(pose.translation_m), std::end(pose.translation_m),
+                     [](double v) { return std::isfinite(v); });
+}
+}  // namespace
+
+std::optional<std::string> why_malformed(const Paper3DMsg& m) {
+  if (m.model != papertrack_msg_MODEL_SOFTMAX && m.model != papertrack_msg_MODEL_PHYSICS &&
+      m.model != papertrack_msg_MODEL_ISOMETRIC)
+    return "unknown model " + std::to_string(static_cast<int>(m.model));
+  if (m.face_up != papertrack_msg_FACE_FRONT && m.face_up != papertrack_msg_FACE_BACK)
+    return "unknown face " + std::to_string(static_cast<int>(m.face_up));
+  if (!finite_pose(m.world_T_sheet)) return "world_T_sheet is not finite";
+  if (!(std::isfinite(m.paper_width_mm) && m.paper_width_mm > 0 &&
+        std::isfinite(m.paper_height_mm) && m.paper_height_mm > 0))
+    return "paper size is not positive";
+  const std::size_t coords = 3 * static_cast<std::size_t>(m.grid_cols) * m.grid_rows;
+  if (m.nodes_m._length != coords || m.normals._length != coords)
+    return std::to_string(m.nodes_m._length) + " node and " + std::to_string(m.normals._length) +
+           " normal coordinates for a " + std::to_string(m.grid_cols) + " x " +
+           std::to_string(m.grid_rows) + " grid";
+  const auto finite = [](float v) { return std::isfinite(v); };
+  const auto nodes = elements(m.nodes_m);
+  const auto normals = elements(m.normals);
+  if (!std::all_of(nodes.begin(), nodes.end(), finite)) return "a node is not finite";
+  if (!std::all_of(normals.begin(), normals.end(), finite)) return "a normal is not finite";
+  for (const auto& mk : elements(m.markers))
+    if (!finite_pose(mk.world_T_marker))
+      return "marker " + std::to_string(mk.id) + "'s pose is not finite";
+  return std::nullopt;
 }
 
 models::PaperState to_paper_state(const Paper3DMsg& m) {

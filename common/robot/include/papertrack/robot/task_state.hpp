@@ -30,4 +30,9 @@ struct TaskState {
   std::string failure_cause;  // with kFailed: why; empty otherwise
 };
 
+/// "running", "succeeded" or "failed".
+const char* to_string(TaskOutcome outcome);
+/// The active path joined with '/', root first: "pickup/attempt/bulge/close" ("" when empty).
+std::string path_string(const TaskState& state);
+
 }  // namespace papertrack::robot

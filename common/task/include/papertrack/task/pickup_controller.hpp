@@ -20,6 +20,7 @@
 #include "papertrack/models/paper_model.hpp"
 #include "papertrack/robot/hand_geometry.hpp"
 #include "papertrack/robot/robot_types.hpp"
+#include "papertrack/robot/task_state.hpp"
 #include "papertrack/task/bulge_estimate.hpp"
 
 namespace papertrack::task {
@@ -89,7 +90,7 @@ struct PickupConfig {
   double wait_sheet_timeout_s = 20.0;
   double approach_timeout_s = 8.0;
   double lower_timeout_s = 5.0;
-  double close_timeout_s = 4.0;  // bulge_close_s + 2 s to settle
+  double close_timeout_s = 4.0;    // bulge_close_s + 2 s to settle
   double measure_timeout_s = 0.4;  // below stale_after_s: a hidden bulge is reported as such
   double pregrasp_timeout_s = 8.0;
   double descend_timeout_s = 4.0;
@@ -105,35 +106,13 @@ struct PickupConfig {
   void validate() const;
 };
 
-enum class TaskOutcome : std::uint8_t { kRunning, kSucceeded, kFailed };
-const char* to_string(TaskOutcome outcome);
-
-/// One change of the active state.
+/// One change of the active state: the TaskState (the topic's value) just after it, whose
+/// last_event caused it ("start", "paper", "robot", "tick") and whose reason is the guard's
+/// words, with the state it left.
 struct TaskTransition {
-  double time_s = 0.0;
-  std::string from_path;  // "" before the start
-  std::string to_path;    // root to leaf: "pickup/attempt/bulge/close"
-  std::string leaf;       // "close"
+  robot::TaskState state;  // time_in_state_s is 0: the leaf was just entered
+  std::string from_path;   // robot::path_string of the state left; "" before the start
   double time_in_previous_s = 0.0;
-  std::string event;   // "start", "paper", "robot", "tick"
-  std::string reason;  // why (a guard's words)
-  int retries = 0;     // retries used so far
-  TaskOutcome outcome = TaskOutcome::kRunning;
-  std::string cause;  // the failure's cause when outcome is kFailed
-};
-
-struct TaskStatus {
-  std::string active_path;
-  std::string leaf;
-  double state_entered_s = 0.0;
-  double time_in_state_s = 0.0;  // at the newest event
-  std::string last_event;
-  std::string last_reason;
-  int retries = 0;
-  TaskOutcome outcome = TaskOutcome::kRunning;
-  std::string cause;
-  std::uint64_t transitions = 0;
-  std::optional<BulgeEstimate> bulge;  // the newest estimate (Measure)
 };
 
 /// The pick-up controller. Not thread-safe: one caller delivers all events in time order.
@@ -156,7 +135,11 @@ class PickupController {
   std::optional<robot::RobotCommand> take_command();
   /// Transitions since the last call, oldest first.
   std::vector<TaskTransition> take_transitions();
-  const TaskStatus& status() const;
+  /// The current state as the TaskState topic carries it; time_s and time_in_state_s are those
+  /// of the newest event delivered.
+  const robot::TaskState& state() const;
+  /// The newest bulge estimate (Measure), or nothing before the first.
+  const std::optional<BulgeEstimate>& bulge() const;
   const PickupConfig& config() const;
 
  private:

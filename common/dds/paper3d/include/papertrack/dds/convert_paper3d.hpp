@@ -2,6 +2,7 @@
 // Library papertrack::dds_paper3d: the Paper3D topic and models::PaperState.
 
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -25,6 +26,11 @@ struct FrameRef {
 /// marker list or the frames (kMaxCameras) exceed the bounds, or a camera id is too long.
 Owned<Paper3DMsg> to_paper3d(const models::PaperState& state,
                              std::span<const FrameRef> frames = {});
+/// Why a received Paper3D cannot be trusted, one line (an unknown model or face, a non-finite
+/// sheet pose, marker pose, node or normal, paper size not positive, node or normal count not
+/// 3 x cols x rows), or nothing when it can. For a consumer that acts on the model (the task
+/// controller); to_paper_state itself never throws.
+std::optional<std::string> why_malformed(const Paper3DMsg& message);
 /// Nodes come back in single precision (the wire's); paper_mm is rebuilt as the regular grid.
 models::PaperState to_paper_state(const Paper3DMsg& message);
 std::vector<FrameRef> frames_of(const Paper3DMsg& message);
