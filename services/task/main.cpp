@@ -192,13 +192,13 @@ int run(const TaskOptions& options) {
     ++states_written;
   };
   // What the controller produced for the last event: its command first (the reaction), then its
-  // transitions. True when a command was written.
+  // transitions. When a command was written, the time just after (Cyclone's clock, ns).
   const auto flush = [&] {
-    bool commanded = false;
+    std::optional<std::int64_t> commanded_ns;
     if (const auto command = controller.take_command()) {
       command_writer.write(*dds::to_robot_command_msg(options.robot_id, *command));
+      commanded_ns = dds::now_ns();
       ++commands;
-      commanded = true;
     }
     for (const task::TaskTransition& t : controller.take_transitions()) {
       write_state(t.state);
@@ -210,7 +210,7 @@ int run(const TaskOptions& options) {
     }
     if (options.exit_when_done && controller.state().outcome != robot::TaskOutcome::kRunning)
       loop.stop();
-    return commanded;
+    return commanded_ns;
   };
   const auto now_s = [] { return dds::to_seconds(dds::now_ns()); };
 
@@ -218,10 +218,12 @@ int run(const TaskOptions& options) {
     if (const auto why = dds::why_malformed(message)) return paper_drops.drop(*why);
     ++papers;
     controller.on_paper(dds::to_paper_state(message), dds::to_seconds(info.arrival_ns));
-    const bool commanded = flush();
-    const double us = static_cast<double>(dds::now_ns() - info.arrival_ns) * 1e-3;
-    paper_handled.add(us);
-    if (commanded) paper_to_command.add(us);
+    const auto commanded_ns = flush();
+    const auto us_since_arrival = [&](std::int64_t ns) {
+      return static_cast<double>(ns - info.arrival_ns) * 1e-3;
+    };
+    paper_handled.add(us_since_arrival(dds::now_ns()));
+    if (commanded_ns) paper_to_command.add(us_since_arrival(*commanded_ns));
   });
   loop.on_data(
       robot_state_reader, [&](const dds::RobotStateMsg& message, const dds::SampleInfo& info) {

@@ -24,6 +24,20 @@ using task::PickupConfig;
 using task::PickupController;
 using task::TaskTransition;
 
+/// The active paths of a pick-up that succeeds at the first attempt, in order.
+inline const std::vector<std::string> kPickupPath = {"pickup/wait_sheet",
+                                                     "pickup/attempt/bulge/approach",
+                                                     "pickup/attempt/bulge/lower",
+                                                     "pickup/attempt/bulge/close",
+                                                     "pickup/attempt/bulge/measure",
+                                                     "pickup/attempt/pinch/pregrasp",
+                                                     "pickup/attempt/pinch/descend",
+                                                     "pickup/attempt/pinch/close",
+                                                     "pickup/attempt/handover",
+                                                     "pickup/attempt/lift",
+                                                     "pickup/attempt/hold",
+                                                     "pickup/succeeded"};
+
 inline std::size_t side_index(HandSide side) {
   return side == HandSide::kLeft ? 0 : 1;
 }

@@ -16,27 +16,14 @@ namespace {
 using robot::HandSide;
 using Rig = testing::ScriptedPickup;
 
-const std::vector<std::string> kHappyPath = {"pickup/wait_sheet",
-                                             "pickup/attempt/bulge/approach",
-                                             "pickup/attempt/bulge/lower",
-                                             "pickup/attempt/bulge/close",
-                                             "pickup/attempt/bulge/measure",
-                                             "pickup/attempt/pinch/pregrasp",
-                                             "pickup/attempt/pinch/descend",
-                                             "pickup/attempt/pinch/close",
-                                             "pickup/attempt/handover",
-                                             "pickup/attempt/lift",
-                                             "pickup/attempt/hold",
-                                             "pickup/succeeded"};
-
 TEST(PickupController, PicksTheSheetUpThroughEveryStateInOrder) {
   Rig rig;
   ASSERT_TRUE(rig.run_until("succeeded", 40.0)) << robot::path_string(rig.controller.state());
-  EXPECT_EQ(rig.leaves(), kHappyPath);
+  EXPECT_EQ(rig.leaves(), testing::kPickupPath);
   const robot::TaskState& status = rig.controller.state();
   EXPECT_EQ(status.outcome, robot::TaskOutcome::kSucceeded);
   EXPECT_EQ(status.retries, 0u);
-  EXPECT_EQ(status.transitions, kHappyPath.size());
+  EXPECT_EQ(status.transitions, testing::kPickupPath.size());
   for (std::size_t i = 1; i < rig.transitions.size(); ++i) {
     const TaskTransition& t = rig.transitions[i];
     EXPECT_FALSE(t.state.reason.empty()) << robot::path_string(t.state);
