@@ -6,6 +6,6 @@ target_link_libraries(test_multihost PRIVATE papertrack_test_support GTest::gtes
 target_compile_definitions(test_multihost PRIVATE
   PAPERTRACK_BINARY_DIR="${PROJECT_BINARY_DIR}" PAPERTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(test_multihost papertrack-sim papertrack-capture papertrack-modeller
-                 papertrack-monitor)
+                 papertrack-monitor papertrack-task)
 gtest_discover_tests(test_multihost DISCOVERY_MODE PRE_TEST
                      PROPERTIES LABELS integration TIMEOUT 120)

@@ -2,8 +2,9 @@
 // the test's own: tests/support/virtual_hosts.hpp), each service with the multi-host unicast
 // configuration (deploy/dds/multihost-unicast.xml.in: its own address, the three hosts as peers,
 // no multicast): the world and five captures on host 0, the modeller on host 1, the monitor on
-// host 2. Topics flow across; the modeller's link is cut and restored, and Paper3D reaches the
-// monitor again within 2 s without a restart. Every namespace is removed, also on failure.
+// host 2, the task controller on host 3 (its TaskState reaches the monitor). Topics flow across;
+// the modeller's link is cut and restored, and Paper3D reaches the monitor again within 2 s
+// without a restart. Every namespace is removed, also on failure.
 // Domain 190 (inside the test's own namespaces: no clash with other tests' ports).
 
 #include <gtest/gtest.h>
@@ -80,7 +81,7 @@ class MultiHost : public ::testing::Test {
     if (!testing::VirtualHosts::available())
       GTEST_SKIP() << "network namespaces need root and iproute2";
     dir_ = testing::scratch_dir("multihost");
-    hosts_ = std::make_unique<testing::VirtualHosts>(3, kNet);
+    hosts_ = std::make_unique<testing::VirtualHosts>(4, kNet);
     std::vector<std::string> peers;
     for (int k = 0; k < hosts_->size(); ++k)
       peers.push_back(hosts_->address(k));
@@ -128,6 +129,7 @@ TEST_F(MultiHost, TopicsFlowAcrossHostsAndRecoverFromACutLink) {
           "capture" + std::to_string(c));
   start(1, "modeller/papertrack-modeller", {"--model", "softmax"}, "modeller");
   start(2, "monitor/papertrack-monitor", {"echo", "Paper3D", "--json"}, "monitor");
+  start(3, "task/papertrack-task", {"--status-period", "1", "--wait-timeout", "600"}, "task");
   TrackedSamples echoed(dir_ / "monitor.log");
 
   // Paper2D crosses from host 0 to host 1, Paper3D from host 1 to host 2.
@@ -136,21 +138,29 @@ TEST_F(MultiHost, TopicsFlowAcrossHostsAndRecoverFromACutLink) {
                      << read_text(dir_ / "modeller.err") << read_text(dir_ / "modeller.log")
                      << "\nmonitor: " << read_text(dir_ / "monitor.err");
 
-  // The monitor on host 2 lists the services of the other two hosts.
-  {
+  // The monitor on host 2 lists the services of the other hosts, and echoes the controller's
+  // state from host 3 (it waits for a sheet: there is no robot).
+  const auto monitor_once = [&](std::vector<std::string> args, const std::string& out) {
     process::SpawnOptions options;
     options.argv = hosts_->exec_prefix(2);
-    for (const std::string& a :
-         {std::string(PAPERTRACK_BINARY_DIR) + "/services/monitor/papertrack-monitor",
-          std::string("list"), std::string("--json"), std::string("--duration"), std::string("3"),
-          std::string("--domain"), std::to_string(kDomain), std::string("--config"), configs_[2]})
-      options.argv.push_back(a);
-    options.stdout_path = dir_ / "list.json";
-    auto list = process::ChildProcess::spawn(options);
-    ASSERT_EQ(list.wait_for(20s), 0) << read_text(dir_ / "list.json");
-    const std::string text = read_text(dir_ / "list.json");
+    options.argv.push_back(std::string(PAPERTRACK_BINARY_DIR) +
+                           "/services/monitor/papertrack-monitor");
+    args.insert(args.end(), {"--domain", std::to_string(kDomain), "--config", configs_[2]});
+    options.argv.insert(options.argv.end(), args.begin(), args.end());
+    options.stdout_path = dir_ / out;
+    auto monitor = process::ChildProcess::spawn(options);
+    EXPECT_EQ(monitor.wait_for(20s), 0) << read_text(dir_ / out);
+    return read_text(dir_ / out);
+  };
+  {
+    const std::string text = monitor_once({"list", "--json", "--duration", "3"}, "list.json");
     EXPECT_NE(text.find("papertrack-modeller"), std::string::npos) << text.substr(0, 2000);
     EXPECT_NE(text.find("papertrack-capture"), std::string::npos) << text.substr(0, 2000);
+    EXPECT_NE(text.find("papertrack-task"), std::string::npos) << text.substr(0, 2000);
+    const std::string task = monitor_once(
+        {"echo", "TaskState", "--json", "--count", "1", "--duration", "10"}, "task_state.json");
+    EXPECT_NE(task.find("\"leaf_state\":\"wait_sheet\""), std::string::npos)
+        << task << read_text(dir_ / "task.log");
   }
 
   // Cut the modeller's host off: Paper3D stops.
