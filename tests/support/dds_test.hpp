@@ -3,7 +3,7 @@
 // machine) in a domain of its own, so that ctest's parallel processes never see each other's
 // samples. Domain ids of the tests (docs/dds.md, "Domain ids"):
 //   100-129 tests/unit/test_dds_layer.cpp, 130-139 tests/unit/test_dds_convert.cpp,
-//   150-199 tests/integration (monitor, processes).
+//   150-199 tests/integration (monitor, processes), 200-209 tests/integration/test_task.cpp.
 
 #include <chrono>
 #include <memory>
