@@ -12,7 +12,9 @@
 // 1 runtime failure (a bad layout or DDS configuration), 2 usage error, 3 with --exit-when-done:
 // the task failed (TaskState says why).
 
+#include <algorithm>
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <iostream>
 #include <optional>

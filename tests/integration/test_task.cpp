@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <fstream>
@@ -48,14 +49,17 @@ std::string read_text(const std::filesystem::path& file) {
   return ss.str();
 }
 
-/// papertrack-task in `domain`, its output in dir/task-<tag>.{out,err}.
-ChildProcess start_task(int domain, const std::filesystem::path& dir, const std::string& tag) {
-  return ChildProcess::spawn(
-      {{TASK_PROGRAM, "--domain", std::to_string(domain), "--config", loopback_config(), "--robot",
-        kRobot, "--status-period", "1", "--stats"},
-       {{"CYCLONEDDS_URI", ""}},
-       dir / ("task-" + tag + ".out"),
-       dir / ("task-" + tag + ".err")});
+/// papertrack-task in `domain` with `extra` flags, its output in dir/task-<tag>.{out,err}.
+ChildProcess start_task(int domain, const std::filesystem::path& dir, const std::string& tag,
+                        const std::vector<std::string>& extra = {}) {
+  std::vector<std::string> argv = {
+      TASK_PROGRAM, "--domain", std::to_string(domain), "--config", loopback_config(),
+      "--robot",    kRobot,     "--status-period",      "1",        "--stats"};
+  argv.insert(argv.end(), extra.begin(), extra.end());
+  return ChildProcess::spawn({argv,
+                              {{"CYCLONEDDS_URI", ""}},
+                              dir / ("task-" + tag + ".out"),
+                              dir / ("task-" + tag + ".err")});
 }
 
 /// The world's side of the DDS link, stepped in real time on Cyclone's clock (the clock of
@@ -351,6 +355,50 @@ TEST(TaskService, SurvivesMalformedSamplesWithRateLimitedWarnings) {
       << out;
   EXPECT_GE(std::stoi(m[1]), 3);  // a memory reader may collapse some of the ten
   EXPECT_GE(std::stoi(m[2]), 3);
+}
+
+TEST(TaskService, WithoutASheetGivesUpRetreatsAndExitsWith3) {
+  const auto dir = scratch_dir("task_gives_up");
+  WorldLink link(204);
+  link.world.paper_on = false;  // no tracked sheet ever
+  auto task = start_task(204, dir, "run", {"--wait-timeout", "1", "--exit-when-done"});
+  ASSERT_TRUE(link.run_until([&] { return !task.running(); }, 20s))
+      << read_text(dir / "task-run.out");
+  EXPECT_EQ(task.exit_status(), 3) << read_text(dir / "task-run.err");
+  link.run_until([] { return false; }, 300ms);  // the last TaskState lands
+  const auto transitions = link.transitions();
+  const std::vector<std::string> expected = {"pickup/wait_sheet", "pickup/abort", "pickup/failed"};
+  EXPECT_EQ(WorldLink::paths(transitions), expected);
+  ASSERT_FALSE(transitions.empty());
+  EXPECT_EQ(transitions.back().outcome, robot::TaskOutcome::kFailed);
+  EXPECT_EQ(transitions.back().failure_cause, "no tracked still sheet within 1.00 s");
+  // The abort's retreat: both hands up and open before "failed".
+  for (HandSide side : {HandSide::kLeft, HandSide::kRight})
+    EXPECT_GE(link.world.hand(side).world_T_wrist.translation().z(), 0.2 - 1e-3);
+}
+
+TEST(TaskService, CommandLineAndConfigurationErrorsAreOneLineWithTheirExitCodes) {
+  const auto dir = scratch_dir("task_errors");
+  const auto run = [&](std::vector<std::string> args) {
+    args.insert(args.begin(), {"20", TASK_PROGRAM, "--domain", "205", "--duration", "1"});
+    return papertrack::testing::run_program("timeout", args, dir);
+  };
+  auto r = run({"--help"});
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_NE(r.out.find("Usage: papertrack-task"), std::string::npos);
+  r = run({"--bogus"});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  r = run({"--still-window", "soon"});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("--still-window"), std::string::npos) << r.err;
+  r = run({"--robot", ""});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  r = run({"--config", (dir / "none.xml").string()});
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  r = run({});  // runs for its --duration, exit 0
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("stopped in pickup/wait_sheet"), std::string::npos) << r.out;
 }
 
 }  // namespace
