@@ -295,16 +295,25 @@ TEST(TaskService, KilledMidTaskTheHandsStopAndARestartRetreatsFirst) {
   auto restarted = start_task(202, dir, "second");
   ASSERT_TRUE(link.run_until_state("bulge/approach", 40s, seen))
       << read_text(dir / "task-second.out");
-  const auto after = WorldLink::paths(link.transitions(seen));
-  ASSERT_GE(after.size(), 2u);
-  EXPECT_EQ(after.front(), "pickup/wait_sheet");
-  EXPECT_EQ(link.transitions(seen).front().reason, "the task starts");
-  EXPECT_EQ(link.transitions(seen).front().transitions, 1u);
-  const std::vector<std::string> expected = {"pickup/wait_sheet", "pickup/recover",
-                                             "pickup/wait_sheet", "pickup/attempt/bulge/approach"};
-  EXPECT_EQ(after, expected);
-  EXPECT_NE(link.transitions(seen)[1].reason.find("right hand at the sheet before an attempt"),
-            std::string::npos);
+  // Its first two transitions come in one event (the start, then the retreat at the first
+  // RobotState, which is there at once): a reader that matches the new writer after both were
+  // written gets only the newer (a memory node keeps the last sample), so the start may be
+  // missing here; the retreat's count (2) says the controller started afresh from wait_sheet.
+  const auto states = link.transitions(seen);
+  std::vector<std::string> after = WorldLink::paths(states);
+  if (!after.empty() && after.front() == "pickup/wait_sheet") {
+    EXPECT_EQ(states.front().reason, "the task starts");
+    EXPECT_EQ(states.front().transitions, 1u);
+    after.erase(after.begin());
+  }
+  const std::vector<std::string> expected = {"pickup/recover", "pickup/wait_sheet",
+                                             "pickup/attempt/bulge/approach"};
+  ASSERT_EQ(after, expected);
+  const robot::TaskState& recover = states[states.size() - 3];
+  EXPECT_EQ(recover.transitions, 2u);
+  EXPECT_EQ(recover.retries, 1u);
+  EXPECT_NE(recover.reason.find("right hand at the sheet before an attempt"), std::string::npos)
+      << recover.reason;
   EXPECT_GE(link.world.hand(HandSide::kRight).world_T_wrist.translation().z(), right_stopped.z());
   EXPECT_EQ(restarted.stop(), 0);
 }
