@@ -276,9 +276,10 @@ TEST(TaskService, KilledMidTaskTheHandsStopAndARestartRetreatsFirst) {
   task.signal(SIGKILL);  // all right fingertips on the sheet, the fingers starting to close
   ASSERT_TRUE(task.wait_for(2s).has_value());
   ASSERT_TRUE(link.last_command_s.has_value());
-  const std::uint64_t commands = link.commands;
-  // The hands stop within the deadline of the last command (one 10 ms step of slack).
+  // The hands stop within the deadline of the last command (one 10 ms step of slack; a command
+  // written just before the kill may still arrive after it).
   ASSERT_TRUE(link.run_until([&] { return link.stopped_at_s.has_value(); }, 2s));
+  const std::uint64_t commands = link.commands;
   EXPECT_LE(*link.stopped_at_s - *link.last_command_s, 0.3 + 0.03);
   EXPECT_GE(*link.stopped_at_s - *link.last_command_s, 0.3);
   const Eigen::Vector3d right_stopped =
