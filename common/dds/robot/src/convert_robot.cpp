@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <stdexcept>
 
 #include "papertrack/dds/convert_values.hpp"
@@ -244,9 +245,13 @@ std::optional<std::string> why_malformed(const TaskStateMsg& m) {
     return "leaf_state '" + std::string(text(m.leaf_state)) + "' is not the active path's last '" +
            std::string(text(path.back())) + "'";
   if (Reason r = out_of_range("time_in_state_s", m.time_in_state_s, 0.0)) return r;
-  if (m.outcome != papertrack_msg_TASK_RUNNING && m.outcome != papertrack_msg_TASK_SUCCEEDED &&
-      m.outcome != papertrack_msg_TASK_FAILED)
-    return "unknown outcome " + std::to_string(static_cast<int>(m.outcome));
+  // Read as the integer on the wire: a value no enumerator has must not be loaded as the enum.
+  std::int32_t outcome = 0;
+  static_assert(sizeof outcome == sizeof m.outcome);
+  std::memcpy(&outcome, &m.outcome, sizeof outcome);
+  if (outcome != papertrack_msg_TASK_RUNNING && outcome != papertrack_msg_TASK_SUCCEEDED &&
+      outcome != papertrack_msg_TASK_FAILED)
+    return "unknown outcome " + std::to_string(outcome);
   if (m.outcome == papertrack_msg_TASK_FAILED && text(m.failure_cause).empty())
     return "outcome failed without a cause";
   return std::nullopt;
