@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 #include "papertrack/dds/convert_camera_info.hpp"
@@ -256,6 +257,13 @@ TEST(DdsConvert, ValidationDropsMalformedSamplesWithCountedReasons) {
                    DropReason::kBadDot});
   cases.push_back({"outside", make([&](Paper2DMsg& m) { first(m).center_px[0] = 5000; }),
                    DropReason::kOutsideImage});
+  // A face no enumerator has, as a hostile writer would put on the wire (stored, never loaded as
+  // the enum, which would be undefined behaviour).
+  cases.push_back({"unknown face", make([&](Paper2DMsg& m) {
+                     const std::int32_t bad = 7;
+                     std::memcpy(&first(m).face, &bad, sizeof bad);
+                   }),
+                   DropReason::kBadFace});
 
   for (const auto& c : cases) {
     EXPECT_EQ(validator.check(*c.msg), c.reason) << c.what;

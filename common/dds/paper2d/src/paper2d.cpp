@@ -36,6 +36,8 @@ std::string_view to_string(DropReason reason) {
       return "bad_dot";
     case DropReason::kOutsideImage:
       return "outside_image";
+    case DropReason::kBadFace:
+      return "bad_face";
     case DropReason::kCount:
       break;
   }
@@ -91,6 +93,9 @@ std::optional<DropReason> Paper2DValidator::check(const Paper2DMsg& m) const {
     seen[mk.id] = true;
     if (mk.dot_count > placed->code.total_dots()) return DropReason::kTooManyDots;
     if (!inside(mk.center_px)) return DropReason::kOutsideImage;
+    const std::int32_t face = wire_value(mk.face);
+    if (face != papertrack_msg_FACE_FRONT && face != papertrack_msg_FACE_BACK)
+      return DropReason::kBadFace;
     std::bitset<markers::kBarCount * markers::kMaxDotsPerBar> identities;
     for (int k = 0; k < mk.dot_count; ++k) {
       const int bar = mk.dot_bar[k], index = mk.dot_index[k];

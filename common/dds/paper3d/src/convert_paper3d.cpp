@@ -102,11 +102,13 @@ bool finite_pose(const papertrack_msg_Pose& pose) {
 }  // namespace
 
 std::optional<std::string> why_malformed(const Paper3DMsg& m) {
-  if (m.model != papertrack_msg_MODEL_SOFTMAX && m.model != papertrack_msg_MODEL_PHYSICS &&
-      m.model != papertrack_msg_MODEL_ISOMETRIC)
-    return "unknown model " + std::to_string(static_cast<int>(m.model));
-  if (m.face_up != papertrack_msg_FACE_FRONT && m.face_up != papertrack_msg_FACE_BACK)
-    return "unknown face " + std::to_string(static_cast<int>(m.face_up));
+  const std::int32_t model = wire_value(m.model);
+  if (model != papertrack_msg_MODEL_SOFTMAX && model != papertrack_msg_MODEL_PHYSICS &&
+      model != papertrack_msg_MODEL_ISOMETRIC)
+    return "unknown model " + std::to_string(model);
+  const std::int32_t face = wire_value(m.face_up);
+  if (face != papertrack_msg_FACE_FRONT && face != papertrack_msg_FACE_BACK)
+    return "unknown face " + std::to_string(face);
   if (!finite_pose(m.world_T_sheet)) return "world_T_sheet is not finite";
   if (!(std::isfinite(m.paper_width_mm) && m.paper_width_mm > 0 &&
         std::isfinite(m.paper_height_mm) && m.paper_height_mm > 0))

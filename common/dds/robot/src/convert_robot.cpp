@@ -245,10 +245,7 @@ std::optional<std::string> why_malformed(const TaskStateMsg& m) {
     return "leaf_state '" + std::string(text(m.leaf_state)) + "' is not the active path's last '" +
            std::string(text(path.back())) + "'";
   if (Reason r = out_of_range("time_in_state_s", m.time_in_state_s, 0.0)) return r;
-  // Read as the integer on the wire: a value no enumerator has must not be loaded as the enum.
-  std::int32_t outcome = 0;
-  static_assert(sizeof outcome == sizeof m.outcome);
-  std::memcpy(&outcome, &m.outcome, sizeof outcome);
+  const std::int32_t outcome = wire_value(m.outcome);
   if (outcome != papertrack_msg_TASK_RUNNING && outcome != papertrack_msg_TASK_SUCCEEDED &&
       outcome != papertrack_msg_TASK_FAILED)
     return "unknown outcome " + std::to_string(outcome);

@@ -109,4 +109,14 @@ inline double to_seconds(std::int64_t ns) {
   return static_cast<double>(ns) * 1e-9;
 }
 
+/// The integer a generated enum field holds as received, read without loading it as the enum: a
+/// value no enumerator has (a malformed or hostile sample) is undefined behaviour to load.
+template <typename Enum>
+std::int32_t wire_value(const Enum& field) {
+  static_assert(sizeof(Enum) == sizeof(std::int32_t), "IDL enums are 32-bit on the wire");
+  std::int32_t value = 0;
+  std::memcpy(&value, &field, sizeof value);
+  return value;
+}
+
 }  // namespace papertrack::dds

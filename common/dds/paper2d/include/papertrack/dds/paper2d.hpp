@@ -36,6 +36,7 @@ enum class DropReason {
   kTooManyDots,      // more dots than the marker's code has
   kBadDot,           // a dot identity (bar, index) the marker does not have, or twice
   kOutsideImage,     // a centre far outside the image
+  kBadFace,          // a face value no enumerator has
   kCount
 };
 std::string_view to_string(DropReason reason);
