@@ -10,6 +10,7 @@ add_subdirectory(camera)
 add_subdirectory(sim)
 add_subdirectory(estimation)
 add_subdirectory(models)
+add_subdirectory(robot_sim)
 add_subdirectory(dds)
 add_subdirectory(tracking)
 add_subdirectory(evaluation)
@@ -19,4 +20,4 @@ add_library(papertrack_all INTERFACE)
 target_link_libraries(papertrack_all INTERFACE papertrack::cli papertrack::stats papertrack::robot papertrack::process papertrack::markers papertrack::markers_files
   papertrack::geometry papertrack::vision papertrack::vision_io
   papertrack::camera papertrack::sim papertrack::estimation papertrack::estimation_vision
-  papertrack::models papertrack::tracking papertrack::evaluation papertrack::dds)
+  papertrack::models papertrack::robot_sim papertrack::tracking papertrack::evaluation papertrack::dds)
