@@ -113,6 +113,7 @@ struct RobotWorld::Impl {
 
   std::vector<Hand> hands;  // [0] left, [1] right (HandSide's values)
   std::vector<Stick> sticks;
+  std::vector<double> compression;  // per node, working memory of measure_links
 
   Impl(const RobotWorldOptions& o, const SheetStart& start) : options(o) {
     const SheetPhysics& s = options.sheet;
@@ -123,6 +124,7 @@ struct RobotWorld::Impl {
     add_hand(robot::HandSide::kLeft, options.left_hand, options.left_start);
     add_hand(robot::HandSide::kRight, options.right_hand, options.right_start);
     sticks.assign(static_cast<std::size_t>(sheet->m_nodes.size()), Stick{});
+    compression.assign(sticks.size(), 0.0);
   }
 
   ~Impl() {
@@ -324,8 +326,20 @@ struct RobotWorld::Impl {
     const ContactModel& c = options.contact;
     for (Hand& h : hands) {
       const double cap = h.stiffness * c.max_press_force_n;
-      for (Fingertip& t : h.tips)
-        t.normal_force_n = std::min(cap, h.stiffness * c.press_stiffness_n_m * t.press_m);
+      // Each side of the hand (thumb, fingers) carries half of the hand's press stiffness,
+      // shared by its fingertips: a thumb opposing two fingers presses as hard as both together,
+      // so that neither side's grip on the sheet is the weaker one by construction.
+      const auto on_side = [&](int side) {
+        return static_cast<double>(
+            std::count_if(h.geometry.fingertips.begin(), h.geometry.fingertips.end(),
+                          [&](const robot::FingertipPlacement& f) { return f.side == side; }));
+      };
+      const double n_tips = static_cast<double>(h.tips.size());
+      for (std::size_t k = 0; k < h.tips.size(); ++k) {
+        Fingertip& t = h.tips[k];
+        const double share = n_tips / (2.0 * on_side(h.geometry.fingertips[k].side));
+        t.normal_force_n = std::min(cap, h.stiffness * share * c.press_stiffness_n_m * t.press_m);
+      }
       if (!h.holding) continue;
       // A closed pinch squeezes the sheet: each side by half the overlap of the two spheres
       // and the sheet's contact thickness.
@@ -360,7 +374,7 @@ struct RobotWorld::Impl {
   bool anchored(int node) const { return sheet->m_nodes[node].m_battach != 0; }
 
   /// After a substep: the stick-slip friction of pressing fingertips.
-  void update_friction() {
+  void update_friction(double dt) {
     // Release sticks whose fingertip stopped pressing or lost the node.
     for (std::size_t i = 0; i < sticks.size(); ++i) {
       Stick& s = sticks[i];
@@ -393,8 +407,10 @@ struct RobotWorld::Impl {
           }
           if (s.hand != static_cast<int>(hi) || s.tip != static_cast<int>(ti)) continue;
           const Eigen::Vector2d stick_point = tip_xy + s.offset_m;
+          // The sheet's tangential pull on the node: the force that moved its mass this far in
+          // one substep (F = m dx / dt^2), as position-based friction compares displacements.
           const Eigen::Vector2d pull = x - stick_point;
-          const double demand_n = options.contact.shear_stiffness_n_m * pull.norm();
+          const double demand_n = node_mass_kg * pull.norm() / (dt * dt);
           btSoftBody::Node& n = sheet->m_nodes[node];
           if (demand_n > limit_n) {
             // Slip: the sticking point is dragged along to the edge of the friction cone.
@@ -480,6 +496,51 @@ struct RobotWorld::Impl {
     }
   }
 
+  /// Per node, from its structural links after a substep: the largest compressive strain (for
+  /// the buckling seed).
+  void measure_links() {
+    std::fill(compression.begin(), compression.end(), 0.0);
+    const btSoftBody::Material* stretch = sheet->m_materials[0];
+    for (int k = 0; k < sheet->m_links.size(); ++k) {
+      const btSoftBody::Link& l = sheet->m_links[k];
+      if (l.m_material != stretch || l.m_rl <= 0) continue;
+      const btVector3 d = l.m_n[1]->m_x - l.m_n[0]->m_x;
+      const double len = d.length();
+      const auto a = static_cast<std::size_t>(l.m_n[0] - &sheet->m_nodes[0]);
+      const auto b = static_cast<std::size_t>(l.m_n[1] - &sheet->m_nodes[0]);
+      const double strain = (l.m_rl - len) / l.m_rl;
+      if (strain > 0) {
+        compression[a] = std::max(compression[a], strain);
+        compression[b] = std::max(compression[b], strain);
+      }
+    }
+  }
+
+  /// The buckling seed: Bullet's position-based links give a flat sheet pressed together in
+  /// its plane no direction out of it (a compressed, perfectly flat chain stays flat, and gravity
+  /// flattens any lift smaller than g dt^2 per substep), where real paper buckles under
+  /// millinewtons at its slightest imperfection. So a free node resting on the table whose
+  /// structural links are compressed gets a small upward velocity, in proportion to the
+  /// compression: the sheet escapes upwards (the table forbids downwards) and the links then
+  /// resolve the buckle themselves. A sheet without in-plane compression never gets any.
+  void seed_buckling() {
+    const ContactModel& c = options.contact;
+    const double on_table_z = rest_node_z_m + options.sheet.margin_m;
+    for (std::size_t i = 0; i < compression.size(); ++i) {
+      if (compression[i] < c.buckle_strain || sticks[i].hand >= 0) continue;
+      btSoftBody::Node& n = sheet->m_nodes[static_cast<int>(i)];
+      // Only nodes lying on the table (not hanging over its edge).
+      const double half = units(options.table_half_size_m);
+      if (n.m_battach || n.m_x.z() > units(on_table_z) ||
+          n.m_x.z() < units(rest_node_z_m - 2 * options.sheet.margin_m) ||
+          std::abs(n.m_x.x()) > half || std::abs(n.m_x.y()) > half)
+        continue;
+      const double speed =
+          c.buckle_seed_m_s * std::min(1.0, compression[i] / (4 * c.buckle_strain));
+      n.m_v.setZ(std::max(n.m_v.z(), units(speed)));
+    }
+  }
+
   void substep(double dt) {
     for (Hand& h : hands) {
       if (h.deadline.expired(time_s) && !h.timed_out) {
@@ -495,8 +556,10 @@ struct RobotWorld::Impl {
     time_s += dt;
     find_contacts();
     compute_forces();
-    update_friction();
+    measure_links();
+    update_friction(dt);
     update_pinches();
+    seed_buckling();
   }
 };
 
@@ -516,8 +579,8 @@ RobotWorld::RobotWorld(const RobotWorldOptions& o, const SheetStart& start) {
   const ContactModel& c = o.contact;
   check(positive(c.contact_tolerance_m) && positive(c.press_stiffness_n_m) &&
             positive(c.max_press_force_n) && positive(c.max_press_depth_m) &&
-            positive(c.shear_stiffness_n_m) && positive(c.pinch_tolerance_m) &&
-            positive(c.release_opening_m),
+            positive(c.pinch_tolerance_m) && positive(c.buckle_strain) &&
+            positive(c.buckle_seed_m_s) && positive(c.release_opening_m),
         "contact parameters must be > 0");
   check(positive(o.motion.max_speed_m_s) && positive(o.motion.max_accel_m_s2) &&
             positive(o.motion.max_turn_rad_s) && positive(o.motion.max_finger_speed_m_s),
@@ -661,9 +724,10 @@ sim::WorldState RobotWorld::world_state() const {
   return state;
 }
 
-int RobotWorld::sticking_nodes() const {
-  return static_cast<int>(std::count_if(impl_->sticks.begin(), impl_->sticks.end(),
-                                        [](const Stick& s) { return s.hand >= 0; }));
+int RobotWorld::sticking_nodes(std::optional<robot::HandSide> hand) const {
+  return static_cast<int>(std::count_if(
+      impl_->sticks.begin(), impl_->sticks.end(),
+      [&](const Stick& s) { return s.hand >= 0 && (!hand || s.hand == static_cast<int>(*hand)); }));
 }
 
 int RobotWorld::anchored_nodes(robot::HandSide hand) const {

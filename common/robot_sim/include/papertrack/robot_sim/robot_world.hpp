@@ -11,10 +11,12 @@
 //   sheet on the table stops there; the depth of its command below that contact, times the press
 //   stiffness and the hand's stiffness (0..1), is its pressing force (capped, in proportion).
 // - Friction: the sheet nodes under a pressing fingertip stick to it (their table-plane position
-//   follows the fingertip) while the tangential demand (shear stiffness x how far the sheet pulled
-//   the node off its sticking point in one substep) stays below mu x their share of the pressing
-//   force; beyond, they slip (the sticking point is dragged along). A fingertip that touches
-//   without pressing exerts no friction beyond Bullet's own, which does not drag the sheet.
+//   follows the fingertip) while the sheet's tangential pull on them (the force that moved their
+//   mass off the sticking point within a substep, m dx / dt^2) stays below mu x their share of
+//   the pressing force; otherwise they slip (the sticking point moves with the sheet). A fingertip that
+//   touches without pressing exerts no friction beyond Bullet's own, which does not drag the sheet.
+// - Buckling seed: compressed, flat-lying free nodes get a small upward velocity, because
+//   position-based links give a flat compressed sheet no direction out of its plane.
 // - Pinch: when two fingertips of one hand from opposite sides both touch the sheet, with the
 //   sheet between them, closer than 2 radii + sheet thickness + a tolerance, the simulation
 //   anchors the nodes they touch to them (Bullet anchors); the anchors go when the fingers open.
@@ -51,13 +53,16 @@ struct SheetPhysics {
 };
 
 struct ContactModel {
-  double contact_tolerance_m = 0.002;   // a node this far beyond a fingertip's surface touches it
-  double press_stiffness_n_m = 500.0;   // pressing force per metre of command below the contact
-  double max_press_force_n = 5.0;       // at stiffness 1; in proportion below
-  double max_press_depth_m = 0.008;     // commands deeper than this clamp the hand (kCollision)
-  double shear_stiffness_n_m = 1000.0;  // tangential demand per metre of pull off a sticking point
-  double pinch_tolerance_m = 0.003;     // beyond 2 r + sheet thickness, for a pinch to close
-  double release_opening_m = 0.003;     // opening beyond the one at closing releases a pinch
+  double contact_tolerance_m = 0.002;  // a node this far beyond a fingertip's surface touches it
+  double press_stiffness_n_m = 500.0;  // pressing force per metre of command below the contact
+  double max_press_force_n = 5.0;      // at stiffness 1; in proportion below
+  double max_press_depth_m = 0.008;    // commands deeper than this clamp the hand (kCollision)
+  double pinch_tolerance_m = 0.003;  // beyond 2 r + sheet thickness, for a pinch to close
+  double release_opening_m = 0.003;  // opening beyond the one at closing releases a pinch
+  /// The buckling seed (docs): a free node on the table whose links are compressed by more than
+  /// buckle_strain gets up to buckle_seed_m_s upwards (full at 4 x buckle_strain).
+  double buckle_strain = 0.0003;
+  double buckle_seed_m_s = 0.2;
 };
 
 struct RobotWorldOptions {
@@ -112,7 +117,7 @@ class RobotWorld {
   sim::WorldState world_state() const;
 
   /// Diagnostics: nodes sticking by friction to any fingertip, nodes anchored by a pinch.
-  int sticking_nodes() const;
+  int sticking_nodes(std::optional<robot::HandSide> hand = std::nullopt) const;
   int anchored_nodes(robot::HandSide hand) const;
   const RobotWorldOptions& options() const;
 
