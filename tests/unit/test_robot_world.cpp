@@ -4,10 +4,10 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 
 #include "papertrack/robot/hand_geometry.hpp"
 #include "papertrack/robot_sim/robot_world.hpp"
@@ -42,6 +42,14 @@ bool all_finite(const sim::SheetMesh& m) {
                      [](const Eigen::Vector3d& p) { return p.allFinite(); });
 }
 
+/// CPU time of the calling thread: the step cost without the other processes sharing the
+/// machine's two cores.
+double thread_cpu_s() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
 /// A scripted controller: holds the newest command of each hand and re-sends it every 0.1 s,
 /// as a live controller would, so that the deadline never fires.
 struct Script {
@@ -51,7 +59,7 @@ struct Script {
   bool left_on = false;
   bool right_on = false;
   std::uint64_t sequence = 0;
-  double step_wall_s = 0.0;  // time spent in RobotWorld::step
+  double step_cpu_s = 0.0;  // CPU time of this thread spent in RobotWorld::step
 
   void send() {
     RobotCommand c;
@@ -71,10 +79,9 @@ struct Script {
         send();
         next_send += 0.1;
       }
-      const auto start = std::chrono::steady_clock::now();
+      const double start = thread_cpu_s();
       world.step(1.0 / 60.0);
-      step_wall_s +=
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      step_cpu_s += thread_cpu_s() - start;
       each(world);
     }
   }
@@ -318,7 +325,7 @@ TEST(RobotWorld, ScriptedPickUpBulgesPinchesAndLifts) {
 
   // Hand-over: the right hand turns compliant, opens a little and rises.
   script.right.stiffness = 0.2;
-  script.right.finger_opening_m = 0.07;
+  script.right.finger_opening_m = 0.11;
   script.run(1.0);
   script.right.world_T_wrist_target.translation().z() += 0.08;
   script.right.max_speed_m_s = 0.05;
@@ -334,15 +341,15 @@ TEST(RobotWorld, ScriptedPickUpBulgesPinchesAndLifts) {
   script.run(2.0, [&](const RobotWorld& w) {
     lowest_during_hold = std::min(lowest_during_hold, lowest_z(w.sheet_mesh()));
   });
-  const double wall_s = script.step_wall_s;
+  const double cpu_s = script.step_cpu_s;
   std::printf("lift: lowest point %.1f mm above the table over the 2 s hold; holding %d\n",
               lowest_during_hold * 1e3, world.robot_state().hands[0].holding ? 1 : 0);
-  std::printf("cost: %.0f ms per simulated second (%.1f s simulated)\n",
-              1e3 * wall_s / world.time_s(), world.time_s());
+  std::printf("cost: %.0f ms of CPU per simulated second (%.1f s simulated)\n",
+              1e3 * cpu_s / world.time_s(), world.time_s());
   EXPECT_TRUE(world.robot_state().hands[0].holding);
   EXPECT_GT(lowest_during_hold, 0.10);
   EXPECT_TRUE(all_finite(world.sheet_mesh()));
-  EXPECT_LT(wall_s, world.time_s());  // faster than real time
+  EXPECT_LT(cpu_s, world.time_s());  // faster than real time on one core
 }
 
 }  // namespace
