@@ -120,6 +120,29 @@ TEST(RobotWorld, SheetAtRestStaysFlatOnTheTable) {
   EXPECT_LT(worst_z, 0.5e-3);
   EXPECT_LT(worst_drift, 0.5e-3);
   EXPECT_GE(lowest_z(world.sheet_mesh()), 0.0);
+  // Front up, as placed: the renderer's convention (front normal +z).
+  EXPECT_GT(world.sheet_mesh().front_normal(105.0, 148.5).z(), 0.999);
+  const sim::WorldState w = world.world_state();
+  EXPECT_EQ(w.hands.size(), 2u);
+  EXPECT_DOUBLE_EQ(w.time_s, world.time_s());
+}
+
+TEST(RobotWorld, CurledStartSettlesWithoutStretching) {
+  // The last 60 mm of the long axis rolled up at a 40 mm radius.
+  SheetStart start;
+  start.bend = sim::GeneratorBend{Eigen::Vector2d(0.0, 237.0), 0.5 * M_PI,
+                                  sim::BendProfile({{0.0, 60.0, 1.0 / 40.0}})};
+  RobotWorld world({}, start);
+  const double initial_height = highest_z(world.sheet_mesh());
+  EXPECT_GT(initial_height, 0.02);
+  world.step(2.0);
+  const sim::SheetMesh m = world.sheet_mesh();
+  ASSERT_TRUE(all_finite(m));
+  std::printf("curl: %.1f mm high at the start, %.1f mm after 2 s, edge strain %.2f %%\n",
+              initial_height * 1e3, highest_z(m) * 1e3, sim::max_edge_strain(m) * 100);
+  EXPECT_LT(sim::max_edge_strain(m), 0.02);
+  EXPECT_GE(lowest_z(m), 0.0);
+  EXPECT_LT(highest_z(m), initial_height + 1e-3);  // it falls, it does not jump
 }
 
 TEST(RobotWorld, OverhangingStripDroopsLikePaper) {
