@@ -331,6 +331,7 @@ TEST(RobotWorld, ScriptedPickUpBulgesPinchesAndLifts) {
   std::printf("bulge: %.1f mm high, %d nodes sticking, sheet slid %.1f mm\n", bulge * 1e3,
               world.sticking_nodes(), max_slide * 1e3);
   EXPECT_GT(bulge, 0.02);
+  EXPECT_FALSE(world.robot_state().hands[1].holding);  // pushed, not pinched
   EXPECT_LT(max_slide, 0.01);
 
   // Left hand: pinch the ridge 50 mm from the centre along the short axis.

@@ -586,9 +586,16 @@ RobotWorld::RobotWorld(const RobotWorldOptions& o, const SheetStart& start) {
             positive(o.motion.max_turn_rad_s) && positive(o.motion.max_finger_speed_m_s),
         "motion limits must be > 0");
   check(positive(o.substep_s) && o.substep_s <= 0.01, "substep_s must be in (0, 10 ms]");
-  // Kinematic bodies must move less than the collision margin per substep.
-  check(o.motion.max_speed_m_s * o.substep_s < s.margin_m,
-        "max_speed_m_s x substep_s must stay below the collision margin");
+  // Kinematic fingertips must move less than the collision margin per substep: the wrist's
+  // speed, half the opening's rate and the turn rate times the farthest fingertip's lever.
+  const auto lever = [](const robot::HandGeometry& g) {
+    return std::hypot(g.finger_length_m, 0.5 * g.max_opening_m);
+  };
+  const double tip_speed =
+      o.motion.max_speed_m_s + 0.5 * o.motion.max_finger_speed_m_s +
+      o.motion.max_turn_rad_s * std::max(lever(o.left_hand), lever(o.right_hand));
+  check(tip_speed * o.substep_s < s.margin_m,
+        "the fastest fingertip motion per substep must stay below the collision margin");
   check(std::isfinite(o.gravity_m_s2) && o.gravity_m_s2 >= 0, "gravity must be >= 0");
   check(positive(o.command_deadline_s), "command deadline must be > 0");
   check(positive(o.table_half_size_m), "table size must be > 0");
