@@ -9,12 +9,14 @@
 // - Normal contact of fingertips with the sheet is Bullet's (node against sphere, kKHR = 1).
 // - Pressing: each finger is compliant along the table normal. A fingertip commanded below the
 //   sheet on the table stops there; the depth of its command below that contact, times the press
-//   stiffness and the hand's stiffness (0..1), is its pressing force (capped, in proportion).
+//   stiffness, its side's share (thumb side and finger side press equally) and the hand's
+//   stiffness (0..1), is its pressing force (capped, in proportion).
 // - Friction: the sheet nodes under a pressing fingertip stick to it (their table-plane position
 //   follows the fingertip) while the sheet's tangential pull on them (the force that moved their
 //   mass off the sticking point within a substep, m dx / dt^2) stays below mu x their share of
-//   the pressing force; otherwise they slip (the sticking point moves with the sheet). A fingertip that
-//   touches without pressing exerts no friction beyond Bullet's own, which does not drag the sheet.
+//   the pressing force; otherwise they slip (the sticking point is dragged along). A fingertip
+//   that touches without pressing exerts no friction beyond Bullet's own, which does not drag the
+//   sheet. The pressed sheet lies on the fingertip's curved lower surface.
 // - Buckling seed: compressed, flat-lying free nodes get a small upward velocity, because
 //   position-based links give a flat compressed sheet no direction out of its plane.
 // - Pinch: when two fingertips of one hand from opposite sides both touch the sheet, with the
@@ -44,7 +46,7 @@ struct SheetPhysics {
   double node_spacing_mm = 7.5;    // 29 x 41 nodes for A4
   double mass_kg = 0.005;          // A4, 80 g/m^2
   double stretch_stiffness = 1.0;  // kLST of edges and diagonals
-  double bending_stiffness = 0.5;  // kLST of the bending links (droop 6-9 cm, docs)
+  double bending_stiffness = 0.5;  // kLST of the bending links (softer than paper: docs)
   int bending_distance = 4;        // bending links span 2..this many cells (rows, columns)
   double damping = 0.01;           // kDP
   int position_iterations = 6;     // piterations
@@ -57,8 +59,8 @@ struct ContactModel {
   double press_stiffness_n_m = 500.0;  // pressing force per metre of command below the contact
   double max_press_force_n = 5.0;      // at stiffness 1; in proportion below
   double max_press_depth_m = 0.008;    // commands deeper than this clamp the hand (kCollision)
-  double pinch_tolerance_m = 0.003;  // beyond 2 r + sheet thickness, for a pinch to close
-  double release_opening_m = 0.003;  // opening beyond the one at closing releases a pinch
+  double pinch_tolerance_m = 0.003;    // beyond 2 r + sheet thickness, for a pinch to close
+  double release_opening_m = 0.003;    // opening beyond the one at closing releases a pinch
   /// The buckling seed (docs): a free node on the table whose links are compressed by more than
   /// buckle_strain gets up to buckle_seed_m_s upwards (full at 4 x buckle_strain).
   double buckle_strain = 0.0003;
