@@ -314,7 +314,8 @@ TEST(RobotWorld, ScriptedPickUpBulgesPinchesAndLifts) {
       hand_at(HandSide::kRight, right, Eigen::Vector3d(0, 0, contact_z - 0.003), across, 0.14);
   script.right.max_speed_m_s = 0.02;
   script.run(2.0);
-  for (const auto& t : world.robot_state().hands[1].fingertips)
+  const robot::RobotState pressed = world.robot_state();  // a range-for over a temporary's
+  for (const auto& t : pressed.hands[1].fingertips)       // member would dangle (C++20)
     EXPECT_TRUE(t.in_contact);
   EXPECT_GT(world.sticking_nodes(), 0);
 
