@@ -4,7 +4,7 @@
 # Bullet is private (only robot_world.cpp includes it), linked as in common/models.
 find_package(Bullet REQUIRED)
 papertrack_library(robot_sim
-  SOURCES src/hand_motion.cpp src/robot_world.cpp
+  SOURCES src/hand_motion.cpp src/robot_world.cpp src/sheet_start.cpp
   DEPS papertrack::robot papertrack::sim Eigen3::Eigen)
 target_include_directories(papertrack_robot_sim SYSTEM PRIVATE
                            ${BULLET_ROOT_DIR}/${BULLET_INCLUDE_DIRS})

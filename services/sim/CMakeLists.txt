@@ -1,5 +1,5 @@
 papertrack_executable(papertrack-sim
-  SOURCES main.cpp render_sequence.cpp mosaic.cpp live.cpp sim_flags.cpp
+  SOURCES main.cpp render_sequence.cpp mosaic.cpp live.cpp robot_live.cpp sim_flags.cpp
   DEPS papertrack::cli papertrack::sim papertrack::vision papertrack::geometry papertrack::markers opencv_imgcodecs
-       papertrack::service_support papertrack::dds papertrack::dds_world_state
+       papertrack::service_support papertrack::dds papertrack::dds_world_state papertrack::dds_robot papertrack::robot_sim
        papertrack::process)

@@ -7,14 +7,15 @@
 #include <limits>
 #include <memory>
 #include <string>
-#include <thread>
 
+#include "pacer.hpp"
 #include "papertrack/dds/convert_world_state.hpp"
 #include "papertrack/dds/topic.hpp"
 #include "papertrack/dds/topics.hpp"
 #include "papertrack/process/stop_signal.hpp"
 #include "papertrack/sim/hiding.hpp"
 #include "papertrack/sim/scenario.hpp"
+#include "robot_live.hpp"
 #include "service_support.hpp"
 #include "sim_flags.hpp"
 
@@ -47,11 +48,13 @@ std::unique_ptr<sim::Scenario> scenario_for_the_wire(const std::string& name, st
 }  // namespace
 
 int run_live(const cli::Args& args) {
+  if (args.has("--robot")) return run_robot(args);
   if (args.positional().size() > 1)
     throw cli::UsageError("unexpected argument '" + args.positional()[1] + "'");
-  reject_flags(args, "run",
-               {"--out", "--frames", "--fps", "--time", "--camera", "--scale", "--columns",
-                "--detections", "--noise"});
+  reject_flags(
+      args, "run",
+      {"--out", "--frames", "--fps", "--time", "--camera", "--scale", "--columns", "--detections",
+       "--noise", "--sheet-x", "--sheet-y", "--sheet-yaw-deg", "--curl", "--robot-id"});
   const std::string name = scenario_flag(args);
   const auto seed =
       static_cast<std::uint32_t>(args.integer("--seed", 1, 0, std::numeric_limits<int>::max()));
@@ -96,9 +99,7 @@ int run_live(const cli::Args& args) {
 
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
-  const auto period =
-      std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / rate_hz));
-  auto next = start;
+  Pacer pacer(start, rate_hz);
   auto last_status = start;
   std::uint64_t step = 0, period_steps = 0;
   while (!stop.requested()) {
@@ -125,12 +126,7 @@ int run_live(const cli::Args& args) {
       period_steps = 0;
       last_status = now;
     }
-    next += period;
-    const auto after = Clock::now();
-    if (next < after) next = after;  // behind: no burst to catch up
-    // wait_for has millisecond resolution: the rest of the period by a short sleep.
-    if (!stop.wait_for(std::chrono::duration_cast<std::chrono::milliseconds>(next - after)))
-      std::this_thread::sleep_until(next);
+    pacer.wait(stop);
   }
   std::printf("papertrack-sim run: stopped after %llu states%s\n",
               static_cast<unsigned long long>(step), stop.requested() ? " (signal)" : "");

@@ -14,6 +14,7 @@
 #include "papertrack/cli/args.hpp"
 #include "papertrack/sim/scenario.hpp"
 #include "render_sequence.hpp"
+#include "robot_live.hpp"
 #include "sim_flags.hpp"
 
 namespace {
@@ -69,8 +70,10 @@ int render(const cli::Args& args) {
   if (args.positional().size() > 1) {
     throw cli::UsageError("unexpected argument '" + args.positional()[1] + "'");
   }
-  tool::reject_flags(args, "render",
-                     {"--time", "--camera", "--scale", "--columns", "--detections", "--noise"});
+  tool::reject_flags(
+      args, "render",
+      {"--time", "--camera", "--scale", "--columns", "--detections", "--noise", "--robot",
+       "--sheet-x", "--sheet-y", "--sheet-yaw-deg", "--curl", "--robot-id"});
   tool::RenderJob job;
   job.scenario = tool::scenario_flag(args);
   job.out = args.required("--out");
@@ -101,7 +104,9 @@ int mosaic(const cli::Args& args) {
   if (args.positional().size() > 1) {
     throw cli::UsageError("unexpected argument '" + args.positional()[1] + "'");
   }
-  tool::reject_flags(args, "mosaic", {"--frames", "--hide", "--fps"});
+  tool::reject_flags(args, "mosaic",
+                     {"--frames", "--hide", "--fps", "--robot", "--sheet-x", "--sheet-y",
+                      "--sheet-yaw-deg", "--curl", "--robot-id"});
   tool::MosaicJob job;
   job.scenario = tool::scenario_flag(args);
   job.out = args.required("--out");
@@ -134,13 +139,16 @@ int mosaic(const cli::Args& args) {
 
 int main(int argc, char** argv) {
   return cli::run_main("papertrack-sim", [&] {
-    const cli::Args args(argc, argv,
-                         {"--scenario", "--frames", "--seed", "--out", "--rig", "--layout",
-                          "--hide", "--fps", "--time", "--camera", "--scale", "--columns", "--rate",
-                          "--duration", "--domain", "--config", "--partition", "--status-period"},
-                         {"--hands", "--detections", "--noise", "--loop"});
+    const cli::Args args(
+        argc, argv, {"--scenario",      "--frames",    "--seed",          "--out",      "--rig",
+                     "--layout",        "--hide",      "--fps",           "--time",     "--camera",
+                     "--scale",         "--columns",   "--rate",          "--duration", "--domain",
+                     "--config",        "--partition", "--status-period", "--sheet-x",  "--sheet-y",
+                     "--sheet-yaw-deg", "--curl",      "--robot-id"},
+        {"--hands", "--detections", "--noise", "--loop", "--robot"});
     if (args.help()) {
-      std::cout << kUsage << tool::kLiveUsage << tool::kLiveHelp;
+      std::cout << kUsage << tool::kLiveUsage << tool::kRobotUsage << tool::kLiveHelp
+                << tool::kRobotHelp;
       return 0;
     }
     if (args.positional().empty())
