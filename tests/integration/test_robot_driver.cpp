@@ -2,10 +2,11 @@
 // loopback DDS: this test is the task controller (it publishes RobotCommand and reads
 // RobotState). The command deadline (a hand stops within 0.3 s + one step of its last command and
 // says kCommandTimeout), a hand reaching its target, and malformed commands dropped with a
-// rate-limited warning while the driver keeps working. Times are the RobotState's (the world's
+// rate-limited warning while the driver keeps working, and papertrack-capture (synthetic)
+// filming the robot world with its markers detected. Times are the RobotState's (the world's
 // clock), so that a loaded machine slowing the world down does not fail the deadline check. Every
 // process is a ChildProcess, stopped by its destructor also when an assertion fails. Domain ids
-// 210-213.
+// 210-213 (213: with papertrack-capture).
 
 #include <gtest/gtest.h>
 
@@ -18,6 +19,7 @@
 #include <sstream>
 #include <thread>
 
+#include "papertrack/dds/convert_detections.hpp"
 #include "papertrack/dds/convert_robot.hpp"
 #include "papertrack/dds/domain.hpp"
 #include "papertrack/dds/topic.hpp"
@@ -94,6 +96,7 @@ class RobotDriver : public ::testing::Test {
     first_ = *first;
   }
   void TearDown() override {
+    if (capture_) capture_->stop(5000ms);
     if (sim_) sim_->stop(5000ms);
   }
 
@@ -133,6 +136,7 @@ class RobotDriver : public ::testing::Test {
 
   fs::path dir_;
   std::optional<process::ChildProcess> sim_;
+  std::optional<process::ChildProcess> capture_;
   std::optional<dds::Participant> participant_;
   std::optional<dds::Topic<dds::RobotCommandMsg>> command_topic_;
   std::optional<dds::Topic<dds::RobotStateMsg>> state_topic_;
@@ -306,6 +310,28 @@ TEST_F(RobotDriver, MalformedCommandsAreDroppedAndTheDriverKeepsWorking) {
   const int dropped = std::stoi(out.substr(at + 11));
   EXPECT_GE(dropped, 8) << out;
   EXPECT_LE(dropped, bad) << out;
+}
+
+TEST_F(RobotDriver, ASyntheticCaptureFilmsTheRobotWorld) {
+  start(213, "capture");
+  // papertrack-capture renders the WorldState the robot world publishes, as it does a scenario's.
+  process::SpawnOptions options;
+  options.argv = {CAPTURE_PROGRAM, "--camera", "cam0",     "--source", "synthetic", "--rate", "5",
+                  "--domain",      "213",      "--config", loopback()};
+  options.stdout_path = dir_ / "capture.log";
+  options.stderr_path = dir_ / "capture.err";
+  capture_.emplace(process::ChildProcess::spawn(options));
+  dds::Topic<dds::Paper2DMsg> topic(*participant_);
+  dds::Reader<dds::Paper2DMsg> reader(*participant_, topic);
+  std::size_t most = 0;
+  const auto end = Clock::now() + 40s;
+  while (Clock::now() < end && most < 25) {
+    reader.take_all([&](const dds::Paper2DMsg& m, const dds::SampleInfo&) {
+      most = std::max(most, dds::to_detected_markers(m).size());
+    });
+    std::this_thread::sleep_for(50ms);
+  }
+  EXPECT_GE(most, 25u) << "markers in one frame of cam0; " << read_text(dir_ / "capture.err");
 }
 
 }  // namespace
