@@ -237,6 +237,25 @@ TEST_F(SimCli, BadCommandLinesAreUsageErrors) {
   EXPECT_NE(help.out.find("Usage: papertrack-sim list"), std::string::npos);
 }
 
+// run --robot (docs/services/sim.md): its flags only, a start given or drawn, not both. Each
+// mistake is refused before any DDS participant is made.
+TEST_F(SimCli, BadRobotCommandLinesAreUsageErrors) {
+  expect_failure({"run", "--robot", "--scenario", "flat"}, 2,
+                 "--scenario is not an option of run --robot");
+  expect_failure({"run", "--robot", "--loop"}, 2, "--loop is not an option of run --robot");
+  expect_failure({"run", "--robot", "--seed", "3", "--sheet-x", "0.1"}, 2,
+                 "--seed draws the sheet's start");
+  expect_failure({"run", "--robot", "--sheet-x", "2"}, 2, "--sheet-x");
+  expect_failure({"run", "--robot", "--curl", "400"}, 2, "--curl");
+  expect_failure({"run", "--robot", "--robot-id", ""}, 2, "--robot-id needs 1..63 characters");
+  expect_failure({"run", "--scenario", "flat", "--sheet-yaw-deg", "10"}, 2,
+                 "--sheet-yaw-deg is not an option of run");
+  expect_failure({"render", "--scenario", "flat", "--out", (dir_ / "x").string(), "--robot"}, 2,
+                 "--robot is not an option of render");
+  const auto help = run({"--help"});
+  EXPECT_NE(help.out.find("papertrack-sim run --robot"), std::string::npos);
+}
+
 TEST_F(SimCli, RuntimeFailuresExitOne) {
   const std::string out = (dir_ / "x").string();
   expect_failure(
