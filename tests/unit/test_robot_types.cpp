@@ -29,7 +29,8 @@ TEST(HandGeometry, WristForFingertipsPlacesTheGraspCentre) {
   // Thumb and the fingers' mean sit symmetric about the centre, all at its height.
   const Eigen::Vector3d fingers = 0.5 * (tips[1] + tips[2]);
   EXPECT_NEAR((0.5 * (tips[0] + fingers) - centre).norm(), 0.0, 1e-12);
-  for (const auto& t : tips) EXPECT_NEAR(t.z(), centre.z(), 1e-12);
+  for (const auto& t : tips)
+    EXPECT_NEAR(t.z(), centre.z(), 1e-12);
   EXPECT_THROW(wrist_for_fingertips(g, centre, Eigen::Vector3d::UnitZ()), std::invalid_argument);
 }
 

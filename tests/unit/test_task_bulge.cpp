@@ -38,8 +38,8 @@ std::pair<double, double> worst_errors(BulgeSamples source, double min_width_mm,
     const RidgeCase r = random_ridge(rng, min_width_mm, max_width_mm);
     const auto height = testing::raised_cosine_ridge(r.centre_y_mm, r.width_mm, r.height_m);
     const models::PaperState paper = testing::make_paper_state(r.placement, height, 1.0);
-    const BulgeEstimate b = estimate_bulge(bulge_samples(paper, layout(), source),
-                                           bulge_params(source, {}, false));
+    const BulgeEstimate b =
+        estimate_bulge(bulge_samples(paper, layout(), source), bulge_params(source, {}, false));
     EXPECT_TRUE(b.valid) << b.reason;
     if (!b.valid) continue;
     // The true ridge top on each long edge of the paper.

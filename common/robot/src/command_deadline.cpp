@@ -4,7 +4,8 @@
 
 namespace papertrack::robot {
 
-CommandDeadline::CommandDeadline(double deadline_s) : deadline_s_(deadline_s), last_command_s_(0.0) {
+CommandDeadline::CommandDeadline(double deadline_s)
+    : deadline_s_(deadline_s), last_command_s_(0.0) {
   if (!(deadline_s > 0.0)) throw std::invalid_argument("command deadline must be > 0 s");
 }
 

@@ -35,7 +35,8 @@ std::vector<Eigen::Vector3d> fingertips_in_world_m(const HandGeometry& geometry,
                                                    const Eigen::Isometry3d& world_T_wrist,
                                                    double finger_opening_m) {
   std::vector<Eigen::Vector3d> tips = fingertips_in_wrist_m(geometry, finger_opening_m);
-  for (Eigen::Vector3d& t : tips) t = world_T_wrist * t;
+  for (Eigen::Vector3d& t : tips)
+    t = world_T_wrist * t;
   return tips;
 }
 

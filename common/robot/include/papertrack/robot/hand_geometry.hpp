@@ -13,8 +13,8 @@
 namespace papertrack::robot {
 
 struct FingertipPlacement {
-  int side = -1;            // -1: thumb side (-x), +1: finger side (+x)
-  double lateral_m = 0.0;   // offset along the wrist's y axis
+  int side = -1;           // -1: thumb side (-x), +1: finger side (+x)
+  double lateral_m = 0.0;  // offset along the wrist's y axis
 };
 
 struct HandGeometry {

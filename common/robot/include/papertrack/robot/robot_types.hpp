@@ -40,14 +40,14 @@ struct RobotCommand {
 /// Fault bits of a hand (HandState::faults).
 enum HandFault : std::uint32_t {
   kNoFault = 0,
-  kCommandTimeout = 1u << 0,    // no command within the deadline: the hand stopped where it was
-  kTargetUnreachable = 1u << 1, // the target lies outside the workspace (clamped)
-  kCollision = 1u << 2,         // the hand was stopped by the table or the other hand
+  kCommandTimeout = 1u << 0,     // no command within the deadline: the hand stopped where it was
+  kTargetUnreachable = 1u << 1,  // the target lies outside the workspace (clamped)
+  kCollision = 1u << 2,          // the hand was stopped by the table or the other hand
 };
 
 struct FingertipState {
   Eigen::Vector3d position_m = Eigen::Vector3d::Zero();  // world, centre of the fingertip
-  bool in_contact = false;   // touches the sheet or the table
+  bool in_contact = false;                               // touches the sheet or the table
   double normal_force_n = 0.0;
 };
 
