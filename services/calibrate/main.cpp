@@ -59,15 +59,6 @@ constexpr const char* kUsage =
     "Exit: 0 calibrated, 1 the data cannot support a calibration (the reason on stderr), 2 bad\n"
     "command line.\n";
 
-bool is_image_file(const fs::path& path) {
-  std::string ext = path.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  static const std::set<std::string> kImages = {".png", ".pgm",  ".jpg", ".jpeg",
-                                                ".tif", ".tiff", ".bmp"};
-  return kImages.count(ext) > 0;
-}
-
 // The cameras of the frames, when no rig names them: a sequence's camera folders (those holding
 // images), else an image set's file stems.
 std::set<std::string> cameras_in(const fs::path& folder) {
@@ -79,11 +70,11 @@ std::set<std::string> cameras_in(const fs::path& folder) {
   for (const auto& entry : fs::directory_iterator(folder, ec)) {
     if (entry.is_directory()) {
       for (const auto& inner : fs::directory_iterator(entry.path(), ec))
-        if (inner.is_regular_file() && is_image_file(inner.path())) {
+        if (inner.is_regular_file() && reconstruct::is_image_file(inner.path())) {
           sub.insert(entry.path().filename().string());
           break;
         }
-    } else if (entry.is_regular_file() && is_image_file(entry.path())) {
+    } else if (entry.is_regular_file() && reconstruct::is_image_file(entry.path())) {
       files.insert(entry.path().stem().string());
     }
   }

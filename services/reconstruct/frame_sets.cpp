@@ -11,15 +11,16 @@ namespace {
 
 namespace fs = std::filesystem;
 
-bool is_image_extension(std::string ext) {
+}  // namespace
+
+bool is_image_file(const fs::path& path) {
+  std::string ext = path.extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(),
-                 [](unsigned char c) { return std::tolower(c); });
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   static const std::set<std::string> kImages = {".png", ".pgm",  ".jpg", ".jpeg",
                                                 ".tif", ".tiff", ".bmp"};
   return kImages.count(ext) > 0;
 }
-
-}  // namespace
 
 std::vector<FrameSet> frame_sets_of(const fs::path& argument,
                                     const std::vector<std::string>& camera_ids) {
@@ -35,7 +36,7 @@ std::vector<FrameSet> frame_sets_of(const fs::path& argument,
     if (!fs::is_directory(folder, ec)) continue;
     sequence = true;
     for (const auto& entry : fs::directory_iterator(folder, ec))
-      if (entry.is_regular_file() && is_image_extension(entry.path().extension().string()))
+      if (entry.is_regular_file() && is_image_file(entry.path()))
         by_frame[entry.path().stem().string()][id] = entry.path();
   }
   std::vector<FrameSet> frames;
@@ -49,8 +50,7 @@ std::vector<FrameSet> frame_sets_of(const fs::path& argument,
   } else {
     FrameSet set{argument.string(), {}};
     for (const auto& entry : fs::directory_iterator(argument, ec)) {
-      if (!entry.is_regular_file() || !is_image_extension(entry.path().extension().string()))
-        continue;
+      if (!entry.is_regular_file() || !is_image_file(entry.path())) continue;
       const std::string stem = entry.path().stem().string();
       if (std::find(camera_ids.begin(), camera_ids.end(), stem) != camera_ids.end())
         set.images[stem] = entry.path();

@@ -21,6 +21,10 @@ struct FrameSetError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// True for a file name that an image set or sequence may hold: .png .pgm .jpg .jpeg .tif .tiff
+/// .bmp, any case (papertrack-reconstruct and papertrack-calibrate read the same layouts).
+bool is_image_file(const std::filesystem::path& path);
+
 /// The frames of one argument, in order. A folder with a sub-folder named after one of the
 /// cameras is a sequence: its frames are the file names found in the camera folders (sorted
 /// naturally), each with the cameras that have that file. Otherwise the folder is one image set:
