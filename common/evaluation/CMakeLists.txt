@@ -1,5 +1,6 @@
 # Model state against the simulator's ground truth: the figures of docs/accuracy.md, shared by the
-# evaluation harness and the integration tests. The one library that knows both models and sim.
+# evaluation harness and the integration tests, and the pick-up judge (docs/pickup.md). The one
+# library that knows both models and sim.
 papertrack_library(evaluation
-  SOURCES src/model_error.cpp
-  DEPS papertrack::models papertrack::sim papertrack::markers)
+  SOURCES src/model_error.cpp src/pickup_judge.cpp
+  DEPS papertrack::models papertrack::sim papertrack::markers papertrack::robot)
