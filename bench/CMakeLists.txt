@@ -48,3 +48,9 @@ add_executable(calibration_accuracy calibration_accuracy.cpp)
 target_compile_options(calibration_accuracy PRIVATE ${PAPERTRACK_WARNINGS})
 target_link_libraries(calibration_accuracy PRIVATE papertrack_all papertrack::calibration opencv_calib3d
                       nlohmann_json::nlohmann_json)
+
+# The pick-up's seeded trials, in process and through the services (docs/pickup.md).
+add_executable(pickup_eval pickup_eval.cpp)
+target_compile_options(pickup_eval PRIVATE ${PAPERTRACK_WARNINGS})
+target_link_libraries(pickup_eval PRIVATE papertrack_all papertrack::trials opencv_imgcodecs
+                      nlohmann_json::nlohmann_json)

@@ -17,13 +17,14 @@ add_subdirectory(dds)
 add_subdirectory(tracking)
 add_subdirectory(evaluation)
 add_subdirectory(task)
+add_subdirectory(trials)
 
 # Everything, for tests and tools that use the whole stack.
 add_library(papertrack_all INTERFACE)
 target_link_libraries(papertrack_all INTERFACE papertrack::cli papertrack::stats papertrack::text papertrack::robot papertrack::process papertrack::markers papertrack::markers_files
   papertrack::geometry papertrack::vision papertrack::vision_io
   papertrack::camera papertrack::sim papertrack::estimation papertrack::estimation_vision papertrack::calibration
-  papertrack::models papertrack::robot_sim papertrack::tracking papertrack::evaluation papertrack::task papertrack::dds
+  papertrack::models papertrack::robot_sim papertrack::tracking papertrack::evaluation papertrack::task papertrack::trials papertrack::dds
   papertrack::dds_values papertrack::dds_camera_info papertrack::dds_paper2d
   papertrack::dds_detections papertrack::dds_observations papertrack::dds_paper3d
   papertrack::dds_robot papertrack::dds_world_state)

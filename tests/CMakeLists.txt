@@ -50,6 +50,17 @@ foreach(src ${tool_cpp_tests})
   gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST PROPERTIES LABELS tool)
 endforeach()
 
+# The closed loop in one process, world to cameras to tracker to controller (common/trials),
+# label "loop": Release only, as the sanitizers would make each trial minutes long.
+file(GLOB loop_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/loop/test_*.cpp)
+foreach(src ${loop_tests})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_compile_options(${name} PRIVATE ${PAPERTRACK_WARNINGS})
+  target_link_libraries(${name} PRIVATE papertrack_test_support GTest::gtest_main)
+  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST PROPERTIES LABELS loop TIMEOUT 600)
+endforeach()
+
 # Tests with real processes over real DDS on loopback (label "integration").
 file(GLOB integration_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/integration/*.cmake)
 foreach(script ${integration_tests})

@@ -5,7 +5,7 @@
 find_package(Bullet REQUIRED)
 papertrack_library(robot_sim
   SOURCES src/hand_motion.cpp src/robot_world.cpp src/sheet_start.cpp
-  DEPS papertrack::robot papertrack::sim Eigen3::Eigen)
+  DEPS papertrack::robot papertrack::sim papertrack::geometry Eigen3::Eigen)
 target_include_directories(papertrack_robot_sim SYSTEM PRIVATE
                            ${BULLET_ROOT_DIR}/${BULLET_INCLUDE_DIRS})
 target_compile_definitions(papertrack_robot_sim PRIVATE ${BULLET_DEFINITIONS})

@@ -79,19 +79,8 @@ robot_sim::SheetStart start_from_flags(const cli::Args& args, const markers::She
           "--sheet-yaw-deg or --curl");
     const auto seed =
         static_cast<std::uint32_t>(args.integer("--seed", 1, 0, std::numeric_limits<int>::max()));
-    // The cameras' workspace (where the tracker sees the sheet) within the hands' reach.
-    robot_sim::StartArea area;
-    if (rig.workspace()) {
-      area.x_min_m = rig.workspace()->x_min_m;
-      area.x_max_m = rig.workspace()->x_max_m;
-      area.y_min_m = rig.workspace()->y_min_m;
-      area.y_max_m = rig.workspace()->y_max_m;
-    }
-    area.x_min_m = std::max(area.x_min_m, options.workspace_min_m.x());
-    area.x_max_m = std::min(area.x_max_m, options.workspace_max_m.x());
-    area.y_min_m = std::max(area.y_min_m, options.workspace_min_m.y());
-    area.y_max_m = std::min(area.y_max_m, options.workspace_max_m.y());
-    return robot_sim::random_sheet_start(seed, w, h, area);
+    return robot_sim::random_sheet_start(seed, w, h,
+                                         robot_sim::reachable_start_area(options, rig.workspace()));
   }
   const double x =
       args.number("--sheet-x", 0.0, options.workspace_min_m.x(), options.workspace_max_m.x());

@@ -1,6 +1,8 @@
 // The bulge estimate (common/task/bulge_estimate.hpp) against sheets bent into known ridges.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <numbers>
 #include <random>
 
 #include "papertrack/task/bulge_estimate.hpp"
@@ -138,6 +140,35 @@ TEST(BulgeEstimate, TooFewSamplesIsInvalidWithAReason) {
   bad = {};
   bad.edge_band_mm = 0.0;
   EXPECT_THROW(estimate_bulge(samples, bad), std::invalid_argument);
+}
+
+TEST(RidgeSpan, MeasuresTheRidgeAboveAHeightAcrossIt) {
+  // A ridge along world y, 40 mm high with a raised-cosine cross-section 100 mm wide along x:
+  // above 20 mm (half its height) it spans x in [-25, 25] mm.
+  std::vector<SheetSample> samples;
+  for (int i = -80; i <= 80; ++i)
+    for (int j = -5; j <= 5; ++j) {
+      const double x = 0.001 * i;
+      const double z =
+          std::abs(x) < 0.05 ? 0.02 * (1.0 + std::cos(std::numbers::pi * x / 0.05)) : 0.0;
+      samples.push_back({{0.0, 0.0}, {0.3 + x, 0.1 + 0.004 * j, z}, true});
+    }
+  const Eigen::Vector3d centre(0.31, 0.1, 0.02);  // off the ridge's middle by 10 mm
+  const RidgeSpan span = ridge_span(samples, centre, Eigen::Vector3d::UnitX(), 0.02, 0.008, 0.08);
+  ASSERT_TRUE(span.valid);
+  EXPECT_NEAR(span.low_m, -0.035, 0.0011);
+  EXPECT_NEAR(span.high_m, 0.015, 0.0011);
+  EXPECT_GT(span.samples, 100);
+  // Across the other way the offsets change sign; above the ridge there is nothing.
+  const RidgeSpan back = ridge_span(samples, centre, -Eigen::Vector3d::UnitX(), 0.02, 0.008, 0.08);
+  EXPECT_NEAR(back.low_m, -span.high_m, 1e-9);
+  EXPECT_FALSE(ridge_span(samples, centre, Eigen::Vector3d::UnitX(), 0.05, 0.008, 0.08).valid);
+  // A band off the samples, or a vertical direction, finds nothing.
+  EXPECT_EQ(ridge_span(samples, centre + Eigen::Vector3d(0, 0.2, 0), Eigen::Vector3d::UnitX(), 0.02,
+                       0.008, 0.08)
+                .samples,
+            0);
+  EXPECT_FALSE(ridge_span(samples, centre, Eigen::Vector3d::UnitZ(), 0.0, 0.008, 0.08).valid);
 }
 
 }  // namespace

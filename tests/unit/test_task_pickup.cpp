@@ -2,6 +2,7 @@
 // and RobotState sequences (support/scripted_pickup.hpp).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
 #include <functional>
 
@@ -85,7 +86,14 @@ TEST(PickupController, ClosesTheFingersWhileTheWristRises) {
   const robot::HandState& right = rig.hand(HandSide::kRight);
   const double opening_half = 0.5 * (rig.config.bulge_open_m + rig.config.bulge_closed_m);
   EXPECT_NEAR(right.finger_opening_m, opening_half, 0.006);
-  EXPECT_NEAR(right.world_T_wrist.translation().z() - z0, 0.5 * rig.config.bulge_rise_m, 0.001);
+  // The wrist is commanded below where the tips touched (pressing: friction needs it), rising
+  // from there; the scripted world's table holds the tips up, so the target tells.
+  const auto target =
+      std::find_if(rig.targets.begin(), rig.targets.end(),
+                   [](const robot::HandCommand& c) { return c.hand == HandSide::kRight; });
+  ASSERT_NE(target, rig.targets.end());
+  EXPECT_NEAR(target->world_T_wrist_target.translation().z() - z0,
+              0.5 * rig.config.bulge_rise_m - rig.config.bulge_press_m, 0.0005);
 }
 
 TEST(PickupController, WaitsUntilTheSheetIsStill) {

@@ -38,6 +38,22 @@ SheetStart sheet_start(double width_mm, double height_mm, double x_m, double y_m
   return start;
 }
 
+StartArea reachable_start_area(const RobotWorldOptions& world,
+                               const std::optional<geometry::Workspace>& cameras_workspace) {
+  StartArea area;
+  if (cameras_workspace) {
+    area.x_min_m = cameras_workspace->x_min_m;
+    area.x_max_m = cameras_workspace->x_max_m;
+    area.y_min_m = cameras_workspace->y_min_m;
+    area.y_max_m = cameras_workspace->y_max_m;
+  }
+  area.x_min_m = std::max(area.x_min_m, world.workspace_min_m.x());
+  area.x_max_m = std::min(area.x_max_m, world.workspace_max_m.x());
+  area.y_min_m = std::max(area.y_min_m, world.workspace_min_m.y());
+  area.y_max_m = std::min(area.y_max_m, world.workspace_max_m.y());
+  return area;
+}
+
 SheetStart random_sheet_start(std::uint32_t seed, double width_mm, double height_mm,
                               const StartArea& area) {
   const double x0 = area.x_min_m + area.margin_m, x1 = area.x_max_m - area.margin_m;

@@ -1,5 +1,6 @@
 #include "papertrack/task/bulge_estimate.hpp"
 
+#include <Eigen/Geometry>
 #include <Eigen/QR>
 #include <algorithm>
 #include <cmath>
@@ -194,6 +195,32 @@ BulgeEstimate estimate_bulge(std::span<const SheetSample> samples, const BulgePa
                                       (n_low + n_high));
   estimate.valid = true;
   return estimate;
+}
+
+RidgeSpan ridge_span(std::span<const SheetSample> samples, const Eigen::Vector3d& centre_m,
+                     const Eigen::Vector3d& across, double height_m, double band_m,
+                     double reach_m) {
+  RidgeSpan span;
+  Eigen::Vector3d a = across;
+  a.z() = 0.0;
+  if (a.norm() < 1e-9) return span;
+  a.normalize();
+  const Eigen::Vector3d along = Eigen::Vector3d::UnitZ().cross(a);
+  span.low_m = std::numeric_limits<double>::infinity();
+  span.high_m = -std::numeric_limits<double>::infinity();
+  for (const SheetSample& sample : samples) {
+    const Eigen::Vector3d d = sample.world_m - centre_m;
+    if (!d.allFinite() || std::abs(d.dot(along)) > band_m) continue;
+    const double s = d.dot(a);
+    if (std::abs(s) > reach_m) continue;
+    ++span.samples;
+    if (sample.world_m.z() < height_m) continue;
+    span.valid = true;
+    span.low_m = std::min(span.low_m, s);
+    span.high_m = std::max(span.high_m, s);
+  }
+  if (!span.valid) span.low_m = span.high_m = 0.0;
+  return span;
 }
 
 }  // namespace papertrack::task

@@ -77,7 +77,8 @@ struct GraspPlan {
   Eigen::Vector3d pregrasp_centre_m = Eigen::Vector3d::Zero();  // fingertip centre
   Eigen::Vector3d pinch_centre_m = Eigen::Vector3d::Zero();
   Eigen::Vector3d closing_dir = Eigen::Vector3d::UnitX();  // across the ridge
-  int edge = 0;                                            // BulgeEstimate::edges index
+  double opening_m = 0.07;  // before closing: wider than the ridge at the pinch height
+  int edge = 0;             // BulgeEstimate::edges index
 };
 
 struct Machine : sc::state_machine<Machine, WaitSheet> {
@@ -490,7 +491,10 @@ sc::result Lower::react(const EvTick&) {
 
 Close::Close(my_context ctx) : Node(ctx, "close") {
   const HandCommand& c = *m().targets[index_of(HandSide::kRight)];
+  // Friction needs pressing: from where the fingertips touched, the wrist goes a little lower,
+  // so that the closing fingers drag the paper together instead of sliding over it.
   start_wrist = c.world_T_wrist_target;
+  start_wrist.translation().z() -= cfg().bulge_press_m;
   start_opening_m = c.finger_opening_m;
   command_at(0.0);
 }
@@ -555,6 +559,27 @@ sc::result Measure::react(const EvPaper&) {
   plan.pinch_centre_m = top + cfg().pinch_inset_m * inward;
   plan.pinch_centre_m.z() =
       std::max(cfg().pinch_min_height_m, cfg().pinch_height_fraction * top.z());
+  // Open wide enough that the fingertips come down beside the ridge, not on its flanks (a
+  // fingertip landing on the ridge pushes it flat instead of squeezing it), centred on the part
+  // of the ridge that stands above the pinch height, as the tracked model has it.
+  std::vector<SheetSample> surface;
+  surface.reserve(mc.paper->surface.nodes_m.size());
+  for (std::size_t i = 0; i < mc.paper->surface.nodes_m.size(); ++i)
+    surface.push_back({mc.paper->surface.paper_mm[i], mc.paper->surface.nodes_m[i], true});
+  // The span at the height of the fingertips' lowest points: their whole spheres clear it.
+  const double tip_bottom_m = plan.pinch_centre_m.z() - cfg().left_hand.fingertip_radius_m;
+  const RidgeSpan span = ridge_span(surface, plan.pinch_centre_m, plan.closing_dir, tip_bottom_m,
+                                    cfg().pinch_band_m, 0.5 * cfg().left_hand.max_opening_m);
+  if (!span.valid)
+    return retry<Recover>("the ridge does not reach " + mm(tip_bottom_m) +
+                          " above the table at the grasp point");
+  plan.pinch_centre_m += 0.5 * (span.low_m + span.high_m) * plan.closing_dir;
+  const double needed_m = (span.high_m - span.low_m) +
+                          2.0 * (cfg().left_hand.fingertip_radius_m + cfg().pinch_clearance_m);
+  if (needed_m > cfg().left_hand.max_opening_m)
+    return retry<Recover>("the ridge is " + mm(span.high_m - span.low_m) +
+                          " wide at the fingertips' height: wider than the left hand opens");
+  plan.opening_m = std::max(cfg().pinch_open_m, needed_m);
   plan.pregrasp_centre_m = plan.pinch_centre_m;
   plan.pregrasp_centre_m.z() =
       top.z() + cfg().pregrasp_clearance_m + cfg().left_hand.fingertip_radius_m;
@@ -584,7 +609,7 @@ HandCommand left_at(const Machine& mc, const Eigen::Vector3d& centre, double ope
 
 PreGrasp::PreGrasp(my_context ctx) : Node(ctx, "pregrasp") {
   m().command(
-      left_at(m(), m().grasp.pregrasp_centre_m, cfg().pinch_open_m, cfg().approach_speed_m_s));
+      left_at(m(), m().grasp.pregrasp_centre_m, m().grasp.opening_m, cfg().approach_speed_m_s));
 }
 sc::result PreGrasp::react(const EvRobot&) {
   if (m().at_target(HandSide::kLeft)) return to<Descend>("left hand above the grasp point");
@@ -597,7 +622,7 @@ sc::result PreGrasp::react(const EvTick&) {
 }
 
 Descend::Descend(my_context ctx) : Node(ctx, "descend") {
-  m().command(left_at(m(), m().grasp.pinch_centre_m, cfg().pinch_open_m, cfg().pinch_speed_m_s));
+  m().command(left_at(m(), m().grasp.pinch_centre_m, m().grasp.opening_m, cfg().pinch_speed_m_s));
 }
 sc::result Descend::react(const EvRobot&) {
   if (m().at_target(HandSide::kLeft))
@@ -758,6 +783,8 @@ void PickupConfig::validate() const {
     throw std::invalid_argument("PickupConfig: close_timeout_s must exceed bulge_close_s");
   if (fresh_within_s > stale_after_s)
     throw std::invalid_argument("PickupConfig: fresh_within_s must not exceed stale_after_s");
+  if (!(bulge_press_m >= 0.0) || !(bulge_rise_m >= 0.0))
+    throw std::invalid_argument("PickupConfig: bulge_press_m and bulge_rise_m must be >= 0");
   if (max_retries < 0) throw std::invalid_argument("PickupConfig: max_retries must be >= 0");
   if (!(bulge_closed_m < bulge_open_m))
     throw std::invalid_argument("PickupConfig: bulge_closed_m must be below bulge_open_m");

@@ -4,7 +4,9 @@
 // and `papertrack-sim run --robot --seed S` use. Pure arithmetic, no physics.
 
 #include <cstdint>
+#include <optional>
 
+#include "papertrack/geometry/camera_rig.hpp"
 #include "papertrack/robot_sim/robot_world.hpp"
 
 namespace papertrack::robot_sim {
@@ -29,6 +31,11 @@ struct StartArea {
   double margin_m = 0.02;
   double curl_probability = 0.3;
 };
+
+/// Where a drawn start may lie: the cameras' workspace (where the tracker sees the sheet; the
+/// default area without one) within the hands' reach (the world's wrist workspace).
+StartArea reachable_start_area(const RobotWorldOptions& world,
+                               const std::optional<geometry::Workspace>& cameras_workspace);
 
 /// A start drawn from `seed` (the same seed gives the same start): front up, yaw uniform in
 /// [-pi, pi), the centre uniform in the area, redrawn until the four corners lie inside it (less

@@ -73,4 +73,18 @@ struct BulgeEstimate {
 /// std::invalid_argument for bad params (order < 2, band <= 0, min_samples_per_edge < 3).
 BulgeEstimate estimate_bulge(std::span<const SheetSample> samples, const BulgeParams& params = {});
 
+/// Where the sheet stands above a height across the ridge: along `across` (horizontal, unit)
+/// through `centre_m`, the outermost offsets (metres, along `across`) of the samples that lie
+/// within `band_m` of that vertical plane, within `reach_m` of the centre, and above height_m.
+/// The pinching hand opens wider than this so that its fingertips come down beside the ridge, not
+/// on it.
+struct RidgeSpan {
+  bool valid = false;  // some sample of the band stands above the height
+  double low_m = 0.0;
+  double high_m = 0.0;
+  int samples = 0;  // in the band
+};
+RidgeSpan ridge_span(std::span<const SheetSample> samples, const Eigen::Vector3d& centre_m,
+                     const Eigen::Vector3d& across, double height_m, double band_m, double reach_m);
+
 }  // namespace papertrack::task

@@ -51,9 +51,10 @@ struct PickupConfig {
   double lower_speed_m_s = 0.025;
   double lower_overshoot_m = 0.01;  // target below the surface: contact stops the descent
   double bulge_open_m = 0.12;       // thumb to fingers when touching down
-  double bulge_closed_m = 0.04;     // after closing: 80 mm of paper pushed into the bulge
+  double bulge_closed_m = 0.07;     // after closing: 50 mm of paper pushed into the bulge
   double bulge_close_s = 2.0;       // closing and rising together over this time
-  double bulge_rise_m = 0.006;      // the wrist's rise while closing
+  double bulge_press_m = 0.004;     // the wrist this far below where the tips touched: they press
+  double bulge_rise_m = 0.002;      // the wrist's rise while closing (less than the press)
   double bulge_speed_m_s = 0.05;
   double min_bulge_height_m = 0.015;  // lower: too small to pinch (docs/task.md)
   BulgeSamples bulge_samples = BulgeSamples::kEdgeNodes;  // docs/task.md: why not markers
@@ -61,8 +62,10 @@ struct PickupConfig {
 
   // The left hand: pre-grasp, descend, pinch.
   double pregrasp_clearance_m = 0.05;  // fingertips above the ridge top
-  double pinch_open_m = 0.07;
-  double pinch_inset_m = 0.015;        // fingertips this far in from the paper's edge
+  double pinch_open_m = 0.07;          // at least this open before closing
+  double pinch_clearance_m = 0.01;     // ... and each fingertip this far beside the ridge
+  double pinch_band_m = 0.008;  // model nodes this near the pinch line give the ridge's width
+  double pinch_inset_m = 0.04;  // fingertips this far in from the paper's edge
   double pinch_height_fraction = 0.5;  // fingertip centres at this fraction of the ridge height
   double pinch_min_height_m = 0.011;   // ... but at least this high (radius + 3 mm)
   double pinch_speed_m_s = 0.05;
@@ -71,7 +74,7 @@ struct PickupConfig {
   double handover_stiffness = 0.2;
   double handover_rise_m = 0.05;
   double handover_speed_m_s = 0.03;
-  double lift_height_m = 0.35;  // the pinch this high: the sheet's lowest point > 0.1 m
+  double lift_height_m = 0.42;  // the pinch this high: the sheet's lowest point > 0.1 m
   double lift_speed_m_s = 0.08;
   double follow_fraction = 0.5;    // the sheet's top rises at least this share of the hand's
   double follow_slack_m = 0.02;    // ... less this slack

@@ -1,0 +1,400 @@
+// The pick-up evaluation (docs/pickup.md): seeded trials of the closed loop, in one process
+// faster than real time (trials::run_pickup_trial) for the tracked physics and isometric models
+// and the oracle (the controller fed the true sheet), and through the real services over DDS
+// (`papertrack demo --task pickup`, one run per trial). Writes the success rates, times to
+// success, every failure's cause and a plot.
+//
+//   pickup_eval --trials 50 --dds-trials 10 --markdown docs/pickup.md --plot docs/pickup.png
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <numbers>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "papertrack/cli/args.hpp"
+#include "papertrack/geometry/default_rig.hpp"
+#include "papertrack/models/make_model.hpp"
+#include "papertrack/process/child_process.hpp"
+#include "papertrack/stats/percentile.hpp"
+#include "papertrack/trials/pickup_trial.hpp"
+
+namespace papertrack {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr const char* kUsage =
+    "usage: pickup_eval [--trials N] [--sources physics,isometric,oracle] [--first-seed S]\n"
+    "                   [--jobs J] [--dds-trials N] [--dds-models physics,isometric]\n"
+    "                   [--papertrack PROGRAM] [--dds-domain D] [--max-world-s S]\n"
+    "                   [--markdown FILE] [--plot FILE] [--out DIR]\n"
+    "Seeded pick-up trials: N per source in one process (seeds S..S+N-1), then N per model\n"
+    "through the services over loopback DDS (papertrack demo --task pickup).\n";
+
+/// One trial's outcome, from either way of running it.
+struct Row {
+  std::string source;  // "physics", "isometric", "oracle"
+  bool dds = false;
+  std::uint32_t seed = 0;
+  double x_m = 0, y_m = 0, yaw_deg = 0;
+  bool curled = false;
+  bool success = false;
+  double time_to_success_s = 0;
+  std::string cause;
+  std::string final_state;
+  std::uint32_t retries = 0;
+  double best_hold_s = 0;
+  double worst_model_rms_mm = 0;
+  double cost_s = 0;  // CPU s (in process) or wall s (DDS)
+  double world_s = 0;
+};
+
+std::vector<std::string> split(const std::string& text) {
+  std::vector<std::string> out;
+  std::stringstream in(text);
+  for (std::string item; std::getline(in, item, ',');)
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
+Row row_of(const trials::TrialResult& r, const std::string& source) {
+  Row row;
+  row.source = source;
+  row.seed = r.seed;
+  row.x_m = r.start.x_m;
+  row.y_m = r.start.y_m;
+  row.yaw_deg = r.start.yaw_rad * 180.0 / std::numbers::pi;
+  row.curled = r.curled;
+  row.success = r.success;
+  row.time_to_success_s = r.time_to_success_s;
+  row.cause = r.cause;
+  row.final_state = r.final_state;
+  row.retries = r.retries;
+  row.best_hold_s = r.verdict.best_hold_s;
+  row.worst_model_rms_mm = r.verdict.worst_model_rms_mm;
+  row.cost_s = r.cpu_s;
+  row.world_s = r.world_s;
+  return row;
+}
+
+/// In-process trials of every source, `jobs` at a time.
+std::vector<Row> run_in_process(const std::vector<std::string>& sources, int trials,
+                                std::uint32_t first_seed, int jobs, double max_world_s,
+                                const geometry::CameraRig& rig,
+                                const markers::SheetLayout& layout) {
+  struct Job {
+    std::string source;
+    std::uint32_t seed;
+  };
+  std::vector<Job> queue;
+  for (int k = 0; k < trials; ++k)
+    for (const auto& s : sources)
+      queue.push_back({s, first_seed + static_cast<std::uint32_t>(k)});
+  std::vector<Row> rows(queue.size());
+  std::atomic<std::size_t> next{0};
+  std::mutex print;
+  const auto worker = [&] {
+    for (std::size_t i; (i = next++) < queue.size();) {
+      trials::TrialOptions options;
+      options.seed = queue[i].seed;
+      options.max_world_s = max_world_s;
+      if (queue[i].source == "oracle") {
+        options.source = trials::SheetSource::kOracle;
+      } else {
+        options.model = *models::model_kind_from_name(queue[i].source);
+      }
+      rows[i] = row_of(trials::run_pickup_trial(options, rig, layout), queue[i].source);
+      const std::lock_guard lock(print);
+      std::fprintf(stderr, "[%zu/%zu] %s seed %u: %s (%.1f s world, %.1f s CPU)%s%s\n", i + 1,
+                   queue.size(), rows[i].source.c_str(), rows[i].seed,
+                   rows[i].success ? "success" : "failed", rows[i].world_s, rows[i].cost_s,
+                   rows[i].success ? "" : ": ", rows[i].cause.c_str());
+    }
+  };
+  std::vector<std::thread> threads;
+  for (int j = 0; j < std::max(1, jobs); ++j)
+    threads.emplace_back(worker);
+  for (auto& t : threads)
+    t.join();
+  return rows;
+}
+
+/// One trial through the services: `papertrack demo --task pickup`, its --result file read.
+Row run_over_dds(const fs::path& papertrack, const std::string& model, std::uint32_t seed,
+                 int domain, const fs::path& out_dir) {
+  const fs::path dir = out_dir / ("dds_" + model + "_" + std::to_string(seed));
+  fs::create_directories(dir);
+  const fs::path result_file = dir / "result.json";
+  fs::remove(result_file);
+  process::SpawnOptions spawn;
+  spawn.argv = {papertrack.string(),
+                "demo",
+                "--task",
+                "pickup",
+                "--seed",
+                std::to_string(seed),
+                "--model",
+                model,
+                "--domain",
+                std::to_string(domain),
+                "--out",
+                dir.string(),
+                "--result",
+                result_file.string(),
+                "--quiet"};
+  spawn.stdout_path = dir / "demo.log";
+  spawn.stderr_path = dir / "demo.log";
+  const auto start = std::chrono::steady_clock::now();
+  process::ChildProcess child = process::ChildProcess::spawn(spawn);
+  // The demo bounds its own run; this only guards against a demo that does not.
+  if (!child.wait_for(std::chrono::minutes(10))) child.stop();
+  Row row;
+  row.source = model;
+  row.dds = true;
+  row.seed = seed;
+  row.cost_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::ifstream in(result_file);
+  if (!in) {
+    row.cause = "the demo wrote no result (exit " +
+                std::to_string(child.exit_status().value_or(-1)) + "; " + dir.string() +
+                "/demo.log)";
+    return row;
+  }
+  try {
+    const nlohmann::json r = nlohmann::json::parse(in);
+    row.success = r.value("success", false);
+    row.time_to_success_s = r.value("time_to_success_s", 0.0);
+    row.cause = r.value("cause", std::string());
+    row.final_state = r.value("final_state", std::string());
+    row.retries = r.value("retries", 0u);
+    row.best_hold_s = r.value("best_hold_s", 0.0);
+    row.worst_model_rms_mm = r.value("worst_model_rms_mm", 0.0);
+    row.world_s = r.value("world_s", 0.0);
+    if (r.contains("start")) {
+      row.x_m = r["start"].value("x_m", 0.0);
+      row.y_m = r["start"].value("y_m", 0.0);
+      row.yaw_deg = r["start"].value("yaw_deg", 0.0);
+      row.curled = r["start"].value("curled", false);
+    }
+  } catch (const nlohmann::json::exception& e) {
+    row.cause = std::string("unreadable result: ") + e.what();
+  }
+  return row;
+}
+
+/// Failure causes with their numbers blanked, so that alike failures count together.
+std::string cause_kind(const std::string& cause) {
+  static const std::regex number(R"(-?[0-9]+(\.[0-9]+)?)");
+  return std::regex_replace(cause, number, "#");
+}
+
+struct Summary {
+  int trials = 0, successes = 0;
+  std::vector<double> times_s, costs_s;
+};
+
+std::map<std::string, Summary> summarise(const std::vector<Row>& rows) {
+  std::map<std::string, Summary> out;
+  for (const Row& r : rows) {
+    Summary& s = out[r.source + (r.dds ? " (DDS)" : "")];
+    ++s.trials;
+    s.costs_s.push_back(r.cost_s);
+    if (r.success) {
+      ++s.successes;
+      s.times_s.push_back(r.time_to_success_s);
+    }
+  }
+  return out;
+}
+
+void write_plot(const std::string& path, const std::vector<Row>& rows) {
+  const auto summary = summarise(rows);
+  const int w = 900, h = 460, left = 60, top = 50, bottom = 90, mid = 430;
+  cv::Mat img(h, w, CV_8UC3, cv::Scalar(255, 255, 255));
+  const auto text = [&](const std::string& s, cv::Point p, double scale = 0.45,
+                        cv::Scalar c = {0, 0, 0}) {
+    cv::putText(img, s, p, cv::FONT_HERSHEY_SIMPLEX, scale, c, 1, cv::LINE_AA);
+  };
+  text("success rate per source", {left, 25}, 0.55);
+  text("time to success (world s), each trial", {mid + 40, 25}, 0.55);
+  const int plot_h = h - top - bottom;
+  const auto py = [&](double f) { return top + static_cast<int>(plot_h * (1.0 - f)); };
+  for (int k = 0; k <= 4; ++k) {
+    cv::line(img, {left, py(k / 4.0)}, {mid - 10, py(k / 4.0)}, {225, 225, 225});
+    text(std::to_string(25 * k) + "%", {10, py(k / 4.0) + 5});
+  }
+  cv::line(img, {left, py(0.9)}, {mid - 10, py(0.9)}, {60, 60, 220}, 1, cv::LINE_AA);
+  text("target 90%", {mid - 95, py(0.9) - 5}, 0.4, {60, 60, 220});
+  const int n = static_cast<int>(summary.size());
+  const int slot = n > 0 ? (mid - 10 - left) / n : 1;
+  const cv::Scalar colours[] = {
+      {40, 160, 40}, {200, 80, 20}, {120, 120, 120}, {40, 120, 220}, {160, 40, 160}};
+  double max_t = 1.0;
+  for (const Row& r : rows)
+    if (r.success) max_t = std::max(max_t, r.time_to_success_s);
+  max_t = std::ceil(max_t / 10.0) * 10.0;
+  const int tx0 = mid + 40, tx1 = w - 20;
+  for (int k = 0; k <= 4; ++k) {
+    const int x = tx0 + (tx1 - tx0) * k / 4;
+    cv::line(img, {x, top}, {x, top + plot_h}, {225, 225, 225});
+    char label[16];
+    std::snprintf(label, sizeof label, "%.0f", max_t * k / 4);
+    text(label, {x - 8, top + plot_h + 18});
+  }
+  int i = 0;
+  for (const auto& [name, s] : summary) {
+    const cv::Scalar colour = colours[i % 5];
+    const double rate = s.trials ? static_cast<double>(s.successes) / s.trials : 0.0;
+    const int x = left + i * slot + slot / 6;
+    cv::rectangle(img, {x, py(rate)}, {x + slot * 2 / 3, py(0)}, colour, cv::FILLED);
+    char label[64];
+    std::snprintf(label, sizeof label, "%d/%d", s.successes, s.trials);
+    text(label, {x, py(rate) - 6});
+    text(name, {x - 4, h - bottom + 22 + 16 * (i % 2)}, 0.4);
+    const int row_y = top + 10 + (plot_h - 20) * i / std::max(1, n - 1);
+    text(name, {tx0, row_y - 6}, 0.35, colour);
+    for (double t : s.times_s)
+      cv::circle(img, {tx0 + static_cast<int>((tx1 - tx0) * t / max_t), row_y + 4}, 4, colour,
+                 cv::FILLED, cv::LINE_AA);
+    ++i;
+  }
+  if (!cv::imwrite(path, img)) throw std::runtime_error("cannot write " + path);
+}
+
+std::string markdown(const std::vector<Row>& rows, const std::string& command) {
+  std::ostringstream md;
+  char line[1024];
+  md << "<!-- written by bench/pickup_eval; the command is below -->\n";
+  md << "### Results\n\n";
+  md << "Command: `" << command << "`\n\n";
+  md << "| source | trials | successes | rate | time to success median / p90 (world s) | cost "
+        "per trial (median) |\n|---|---:|---:|---:|---:|---:|\n";
+  for (const auto& [name, s] : summarise(rows)) {
+    const bool dds = name.find("DDS") != std::string::npos;
+    std::snprintf(
+        line, sizeof line, "| %s | %d | %d | %.0f %% | %s | %.1f s %s |\n", name.c_str(), s.trials,
+        s.successes, s.trials ? 100.0 * s.successes / s.trials : 0.0,
+        s.times_s.empty()
+            ? "-"
+            : (std::to_string(static_cast<int>(std::lround(stats::median(s.times_s)))) + " / " +
+               std::to_string(static_cast<int>(std::lround(stats::percentile(s.times_s, 0.9)))))
+                  .c_str(),
+        s.costs_s.empty() ? 0.0 : stats::median(s.costs_s), dds ? "wall" : "CPU");
+    md << line;
+  }
+  md << "\n#### Failures by cause\n\n| source | cause (numbers as #) | trials |\n|---|---|---:|\n";
+  std::map<std::pair<std::string, std::string>, int> causes;
+  for (const Row& r : rows)
+    if (!r.success) ++causes[{r.source + (r.dds ? " (DDS)" : ""), cause_kind(r.cause)}];
+  if (causes.empty()) md << "| - | none | 0 |\n";
+  for (const auto& [key, count] : causes)
+    md << "| " << key.first << " | " << key.second << " | " << count << " |\n";
+  md << "\n#### Every trial\n\n| source | seed | start x, y (m), yaw (deg) | curled | result | "
+        "time (s) | retries | best hold (s) | worst model RMS in hold (mm) | final state / cause "
+        "|\n|---|---:|---|---|---|---:|---:|---:|---:|---|\n";
+  for (const Row& r : rows) {
+    std::snprintf(line, sizeof line,
+                  "| %s%s | %u | %.2f, %.2f, %.0f | %s | %s | %s | %u | %.1f | %.1f | %s |\n",
+                  r.source.c_str(), r.dds ? " (DDS)" : "", r.seed, r.x_m, r.y_m, r.yaw_deg,
+                  r.curled ? "yes" : "", r.success ? "success" : "**failed**",
+                  r.success ? std::to_string(r.time_to_success_s).substr(0, 4).c_str() : "-",
+                  r.retries, r.best_hold_s, r.worst_model_rms_mm,
+                  r.success ? r.final_state.c_str() : r.cause.c_str());
+    md << line;
+  }
+  return md.str();
+}
+
+int run(const cli::Args& args, const std::string& command) {
+  if (args.help()) {
+    std::cout << kUsage;
+    return 0;
+  }
+  if (!args.positional().empty())
+    throw cli::UsageError("unexpected argument '" + args.positional().front() + "'");
+  const int trials = args.integer("--trials", 50, 0, 10000);
+  const int dds_trials = args.integer("--dds-trials", 0, 0, 1000);
+  const auto first_seed = static_cast<std::uint32_t>(args.integer("--first-seed", 1, 0, 1 << 30));
+  const int jobs = args.integer("--jobs", 2, 1, 64);
+  const double max_world_s = args.number("--max-world-s", 120.0, 1.0, 3600.0);
+  const auto sources = split(args.value("--sources").value_or("physics,isometric,oracle"));
+  for (const auto& s : sources)
+    if (s != "oracle" && !models::model_kind_from_name(s))
+      throw cli::UsageError("unknown source '" + s + "' (a model name or oracle)");
+  const auto dds_models = split(args.value("--dds-models").value_or("physics,isometric"));
+  for (const auto& m : dds_models)
+    if (!models::model_kind_from_name(m)) throw cli::UsageError("unknown model '" + m + "'");
+  const fs::path out_dir = args.value("--out").value_or("out/pickup_eval");
+
+  const markers::SheetLayout layout = markers::SheetLayout::make({});
+  const geometry::CameraRig rig = geometry::make_default_rig(15.0);
+  std::vector<Row> rows =
+      run_in_process(sources, trials, first_seed, jobs, max_world_s, rig, layout);
+
+  if (dds_trials > 0) {
+    std::optional<fs::path> program;
+    if (const auto given = args.value("--papertrack"))
+      program = *given;
+    else
+      program = process::find_program("papertrack");
+    if (!program) {
+      std::error_code ec;
+      const fs::path beside = fs::read_symlink("/proc/self/exe", ec).parent_path().parent_path() /
+                              "services" / "papertrack" / "papertrack";
+      if (!ec && fs::exists(beside)) program = beside;
+    }
+    if (!program) throw std::runtime_error("papertrack not found: give --papertrack PROGRAM");
+    const int domain = args.integer("--dds-domain", 160, 0, 232);
+    for (const auto& model : dds_models) {
+      for (int k = 0; k < dds_trials; ++k) {
+        const auto seed = first_seed + static_cast<std::uint32_t>(k);
+        rows.push_back(run_over_dds(*program, model, seed, domain, out_dir));
+        const Row& r = rows.back();
+        std::fprintf(stderr, "DDS %s seed %u: %s (%.0f s wall)%s%s\n", model.c_str(), seed,
+                     r.success ? "success" : "failed", r.cost_s, r.success ? "" : ": ",
+                     r.cause.c_str());
+      }
+    }
+  }
+
+  const std::string md = markdown(rows, command);
+  if (const auto file = args.value("--markdown")) {
+    std::ofstream out(*file);
+    if (!(out << md)) throw std::runtime_error("cannot write " + *file);
+  } else {
+    std::cout << md;
+  }
+  if (const auto plot = args.value("--plot")) write_plot(*plot, rows);
+  return 0;
+}
+
+}  // namespace
+}  // namespace papertrack
+
+int main(int argc, char** argv) {
+  std::string command = "pickup_eval";
+  for (int i = 1; i < argc; ++i)
+    command += std::string(" ") + argv[i];
+  return papertrack::cli::run_main("pickup_eval", [&] {
+    const papertrack::cli::Args args(
+        argc, argv,
+        {"--trials", "--sources", "--first-seed", "--jobs", "--dds-trials", "--dds-models",
+         "--papertrack", "--dds-domain", "--max-world-s", "--markdown", "--plot", "--out"});
+    return papertrack::run(args, command);
+  });
+}

@@ -1,0 +1,89 @@
+#pragma once
+// One pick-up trial in one process, faster than real time (docs/pickup.md): the same world
+// (robot_sim::RobotWorld), cameras (sim::MeshRenderer with the cameras' effects), detector,
+// tracker and controller (task::PickupController) as the services, on the world's own clock:
+//
+//   world --15 Hz--> five rendered frames -> detector -> tracker --latency--> controller
+//   world --30 Hz--> RobotState -----------------------------------------> controller
+//   controller -> RobotCommand -> world;  world + RobotState + model -> evaluation::PickupJudge
+//
+// With SheetSource::kOracle the controller gets the true sheet (evaluation::true_paper_state)
+// instead of the tracked one, so that failures of tracking and of control can be told apart;
+// the model's accuracy is then not judged.
+
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "papertrack/evaluation/pickup_judge.hpp"
+#include "papertrack/geometry/camera_rig.hpp"
+#include "papertrack/markers/sheet_layout.hpp"
+#include "papertrack/models/paper_model.hpp"
+#include "papertrack/robot_sim/sheet_start.hpp"
+#include "papertrack/task/pickup_controller.hpp"
+
+namespace papertrack::trials {
+
+enum class SheetSource : std::uint8_t {
+  kTracked,  // rendered cameras -> detector -> tracker (TrialOptions::model)
+  kOracle,   // the true sheet
+};
+
+struct TrialOptions {
+  std::uint32_t seed = 1;  // the sheet's start (robot_sim::random_sheet_start) and camera noise
+  SheetSource source = SheetSource::kTracked;
+  models::ModelKind model = models::ModelKind::kPhysics;
+  double camera_rate_hz = 15.0;
+  /// Capture to the controller's Paper3D arrival: rendering, detection, DDS and the model, as the
+  /// services take (docs/benchmarks.md: capture to Paper3D p50 40-70 ms).
+  double paper_latency_s = 0.06;
+  double robot_rate_hz = 30.0;  // RobotState to the controller (papertrack-sim run --robot)
+  double step_s = 1.0 / 60.0;   // world steps (each of RobotWorld's fixed substeps)
+  double max_world_s = 120.0;   // a trial that has not ended by then fails ("timeout")
+  /// After the controller reports success, the judge gets this long to agree (the hold).
+  double judge_grace_s = 3.0;
+  /// End the trial as soon as the controller enters a state whose path contains this (for
+  /// short runs such as the closed-loop test); "" runs to the end.
+  std::string stop_at_state;
+  evaluation::PickupCriterion criterion;
+  task::PickupConfig controller;       // its paper is set from the layout
+  robot_sim::RobotWorldOptions world;  // its sheet size is set from the layout
+  /// Called after every world step (for pictures and diagnostics); may be empty.
+  std::function<void(const robot_sim::RobotWorld&, const task::PickupController&)> observe;
+};
+
+/// One of the controller's transitions, with how many markers the cameras saw at that moment.
+struct TrialTransition {
+  task::TaskTransition transition;
+  int markers_seen = 0;
+};
+
+struct TrialResult {
+  std::uint32_t seed = 0;
+  robot_sim::StartPose start;
+  bool curled = false;
+  bool success = false;            // the judge's verdict
+  double time_to_success_s = 0.0;  // world time from the start to the judge's success
+  std::string cause;               // why it failed ("" on success)
+  std::string final_state;         // the controller's path at the end
+  std::uint32_t retries = 0;
+  robot::TaskOutcome outcome = robot::TaskOutcome::kRunning;
+  bool reached_stop_state = false;  // TrialOptions::stop_at_state was entered
+  double world_s = 0.0;             // world time simulated
+  double cpu_s = 0.0;               // this thread's CPU time for the trial
+  evaluation::PickupVerdict verdict;
+  double mean_markers_seen = 0.0;  // per camera round, tracked trials only
+  std::vector<TrialTransition> transitions;
+};
+
+/// Runs one trial. Throws std::invalid_argument for bad options (and what the parts throw for
+/// theirs); never for what happens in the trial, which the result reports.
+TrialResult run_pickup_trial(const TrialOptions& options, const geometry::CameraRig& rig,
+                             const markers::SheetLayout& layout);
+
+/// "physics", "isometric", "softmax" or "oracle".
+std::string source_name(const TrialOptions& options);
+
+}  // namespace papertrack::trials

@@ -1,0 +1,212 @@
+#include "papertrack/trials/pickup_trial.hpp"
+
+#include <ctime>
+#include <deque>
+#include <stdexcept>
+#include <utility>
+
+#include "papertrack/estimation/from_detections.hpp"
+#include "papertrack/robot_sim/robot_world.hpp"
+#include "papertrack/sim/mesh_render.hpp"
+#include "papertrack/sim/synthetic_camera.hpp"
+#include "papertrack/tracking/tracker.hpp"
+#include "papertrack/vision/marker_detector.hpp"
+
+namespace papertrack::trials {
+namespace {
+
+double thread_cpu_s() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+void check(const TrialOptions& o) {
+  const auto positive = [](double v, const char* name) {
+    if (!(v > 0))
+      throw std::invalid_argument(std::string("pick-up trial: ") + name + " must be > 0");
+  };
+  positive(o.camera_rate_hz, "camera_rate_hz");
+  positive(o.robot_rate_hz, "robot_rate_hz");
+  positive(o.step_s, "step_s");
+  positive(o.max_world_s, "max_world_s");
+  if (!(o.paper_latency_s >= 0) || !(o.judge_grace_s >= 0))
+    throw std::invalid_argument("pick-up trial: latency and grace must be >= 0");
+}
+
+/// The cameras, detector and tracker of a tracked trial: one round of all cameras at a time.
+class TrackedCameras {
+ public:
+  TrackedCameras(const geometry::CameraRig& rig, const markers::SheetLayout& layout,
+                 models::ModelKind model, double camera_rate_hz, std::uint32_t seed)
+      : rig_(rig),
+        layout_(layout),
+        renderer_(layout),
+        detectors_(rig.size()),
+        tracker_(rig.cameras(), layout, tracker_options(model, camera_rate_hz)),
+        seed_(seed) {}
+
+  /// Films the world at its time, detects, updates the tracker; returns the model's state.
+  const models::PaperState& film(const sim::WorldState& world, std::uint64_t round) {
+    markers_seen_ = 0;
+    for (std::size_t c = 0; c < rig_.size(); ++c) {
+      const geometry::PinholeCamera& camera = rig_[c];
+      const cv::Mat image = renderer_.render(world, camera, effects_,
+                                             sim::synthetic_frame_seed(seed_, camera.id(), round));
+      const auto found = detectors_[c].detect(
+          {image.data, image.cols, image.rows, static_cast<std::ptrdiff_t>(image.step)});
+      markers_seen_ += static_cast<int>(found.size());
+      tracker_.store(c, world.time_s, estimation::observations_from_detections(layout_, c, found));
+    }
+    return tracker_.update();
+  }
+  int markers_seen() const { return markers_seen_; }
+
+ private:
+  static tracking::TrackerOptions tracker_options(models::ModelKind model, double rate_hz) {
+    tracking::TrackerOptions options;
+    options.model = model;
+    options.max_data_age_s = 1.0 / rate_hz;  // one round of the cameras
+    return options;
+  }
+
+  const geometry::CameraRig& rig_;
+  const markers::SheetLayout& layout_;
+  sim::MeshRenderer renderer_;
+  std::vector<vision::MarkerDetector> detectors_;
+  tracking::PaperTracker tracker_;
+  sim::FrameEffects effects_ = sim::typical_camera_effects();
+  std::uint32_t seed_;
+  int markers_seen_ = 0;
+};
+
+bool path_contains(const robot::TaskState& state, const std::string& part) {
+  return !part.empty() && robot::path_string(state).find(part) != std::string::npos;
+}
+
+}  // namespace
+
+std::string source_name(const TrialOptions& options) {
+  if (options.source == SheetSource::kOracle) return "oracle";
+  return std::string(models::to_string(options.model));
+}
+
+TrialResult run_pickup_trial(const TrialOptions& options, const geometry::CameraRig& rig,
+                             const markers::SheetLayout& layout) {
+  check(options);
+  const double cpu_start_s = thread_cpu_s();
+  const markers::SheetSpec& paper = layout.spec();
+
+  robot_sim::RobotWorldOptions world_options = options.world;
+  world_options.sheet.width_mm = paper.width_mm;
+  world_options.sheet.height_mm = paper.height_mm;
+  const robot_sim::SheetStart start = robot_sim::random_sheet_start(
+      options.seed, paper.width_mm, paper.height_mm,
+      robot_sim::reachable_start_area(world_options, rig.workspace()));
+  robot_sim::RobotWorld world(world_options, start);
+
+  task::PickupConfig config = options.controller;
+  config.paper = paper;
+  config.right_hand = world_options.right_hand;
+  config.left_hand = world_options.left_hand;
+  task::PickupController controller(config);
+  evaluation::PickupJudge judge(options.criterion, world_options.right_hand);
+
+  std::optional<TrackedCameras> cameras;
+  if (options.source == SheetSource::kTracked)
+    cameras.emplace(rig, layout, options.model, options.camera_rate_hz, options.seed);
+
+  TrialResult result;
+  result.seed = options.seed;
+  result.start = robot_sim::start_pose(start, paper.width_mm, paper.height_mm);
+  result.curled = start.bend.has_value();
+
+  // Paper3D in flight: (arrival time, state).
+  std::deque<std::pair<double, models::PaperState>> in_flight;
+  std::optional<models::PaperState> model;  // the newest tracked state (judged)
+  const double camera_period_s = 1.0 / options.camera_rate_hz;
+  const double robot_period_s = 1.0 / options.robot_rate_hz;
+  double next_frame_s = 0.0, next_robot_s = 0.0;
+  std::uint64_t round = 0;
+  long markers_total = 0;
+  int markers_now = 0;
+  std::optional<double> controller_done_s;
+
+  const auto take_controller_output = [&](double now_s) {
+    for (task::TaskTransition& t : controller.take_transitions()) {
+      if (path_contains(t.state, options.stop_at_state)) result.reached_stop_state = true;
+      result.transitions.push_back({std::move(t), markers_now});
+    }
+    while (const auto command = controller.take_command())
+      world.apply(*command, now_s);
+  };
+
+  while (true) {
+    const double now_s = world.time_s();
+    if (now_s >= next_frame_s) {
+      next_frame_s += camera_period_s;
+      const sim::WorldState scene = world.world_state();
+      if (cameras) {
+        model = cameras->film(scene, round);
+        markers_now = cameras->markers_seen();
+        markers_total += markers_now;
+        in_flight.emplace_back(now_s + options.paper_latency_s, *model);
+      } else {
+        in_flight.emplace_back(now_s + options.paper_latency_s,
+                               evaluation::true_paper_state(scene.sheet, layout, now_s));
+      }
+      ++round;
+    }
+    while (!in_flight.empty() && in_flight.front().first <= now_s) {
+      controller.on_paper(in_flight.front().second, now_s);
+      in_flight.pop_front();
+      take_controller_output(now_s);
+    }
+    const robot::RobotState robot_state = world.robot_state();
+    if (now_s >= next_robot_s) {
+      next_robot_s += robot_period_s;
+      controller.on_robot(robot_state, now_s);
+      take_controller_output(now_s);
+    }
+    controller.on_tick(now_s);
+    take_controller_output(now_s);
+
+    const sim::SheetMesh truth = world.sheet_mesh();
+    judge.add({now_s, &truth, &robot_state, cameras ? (model ? &*model : nullptr) : nullptr},
+              layout);
+
+    const robot::TaskState& state = controller.state();
+    if (judge.verdict().success || result.reached_stop_state) break;
+    if (state.outcome == robot::TaskOutcome::kFailed) break;
+    if (state.outcome == robot::TaskOutcome::kSucceeded) {
+      if (!controller_done_s) controller_done_s = now_s;
+      if (now_s - *controller_done_s > options.judge_grace_s) break;
+    }
+    if (now_s >= options.max_world_s) break;
+    world.step(options.step_s);
+    if (options.observe) options.observe(world, controller);
+  }
+
+  const robot::TaskState& state = controller.state();
+  result.verdict = judge.verdict();
+  result.success = judge.verdict().success;
+  result.time_to_success_s = result.success ? judge.verdict().success_time_s : 0.0;
+  result.final_state = robot::path_string(state);
+  result.retries = state.retries;
+  result.outcome = state.outcome;
+  result.world_s = world.time_s();
+  if (!result.success && !result.reached_stop_state) {
+    if (state.outcome == robot::TaskOutcome::kFailed)
+      result.cause = "controller failed: " + state.failure_cause;
+    else if (state.outcome == robot::TaskOutcome::kSucceeded)
+      result.cause = "controller succeeded but the judge did not: " + judge.failure_summary();
+    else
+      result.cause = "timeout in " + result.final_state + ": " + judge.failure_summary();
+  }
+  if (round > 0 && cameras)
+    result.mean_markers_seen = static_cast<double>(markers_total) / static_cast<double>(round);
+  result.cpu_s = thread_cpu_s() - cpu_start_s;
+  return result;
+}
+
+}  // namespace papertrack::trials
