@@ -109,6 +109,10 @@ TrialResult run_pickup_trial(const TrialOptions& options, const geometry::Camera
   config.paper = paper;
   config.right_hand = world_options.right_hand;
   config.left_hand = world_options.left_hand;
+  if (options.present_at_workspace_centre && !config.present_xy_m && rig.workspace())
+    config.present_xy_m =
+        Eigen::Vector2d(0.5 * (rig.workspace()->x_min_m + rig.workspace()->x_max_m),
+                        0.5 * (rig.workspace()->y_min_m + rig.workspace()->y_max_m));
   task::PickupController controller(config);
   evaluation::PickupJudge judge(options.criterion, world_options.right_hand);
 
@@ -184,7 +188,8 @@ TrialResult run_pickup_trial(const TrialOptions& options, const geometry::Camera
     }
     if (now_s >= options.max_world_s) break;
     world.step(options.step_s);
-    if (options.observe) options.observe(world, controller);
+    if (options.observe)
+      options.observe({world, controller, model ? &*model : nullptr, markers_now});
   }
 
   const robot::TaskState& state = controller.state();

@@ -47,11 +47,20 @@ struct TrialOptions {
   /// End the trial as soon as the controller enters a state whose path contains this (for
   /// short runs such as the closed-loop test); "" runs to the end.
   std::string stop_at_state;
+  /// Hold the lifted sheet over the middle of the cameras' workspace (PickupConfig::present_xy_m),
+  /// where the most cameras see it, unless the controller's config says otherwise.
+  bool present_at_workspace_centre = true;
   evaluation::PickupCriterion criterion;
   task::PickupConfig controller;       // its paper is set from the layout
   robot_sim::RobotWorldOptions world;  // its sheet size is set from the layout
-  /// Called after every world step (for pictures and diagnostics); may be empty.
-  std::function<void(const robot_sim::RobotWorld&, const task::PickupController&)> observe;
+  /// What an observer sees after every world step (for pictures and diagnostics).
+  struct Moment {
+    const robot_sim::RobotWorld& world;
+    const task::PickupController& controller;
+    const models::PaperState* model;  // the newest tracked state; null for the oracle
+    int markers_seen;                 // over all cameras in the newest round
+  };
+  std::function<void(const Moment&)> observe;  // may be empty
 };
 
 /// One of the controller's transitions, with how many markers the cameras saw at that moment.
