@@ -1,18 +1,12 @@
 #pragma once
 // `papertrack demo`: the whole system on the synthetic world, on loopback DDS
-// (docs/services/papertrack.md, "demo").
-
-#include <set>
-#include <string>
+// (docs/services/papertrack.md, "demo"). Its parts: demo_options (the flags, parsed once),
+// demo_plan (the services started), demo_observers (the topics followed), demo_report (status
+// line, summary, result), demo_pictures.
 
 #include "papertrack/cli/args.hpp"
 
 namespace papertrack::demo {
-
-inline const std::set<std::string, std::less<>> kDemoFlags = {
-    "--out",  "--duration", "--scenario", "--seed",      "--model",   "--rate",
-    "--hide", "--domain",   "--config",   "--partition", "--max-age", "--preload"};
-inline const std::set<std::string, std::less<>> kDemoSwitches = {"--hands", "--quiet"};
 
 int run_demo(const cli::Args& args);
 

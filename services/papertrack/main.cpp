@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "demo.hpp"
+#include "demo_options.hpp"
 #include "launch.hpp"
 #include "papertrack/cli/args.hpp"
 

@@ -1,0 +1,63 @@
+#include "demo_options.hpp"
+
+#include <algorithm>
+#include <limits>
+
+#include "papertrack/models/make_model.hpp"
+#include "papertrack/sim/scenario.hpp"
+
+namespace papertrack::demo {
+
+DemoOptions parse_demo_options(const cli::Args& args) {
+  if (!args.positional().empty())
+    throw cli::UsageError("unexpected argument " + args.positional()[0]);
+  DemoOptions o;
+  if (const auto task = args.value("--task")) {
+    if (*task != "pickup") throw cli::UsageError("unknown task '" + *task + "' (pickup)");
+    o.task = DemoTask::kPickup;
+  }
+  const bool pickup = o.task == DemoTask::kPickup;
+  if (!pickup)
+    for (const char* flag : {"--result", "--stop-after-state"})
+      if (args.has(flag)) throw cli::UsageError(std::string(flag) + " needs --task pickup");
+  if (pickup)
+    for (const char* flag : {"--scenario", "--hands", "--hide", "--preload"})
+      if (args.has(flag))
+        throw cli::UsageError(std::string(flag) + " is for the scripted worlds, not --task pickup");
+  o.out = args.value("--out").value_or(o.out.string());
+  o.duration_s = args.number("--duration", pickup ? kPickupDuration_s : 15.0, 1.0, 86400.0);
+  o.scenario = args.value("--scenario").value_or(o.scenario);
+  const auto names = sim::scenario_names();
+  if (std::find(names.begin(), names.end(), o.scenario) == names.end())
+    throw cli::UsageError("unknown scenario '" + o.scenario + "' (papertrack-sim list)");
+  o.model = args.value("--model").value_or(o.model);
+  if (!models::model_kind_from_name(o.model))
+    throw cli::UsageError("unknown model '" + o.model + "' (softmax, physics or isometric)");
+  o.seed =
+      static_cast<std::uint32_t>(args.integer("--seed", 1, 0, std::numeric_limits<int>::max()));
+  args.number("--rate", 15.0, 0.5, 60.0);
+  o.rate_hz = args.value("--rate").value_or(o.rate_hz);
+  o.hands = args.has("--hands");
+  if (args.has("--hide")) {
+    args.number("--hide", 0.0, 0.0, 1.0);
+    o.hide = args.value("--hide");
+  }
+  if (args.has("--max-age")) {
+    args.number("--max-age", 0.1, 0.001, 10.0);
+    o.max_age_s = args.value("--max-age");
+  }
+  o.preload = args.integer("--preload", 0, 0, 1000);
+  o.quiet = args.has("--quiet");
+  o.dds = service::dds_flags(args);
+  if (const auto result = args.value("--result")) {
+    if (result->empty()) throw cli::UsageError("--result needs a file name");
+    o.result_file = *result;
+  }
+  if (const auto state = args.value("--stop-after-state")) {
+    if (state->empty()) throw cli::UsageError("--stop-after-state needs a state path");
+    o.stop_after_state = *state;
+  }
+  return o;
+}
+
+}  // namespace papertrack::demo

@@ -1,0 +1,54 @@
+#pragma once
+// `papertrack demo`'s command line, parsed once into a typed struct (docs/services/papertrack.md,
+// "demo"). Every flag is checked here; the rest of the demo reads only DemoOptions.
+
+#include <filesystem>
+#include <optional>
+#include <set>
+#include <string>
+
+#include "papertrack/cli/args.hpp"
+#include "service_support.hpp"
+
+namespace papertrack::demo {
+
+inline const std::set<std::string, std::less<>> kDemoFlags = {
+    "--out",     "--duration", "--scenario", "--seed",   "--model",
+    "--rate",    "--hide",     "--domain",   "--config", "--partition",
+    "--max-age", "--preload",  "--task",     "--result", "--stop-after-state"};
+inline const std::set<std::string, std::less<>> kDemoSwitches = {"--hands", "--quiet"};
+
+/// What the demo runs: the tracking demo on a scripted world, or the closed pick-up loop.
+enum class DemoTask { kTracking, kPickup };
+
+struct DemoOptions {
+  DemoTask task = DemoTask::kTracking;
+  std::filesystem::path out = "out/demo";
+  double duration_s = 15.0;            // tracking default; the pick-up's is kPickupDuration_s
+  std::string scenario = "bend_grow";  // tracking only
+  std::string model = "physics";
+  std::uint32_t seed = 1;
+  std::string rate_hz = "15";  // checked, passed on to the captures as given
+  bool hands = false;          // tracking: the scenario's hands
+  std::optional<std::string> hide;
+  std::optional<std::string> max_age_s;
+  /// Cameras that replay their first N frames (tracking only): the model is then not judged.
+  int preload = 0;
+  bool quiet = false;
+  service::DdsFlags dds;
+  // The pick-up only:
+  std::optional<std::filesystem::path> result_file;  // the run's result as JSON
+  /// Ends the run once the task's active path enters this state or one inside it (a prefix of
+  /// the path, e.g. "pickup/attempt/pinch/close"): a bounded closed-loop run for CI. Such a run
+  /// succeeds when the state was reached.
+  std::optional<std::string> stop_after_state;
+};
+
+/// The pick-up's default wall-clock limit: the world runs at 0.3-0.5x real time on a loaded
+/// 2-core machine, and a pick-up takes about 40 s of world time.
+inline constexpr double kPickupDuration_s = 150.0;
+
+/// Throws cli::UsageError naming the first bad flag.
+DemoOptions parse_demo_options(const cli::Args& args);
+
+}  // namespace papertrack::demo
