@@ -184,8 +184,11 @@ void PickupObserver::on_world(const sim::WorldState& world) {
   bool left_holding = false;
   for (const robot::HandState& h : stats_.robot->hands)
     if (h.hand == robot::HandSide::kLeft) left_holding = h.holding;
-  stats_.judged.push_back({world.time_s, evaluation::lowest_point_m(world.sheet), left_holding,
-                           verdict.not_held_because.empty()});
+  double highest_m = 0.0;
+  for (const Eigen::Vector3d& node : world.sheet.nodes_m)
+    highest_m = std::max(highest_m, node.z());
+  stats_.judged.push_back({world.time_s, evaluation::lowest_point_m(world.sheet), highest_m,
+                           left_holding, verdict.not_held_because.empty()});
 }
 
 }  // namespace papertrack::demo

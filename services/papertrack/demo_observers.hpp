@@ -116,6 +116,7 @@ struct StateEntry {
 struct JudgedSample {
   double world_s = 0.0;
   double lowest_m = 0.0;
+  double highest_m = 0.0;  // the bulge's or the lifted sheet's top
   bool left_holding = false;
   bool held = false;  // counted towards the hold (every condition met)
 };

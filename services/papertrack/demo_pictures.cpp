@@ -180,12 +180,20 @@ int write_pickup_filmstrip(const std::vector<StateEntry>& entries, const geometr
   std::vector<cv::Mat> tiles;
   std::vector<std::string> labels;
   const double start_s = entries.empty() ? 0.0 : entries.front().world_s;
+  // One camera for the whole strip: the one that saw most markers at most of the entries.
+  std::map<std::string, int> best_count;
+  for (const StateEntry& e : entries)
+    ++best_count[e.camera];
+  const geometry::PinholeCamera* camera = &rig[0];
+  int most = 0;
+  for (std::size_t c = 0; c < rig.size(); ++c)
+    if (best_count[rig[c].id()] > most) {
+      most = best_count[rig[c].id()];
+      camera = &rig[c];
+    }
   for (std::size_t k = 0; k < entries.size(); ++k) {
     const StateEntry& e = entries[k];
     if (!e.world) continue;
-    const geometry::PinholeCamera* camera = &rig[0];
-    for (std::size_t c = 0; c < rig.size(); ++c)
-      if (rig[c].id() == e.camera) camera = &rig[c];
     const cv::Mat grey =
         renderer.render(*e.world, *camera, sim::typical_camera_effects(),
                         sim::synthetic_frame_seed(1, camera->id(), static_cast<std::uint32_t>(k)));
@@ -247,7 +255,7 @@ void write_pickup_timeline(const PickupStats& pickup, double min_lowest_m, const
   // The lowest point of the true sheet, 0 .. at least the criterion's height x 2.
   double top_m = 2.0 * min_lowest_m;
   for (const JudgedSample& s : pickup.judged)
-    top_m = std::max(top_m, s.lowest_m);
+    top_m = std::max(top_m, s.highest_m);
   auto y_of = [&](double z_m) {
     return plot_top + plot_px - static_cast<int>(std::lround(std::max(0.0, z_m) / top_m * plot_px));
   };
@@ -256,11 +264,14 @@ void write_pickup_timeline(const PickupStats& pickup, double min_lowest_m, const
   cv::line(picture, {left_px, y_of(min_lowest_m)}, {left_px + width_px, y_of(min_lowest_m)},
            {0, 160, 0}, 1, cv::LINE_AA);
   char label[96];
-  std::snprintf(label, sizeof label, "sheet's lowest point (0 .. %.0f mm; line: %.0f mm)",
-                top_m * 1e3, min_lowest_m * 1e3);
+  std::snprintf(label, sizeof label, "true sheet, 0 .. %.0f mm: lowest point (blue),", top_m * 1e3);
   text(picture, label, {6, plot_top + 14}, 0.4);
+  std::snprintf(label, sizeof label, "highest (grey); line: %.0f mm", min_lowest_m * 1e3);
+  text(picture, label, {6, plot_top + 30}, 0.4);
   for (std::size_t i = 1; i < pickup.judged.size(); ++i) {
     const JudgedSample &a = pickup.judged[i - 1], &b = pickup.judged[i];
+    cv::line(picture, {x_of(a.world_s), y_of(a.highest_m)}, {x_of(b.world_s), y_of(b.highest_m)},
+             {150, 150, 150}, 1, cv::LINE_AA);
     cv::line(picture, {x_of(a.world_s), y_of(a.lowest_m)}, {x_of(b.world_s), y_of(b.lowest_m)},
              {160, 60, 0}, 2, cv::LINE_AA);
   }

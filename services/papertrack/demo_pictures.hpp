@@ -26,8 +26,9 @@ void write_model_picture(const sim::WorldState& truth, const models::PaperState&
                          const markers::SheetLayout& layout, sim::MeshRenderer& renderer,
                          const std::string& model_name, const std::filesystem::path& file);
 
-/// One tile per state entered: the world at that moment from the camera that sees most of the
-/// sheet, its detections and the tracked model's grid drawn, the state and world time written.
+/// One tile per state entered: the world at that moment from one camera (the one that saw most
+/// markers at most of the entries), its detections and the tracked model's grid drawn, the state
+/// and world time written.
 /// Returns the tiles drawn (entries without a world are left out).
 int write_pickup_filmstrip(const std::vector<StateEntry>& entries, const geometry::CameraRig& rig,
                            sim::MeshRenderer& renderer, const std::filesystem::path& file);

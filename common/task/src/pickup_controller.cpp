@@ -474,9 +474,15 @@ Lower::Lower(my_context ctx) : Node(ctx, "lower") {
 sc::result Lower::react(const EvRobot&) {
   Machine& mc = m();
   if (!mc.all_touch(HandSide::kRight)) return discard_event();
-  // Stop where the fingertips touched: the bulge starts from there.
+  // Stop where the fingertips touched, pressing bulge_press_m into the sheet: "touch" is
+  // reported from a contact margin above the surface, and friction needs a normal force (a
+  // fingertip that only touches drags nothing along: docs/robot_sim.md, "Contact and friction").
   HandCommand c = *mc.targets[index_of(HandSide::kRight)];
+  const double press_tip_z =
+      mc.sheet_frame.translation().z() + cfg().right_hand.fingertip_radius_m - cfg().bulge_press_m;
   c.world_T_wrist_target.translation() = mc.hand(HandSide::kRight)->world_T_wrist.translation();
+  c.world_T_wrist_target.translation().z() = std::min(
+      c.world_T_wrist_target.translation().z(), press_tip_z + cfg().right_hand.finger_length_m);
   mc.command(c);
   return to<Close>("all " + std::to_string(cfg().right_hand.fingertips.size()) +
                    " right fingertips touch");
@@ -759,6 +765,8 @@ void PickupConfig::validate() const {
   if (fresh_within_s > stale_after_s)
     throw std::invalid_argument("PickupConfig: fresh_within_s must not exceed stale_after_s");
   if (max_retries < 0) throw std::invalid_argument("PickupConfig: max_retries must be >= 0");
+  if (!(bulge_press_m >= 0.0 && bulge_press_m < lower_overshoot_m))
+    throw std::invalid_argument("PickupConfig: bulge_press_m must be in [0, lower_overshoot_m)");
   if (!(bulge_closed_m < bulge_open_m))
     throw std::invalid_argument("PickupConfig: bulge_closed_m must be below bulge_open_m");
   if (right_hand.fingertips.empty() || left_hand.fingertips.empty())

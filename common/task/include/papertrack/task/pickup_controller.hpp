@@ -50,10 +50,11 @@ struct PickupConfig {
   double approach_speed_m_s = 0.15;
   double lower_speed_m_s = 0.025;
   double lower_overshoot_m = 0.01;  // target below the surface: contact stops the descent
+  double bulge_press_m = 0.003;     // ... there, fingertips this far below the tracked surface
   double bulge_open_m = 0.12;       // thumb to fingers when touching down
   double bulge_closed_m = 0.04;     // after closing: 80 mm of paper pushed into the bulge
   double bulge_close_s = 2.0;       // closing and rising together over this time
-  double bulge_rise_m = 0.006;      // the wrist's rise while closing
+  double bulge_rise_m = 0.001;      // the wrist's rise while closing (less than the press)
   double bulge_speed_m_s = 0.05;
   double min_bulge_height_m = 0.015;  // lower: too small to pinch (docs/task.md)
   BulgeSamples bulge_samples = BulgeSamples::kEdgeNodes;  // docs/task.md: why not markers
