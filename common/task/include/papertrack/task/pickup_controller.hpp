@@ -52,7 +52,7 @@ struct PickupConfig {
   double lower_overshoot_m = 0.01;  // target below the surface: contact stops the descent
   double bulge_press_m = 0.003;     // ... there, fingertips this far below the tracked surface
   double bulge_open_m = 0.12;       // thumb to fingers when touching down
-  double bulge_closed_m = 0.04;     // after closing: 80 mm of paper pushed into the bulge
+  double bulge_closed_m = 0.07;     // after closing: 50 mm of paper pushed into the bulge
   double bulge_close_s = 2.0;       // closing and rising together over this time
   double bulge_rise_m = 0.001;      // the wrist's rise while closing (less than the press)
   double bulge_speed_m_s = 0.05;
