@@ -80,12 +80,25 @@ TEST(PickupController, RightHandAlignsWithTheSheetAndSpreadsAlongItsLongAxis) {
 TEST(PickupController, ClosesTheFingersWhileTheWristRises) {
   Rig rig;
   ASSERT_TRUE(rig.run_until("bulge/close", 10.0));
-  const double z0 = rig.hand(HandSide::kRight).world_T_wrist.translation().z();
+  // Where the fingertips touched, the command presses them bulge_press_m into the sheet (lying
+  // on the table, z = 0); the scripted hand's fingertips stop on the table, as compliant fingers
+  // do, and the wrist rises from there while the fingers close.
+  const double pressed_z = rig.config.right_hand.fingertip_radius_m - rig.config.bulge_press_m +
+                           rig.config.right_hand.finger_length_m;
+  ASSERT_FALSE(rig.commands.empty());
+  for (const robot::HandCommand& h : rig.commands.back().hands) {
+    if (h.hand == HandSide::kRight) {
+      EXPECT_NEAR(h.world_T_wrist_target.translation().z(), pressed_z, 1e-6);
+    }
+  }
+  const double on_table_z =
+      rig.config.right_hand.fingertip_radius_m + rig.config.right_hand.finger_length_m;
   rig.run_for(1.0);  // half the closing time
   const robot::HandState& right = rig.hand(HandSide::kRight);
   const double opening_half = 0.5 * (rig.config.bulge_open_m + rig.config.bulge_closed_m);
   EXPECT_NEAR(right.finger_opening_m, opening_half, 0.006);
-  EXPECT_NEAR(right.world_T_wrist.translation().z() - z0, 0.5 * rig.config.bulge_rise_m, 0.001);
+  EXPECT_NEAR(right.world_T_wrist.translation().z() - on_table_z, 0.5 * rig.config.bulge_rise_m,
+              0.0005);
 }
 
 TEST(PickupController, WaitsUntilTheSheetIsStill) {
