@@ -203,17 +203,24 @@ int run_pickup(const DemoOptions& options) {
   if (!end) end = run.interrupted ? PickupEnd::kInterrupted : PickupEnd::kTimeLimit;
 
   const PickupStats& s = pickup.stats();
-  const PickupOutcome outcome = pickup_outcome(options, s, pickup.judge(), *end);
+  const PickupOutcome outcome =
+      pickup_outcome(options, s, pickup.judge(), pickup.truth_judge(), *end);
   if (options.result_file)
-    write_pickup_result(*options.result_file, options, outcome, s, pickup.judge(), wall_s);
-  if (!options.quiet) {
+    write_pickup_result(*options.result_file, options, outcome, s, pickup.judge(),
+                        pickup.truth_judge(), wall_s);
+  {
     sim::MeshRenderer renderer(system.layout);
     const fs::path filmstrip = options.out / "pickup_filmstrip.png";
     const fs::path timeline = options.out / "pickup_timeline.png";
     const int tiles = write_pickup_filmstrip(s.entries, system.rig, renderer, filmstrip);
     write_pickup_timeline(s, evaluation::PickupCriterion{}.min_lowest_m, timeline);
-    std::printf("  pictures: %s (%d states), %s; ran %.1f s, %.1f s of world\n", filmstrip.c_str(),
-                tiles, timeline.c_str(), wall_s, s.newest_world_s);
+    std::printf("  pictures: %s (%d states), %s", filmstrip.c_str(), tiles, timeline.c_str());
+    if (!pipeline.stats().worlds.empty()) {
+      const fs::path cameras_png = options.out / "cameras.png";
+      write_camera_mosaic(pipeline.stats().worlds.back().second, system.rig, renderer, cameras_png);
+      std::printf(", %s (the last world)", cameras_png.c_str());
+    }
+    std::printf("; ran %.1f s, %.1f s of world\n", wall_s, s.newest_world_s);
   }
   std::printf("%s\n", pickup_final_line(options, outcome).c_str());
   return outcome.success ? 0 : 1;

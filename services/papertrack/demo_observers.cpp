@@ -180,6 +180,9 @@ void PickupObserver::on_world(const sim::WorldState& world) {
   sample.model = pipeline.model ? &pipeline.model->state : &kNoModel;
   const bool was_success = judge_.verdict().success;
   const evaluation::PickupVerdict& verdict = judge_.add(sample, layout_);
+  evaluation::PickupSample truth_only = sample;
+  truth_only.model = nullptr;
+  truth_judge_.add(truth_only, layout_);
   if (verdict.success && !was_success) stats_.judge_success_demo_s = clock_.seconds();
   bool left_holding = false;
   for (const robot::HandState& h : stats_.robot->hands)

@@ -146,6 +146,9 @@ class PickupObserver {
   void attach(dds::WaitsetLoop& loop);
   const PickupStats& stats() const { return stats_; }
   const evaluation::PickupJudge& judge() const { return judge_; }
+  /// The same judge without the model's condition: did the hands pick the true sheet up,
+  /// whatever the tracking showed (tells control failures from tracking failures).
+  const evaluation::PickupJudge& truth_judge() const { return truth_judge_; }
 
  private:
   void on_world(const sim::WorldState& world);
@@ -159,7 +162,7 @@ class PickupObserver {
   dds::Topic<dds::RobotStateMsg> robot_topic_;
   dds::Reader<dds::TaskStateMsg> task_reader_;
   dds::Reader<dds::RobotStateMsg> robot_reader_;
-  evaluation::PickupJudge judge_;
+  evaluation::PickupJudge judge_, truth_judge_;
   PickupStats stats_;
 };
 

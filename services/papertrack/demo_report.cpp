@@ -186,7 +186,8 @@ bool entered_state(const PickupStats& pickup, const std::string& state) {
 }
 
 PickupOutcome pickup_outcome(const DemoOptions& options, const PickupStats& pickup,
-                             const evaluation::PickupJudge& judge, PickupEnd end) {
+                             const evaluation::PickupJudge& judge,
+                             const evaluation::PickupJudge& truth_judge, PickupEnd end) {
   PickupOutcome o;
   const evaluation::PickupVerdict& v = judge.verdict();
   if (pickup.task) {
@@ -243,6 +244,7 @@ PickupOutcome pickup_outcome(const DemoOptions& options, const PickupStats& pick
     add("controller in " + o.final_state + " (" + pickup.task->reason + ")");
   }
   add("judge: " + judge.failure_summary());
+  if (truth_judge.verdict().success) add("the true sheet alone was held: the tracked model failed");
   o.cause = cause;
   return o;
 }
@@ -260,7 +262,8 @@ std::string pickup_final_line(const DemoOptions& options, const PickupOutcome& o
 
 void write_pickup_result(const std::filesystem::path& file, const DemoOptions& options,
                          const PickupOutcome& outcome, const PickupStats& pickup,
-                         const evaluation::PickupJudge& judge, double wall_s) {
+                         const evaluation::PickupJudge& judge,
+                         const evaluation::PickupJudge& truth_judge, double wall_s) {
   const evaluation::PickupVerdict& v = judge.verdict();
   nlohmann::json j;
   j["seed"] = options.seed;
@@ -275,7 +278,10 @@ void write_pickup_result(const std::filesystem::path& file, const DemoOptions& o
   j["wall_s"] = wall_s;
   j["best_hold_s"] = v.best_hold_s;
   j["worst_model_rms_mm"] = v.worst_model_rms_mm;
-  j["judge_success"] = v.success;
+  j["truth_success"] = truth_judge.verdict().success;
+  j["truth_best_hold_s"] = truth_judge.verdict().best_hold_s;
+  j["controller_outcome"] =
+      pickup.task ? std::string(robot::to_string(pickup.task->outcome)) : std::string("none");
   j["stop_after_state"] =
       options.stop_after_state ? nlohmann::json(*options.stop_after_state) : nlohmann::json();
   // Every state entered (as seen: a memory-node TaskState keeps only the newest, so two

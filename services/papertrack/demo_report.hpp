@@ -69,14 +69,17 @@ struct PickupOutcome {
 enum class PickupEnd { kJudgeSuccess, kStopState, kTaskEnded, kTimeLimit, kInterrupted };
 
 PickupOutcome pickup_outcome(const DemoOptions& options, const PickupStats& pickup,
-                             const evaluation::PickupJudge& judge, PickupEnd end);
+                             const evaluation::PickupJudge& judge,
+                             const evaluation::PickupJudge& truth_judge, PickupEnd end);
 /// "pickup: success in 41.2 s (seed 3, model physics)" or "pickup: failed: <cause> (...)".
 std::string pickup_final_line(const DemoOptions& options, const PickupOutcome& outcome);
 /// The --result file: {"seed", "model", "success", "time_to_success_s", "cause", "final_state",
-/// "retries", "attempts", "wall_s", "best_hold_s", "worst_model_rms_mm", "states", ...}.
+/// "retries", "attempts", "wall_s", "best_hold_s", "worst_model_rms_mm", "truth_success",
+/// "truth_best_hold_s", "controller_outcome", "states", ...}.
 void write_pickup_result(const std::filesystem::path& file, const DemoOptions& options,
                          const PickupOutcome& outcome, const PickupStats& pickup,
-                         const evaluation::PickupJudge& judge, double wall_s);
+                         const evaluation::PickupJudge& judge,
+                         const evaluation::PickupJudge& truth_judge, double wall_s);
 
 /// True when the task's path has entered `state` or a state inside it.
 bool entered_state(const PickupStats& pickup, const std::string& state);

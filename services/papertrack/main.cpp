@@ -17,6 +17,9 @@ constexpr std::string_view kUsage =
     R"(Usage: papertrack demo [--duration S] [--scenario NAME] [--seed N] [--model KIND] [--rate HZ]
                        [--hands] [--hide F] [--max-age S] [--preload N] [--out DIR]
                        [--domain N] [--config FILE] [--partition P] [--quiet]
+       papertrack demo --task pickup [--seed N] [--model KIND] [--duration S] [--rate HZ]
+                       [--max-age S] [--result FILE] [--stop-after-state PATH] [--out DIR]
+                       [--domain N] [--config FILE] [--partition P] [--quiet]
        papertrack launch FILE [--host NAME] [--duration S] [--log-dir DIR]
 demo runs the whole system on the synthetic world over loopback DDS: papertrack-sim run (the
 world), one papertrack-capture per camera of the default rig (synthetic, rendering the live
@@ -29,6 +32,16 @@ DIR/logs. Defaults: scenario bend_grow, model physics, 15 Hz, domain 0, the buil
 configuration (nothing leaves the machine). --preload N: the cameras render their first N frames
 and replay them back and forth (frames that cost this host nothing, to measure the pipeline
 alone; the model is then not judged against the truth). Exit status 0 when the model tracked.
+demo --task pickup closes the loop: papertrack-sim run --robot --seed N (two hands and a sheet
+drawn from the seed), the captures, the modeller (default physics) and papertrack-task, which
+picks the sheet up through RobotCommand. The status line shows the controller's state; success
+is judged from the ground truth (evaluation::PickupJudge: lowest point 10 cm up, held by the left
+hand alone for 2 s, model within 5 mm RMS). It ends on the judge's success, the controller's end,
+on entering the state PATH (--stop-after-state, a prefix of the state path) or after S seconds
+(default 150), prints one line, 'pickup: success in X s (seed N, model M)' or 'pickup: failed:
+CAUSE (seed N, model M)', writes --result FILE (JSON: seed, model, success, time_to_success_s, cause,
+final_state, retries, attempts, wall_s, best_hold_s, worst_model_rms_mm, ...) and
+DIR/pickup_filmstrip.png, DIR/pickup_timeline.png; exit 0 only on success.
 launch starts the services of a launch plan (deploy/launch/*.json) meant for host NAME (default
 "local"), restarts them by their policy, and stops them all on Ctrl-C, SIGTERM or after S seconds.
 )";

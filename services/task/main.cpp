@@ -58,7 +58,7 @@ constexpr const char* kUsage =
     "  --still-window S      the sheet must be still this long before an attempt (default 0.5)\n"
     "  --still-translation M ... moving at most M metres meanwhile (default 0.003)\n"
     "  --min-bulge M         a lower bulge is too small to pinch (default 0.015)\n"
-    "  --lift-height M       the pinch this high when lifted (default 0.35)\n"
+    "  --lift-height M       the pinch this high when lifted (default 0.4)\n"
     "  --hold S              hold the lifted sheet this long for success (default 2)\n"
     "  --max-retries N       attempts repeated after a recoverable failure (default 3)\n"
     "  --wait-timeout S      give up without a tracked still sheet after S (default 20)\n"

@@ -72,7 +72,7 @@ struct PickupConfig {
   double handover_stiffness = 0.2;
   double handover_rise_m = 0.05;
   double handover_speed_m_s = 0.03;
-  double lift_height_m = 0.35;  // the pinch this high: the sheet's lowest point > 0.1 m
+  double lift_height_m = 0.40;  // the pinch this high: the sheet's lowest point > 0.1 m
   double lift_speed_m_s = 0.08;
   double follow_fraction = 0.5;    // the sheet's top rises at least this share of the hand's
   double follow_slack_m = 0.02;    // ... less this slack
