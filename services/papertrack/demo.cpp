@@ -191,7 +191,8 @@ int run_pickup(const DemoOptions& options) {
   system.loop.every(std::chrono::seconds(1), [&] {
     print_events(system.supervisor);
     const std::string line =
-        status.pickup(pipeline.stats(), pickup.stats(), pickup.judge(), system.clock.seconds());
+        status.pickup(pipeline.stats(), pickup.stats(), pickup.judge(), system.clock.seconds(),
+                      current_model_error(pipeline.stats(), system.layout, 0));
     if (!options.quiet) {
       std::printf("%s\n", line.c_str());
       std::fflush(stdout);

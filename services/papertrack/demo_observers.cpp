@@ -5,6 +5,7 @@
 #include "papertrack/dds/convert_paper3d.hpp"
 #include "papertrack/dds/convert_robot.hpp"
 #include "papertrack/dds/convert_world_state.hpp"
+#include "papertrack/evaluation/model_error.hpp"
 
 namespace papertrack::demo {
 
@@ -162,7 +163,17 @@ void PickupObserver::on_task(const robot::TaskState& state) {
   const PipelineStats& pipeline = pipeline_.stats();
   entry.camera = pipeline.best_camera();
   if (!pipeline.worlds.empty()) entry.world = pipeline.worlds.back().second;
-  if (pipeline.model) entry.model = pipeline.model->state;
+  if (pipeline.model) {
+    entry.model = pipeline.model->state;
+    const sim::WorldState* truth = pipeline.world_for(pipeline.model->data_time_ns);
+    if (truth && !entry.model->surface.nodes_m.empty()) {
+      try {
+        entry.model_rms_mm =
+            evaluation::model_error(*entry.model, truth->sheet, layout_).surface_rms_mm;
+      } catch (const std::exception&) {  // a model that does not fit the layout: not judged
+      }
+    }
+  }
   stats_.entries.push_back(std::move(entry));
 }
 

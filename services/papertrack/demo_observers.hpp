@@ -110,6 +110,7 @@ struct StateEntry {
   std::string camera;  // the camera that saw most markers then
   std::optional<sim::WorldState> world;
   std::optional<models::PaperState> model;
+  std::optional<double> model_rms_mm;  // the model against the world its data shows
 };
 
 /// One judged world sample, for the timeline.

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <map>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -202,9 +203,14 @@ int write_pickup_filmstrip(const std::vector<StateEntry>& entries, const geometr
     if (e.model && e.model->initialised) draw_model_grid(tile, *e.model, *camera);
     // The state's name and time large enough to read once the strip is scaled down.
     const std::string path = robot::path_string(e.state);
-    char when[64];
+    char when[96];
     std::snprintf(when, sizeof when, "t = %.1f s (world), %s, %zu markers", e.world_s - start_s,
                   camera->id().c_str(), markers.size());
+    if (e.model_rms_mm) {
+      char rms[32];
+      std::snprintf(rms, sizeof rms, ", model %.1f mm RMS", *e.model_rms_mm);
+      std::strncat(when, rms, sizeof when - std::strlen(when) - 1);
+    }
     const int bar_px = 80;
     cv::rectangle(tile, {0, tile.rows - bar_px, tile.cols, bar_px}, state_colour(path), cv::FILLED);
     text(tile, path, {12, tile.rows - 46}, 1.1, {255, 255, 255});

@@ -78,7 +78,8 @@ std::string StatusLine::tracking(PipelineStats& stats, double demo_s,
 }
 
 std::string StatusLine::pickup(PipelineStats& stats, const PickupStats& pickup,
-                               const evaluation::PickupJudge& judge, double demo_s) {
+                               const evaluation::PickupJudge& judge, double demo_s,
+                               const std::optional<evaluation::ModelError>& error) {
   const double dt = period_s(demo_s);
   std::string line = format("[%4.1f s] world %5.1f s |", demo_s, pickup.newest_world_s);
   if (pickup.task)
@@ -91,7 +92,9 @@ std::string StatusLine::pickup(PipelineStats& stats, const PickupStats& pickup,
       stats.period_has_update
           ? static_cast<double>(stats.last_update - stats.period_first_update) / dt
           : 0.0;
-  line += format(" model %4.1f Hz |", model_hz);
+  line += format(" model %4.1f Hz", model_hz);
+  if (error) line += format(", %.1f mm RMS", error->surface_rms_mm);
+  line += " |";
   const evaluation::PickupVerdict& v = judge.verdict();
   if (v.success)
     line += " judge: success";

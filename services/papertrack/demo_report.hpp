@@ -28,9 +28,11 @@ class StatusLine {
   /// "[ 3.0 s] cam0 15.0 fps 24 mk | ... | model  14.9 Hz, latency ..."
   std::string tracking(PipelineStats& stats, double demo_s,
                        const std::optional<evaluation::ModelError>& error);
-  /// "[ 3.0 s] world 1.2 s | pickup/attempt/bulge/lower 0.8 s | 96 mk | model 14.9 Hz | judge: ..."
+  /// "[ 3.0 s] world 1.2 s | pickup/attempt/bulge/lower 0.8 s | 96 markers | model 14.9 Hz,
+  /// 1.2 mm RMS | judge: ..."
   std::string pickup(PipelineStats& stats, const PickupStats& pickup,
-                     const evaluation::PickupJudge& judge, double demo_s);
+                     const evaluation::PickupJudge& judge, double demo_s,
+                     const std::optional<evaluation::ModelError>& error);
 
  private:
   double period_s(double demo_s);
