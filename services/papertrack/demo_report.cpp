@@ -292,9 +292,11 @@ void write_pickup_result(const std::filesystem::path& file, const DemoOptions& o
   const double start_s = pickup.task_start_world_s().value_or(0.0);
   nlohmann::json states = nlohmann::json::array();
   for (const StateEntry& e : pickup.entries)
-    states.push_back({{"state", robot::path_string(e.state)},
-                      {"world_s", e.world_s - start_s},
-                      {"reason", e.state.reason}});
+    states.push_back(
+        {{"state", robot::path_string(e.state)},
+         {"world_s", e.world_s - start_s},
+         {"reason", e.state.reason},
+         {"model_rms_mm", e.model_rms_mm ? nlohmann::json(*e.model_rms_mm) : nlohmann::json()}});
   j["states"] = states;
   if (file.has_parent_path()) std::filesystem::create_directories(file.parent_path());
   std::ofstream out(file);
