@@ -36,10 +36,10 @@ std::vector<process::ServiceSpec> demo_services(const DemoOptions& options,
   services.push_back({"modeller", "local", "papertrack-modeller", with_dds(modeller_args),
                       process::RestartPolicy::kOnFailure});
   if (pickup)
-    services.push_back(
-        {"task", "local", "papertrack-task",
-         with_dds({"--robot", kPickupRobotId, "--exit-when-done", "--status-period", "5"}),
-         process::RestartPolicy::kNever});
+    services.push_back({"task", "local", "papertrack-task",
+                        with_dds({"--robot", kPickupRobotId, "--clock", "robot", "--exit-when-done",
+                                  "--status-period", "5"}),
+                        process::RestartPolicy::kNever});
   return services;
 }
 

@@ -28,6 +28,7 @@
 #include "papertrack/dds/topic.hpp"
 #include "papertrack/dds/topics.hpp"
 #include "papertrack/dds/waitset.hpp"
+#include "papertrack/robot/robot_clock.hpp"
 #include "papertrack/stats/percentile.hpp"
 #include "papertrack/task/pickup_controller.hpp"
 #include "service_support.hpp"
@@ -42,7 +43,7 @@ constexpr const char* kUsage =
     "                       [--stale-after S] [--still-window S] [--still-translation M]\n"
     "                       [--min-bulge M] [--lift-height M] [--hold S] [--max-retries N]\n"
     "                       [--wait-timeout S] [--duration S] [--status-period S] [--stats]\n"
-    "                       [--exit-when-done]\n"
+    "                       [--exit-when-done] [--clock wall|robot]\n"
     "Picks the tracked sheet up with two hands (docs/task.md): reads Paper3D and RobotState,\n"
     "writes RobotCommand and TaskState.\n"
     "  --robot ID            the robot to command (RobotCommand/RobotState key, default robot)\n"
@@ -65,7 +66,10 @@ constexpr const char* kUsage =
     "  --duration S          stop after S seconds (default: run until stopped)\n"
     "  --status-period S     a status line on stdout every S seconds (default 5; 0: none)\n"
     "  --stats               the reaction times' percentiles at exit\n"
-    "  --exit-when-done      exit when the task ended: 0 succeeded, 3 failed\n";
+    "  --exit-when-done      exit when the task ended: 0 succeeded, 3 failed\n"
+    "  --clock wall|robot    the controller's clock: this host's (default), or the robot's\n"
+    "                        (RobotState time, carried forward between states): timeouts then\n"
+    "                        follow a simulated world that steps slower than real time\n";
 
 /// Everything the command line says, parsed once.
 struct TaskOptions {
@@ -79,6 +83,7 @@ struct TaskOptions {
   double status_period_s = 5.0;
   bool stats = false;
   bool exit_when_done = false;
+  bool robot_clock = false;  // --clock robot
 };
 
 TaskOptions parse_options(const cli::Args& args) {
@@ -112,6 +117,10 @@ TaskOptions parse_options(const cli::Args& args) {
   o.status_period_s = args.number("--status-period", o.status_period_s, 0.0, 3600.0);
   o.stats = args.has("--stats");
   o.exit_when_done = args.has("--exit-when-done");
+  const std::string clock = args.value("--clock").value_or("wall");
+  if (clock != "wall" && clock != "robot")
+    throw cli::UsageError("--clock takes wall or robot, not '" + clock + "'");
+  o.robot_clock = clock == "robot";
   return o;
 }
 
@@ -214,12 +223,19 @@ int run(const TaskOptions& options) {
       loop.stop();
     return commanded_ns;
   };
-  const auto now_s = [] { return dds::to_seconds(dds::now_ns()); };
+  // The controller's time: this host's DDS clock, or with --clock robot the robot's.
+  robot::RobotClock robot_clock;
+  const auto controller_s = [&](double local_s) {
+    return options.robot_clock ? robot_clock.now(local_s) : local_s;
+  };
+  const auto now_s = [&] { return controller_s(dds::to_seconds(dds::now_ns())); };
 
   loop.on_data(paper3d_reader, [&](const dds::Paper3DMsg& message, const dds::SampleInfo& info) {
     if (const auto why = dds::why_malformed(message)) return paper_drops.drop(*why);
     ++papers;
-    controller.on_paper(dds::to_paper_state(message), dds::to_seconds(info.arrival_ns));
+    models::PaperState paper = dds::to_paper_state(message);
+    if (options.robot_clock) paper.data_time_s = robot_clock.to_robot(paper.data_time_s);
+    controller.on_paper(paper, controller_s(dds::to_seconds(info.arrival_ns)));
     const auto commanded_ns = flush();
     const auto us_since_arrival = [&](std::int64_t ns) {
       return static_cast<double>(ns - info.arrival_ns) * 1e-3;
@@ -232,7 +248,10 @@ int run(const TaskOptions& options) {
         if (dds::text(message.robot_id) != options.robot_id) return;  // another robot's
         if (const auto why = dds::why_malformed(message)) return robot_drops.drop(*why);
         try {
-          controller.on_robot(dds::to_robot_state(message), dds::to_seconds(info.arrival_ns));
+          const robot::RobotState state = dds::to_robot_state(message);
+          const double arrival_s = dds::to_seconds(info.arrival_ns);
+          if (options.robot_clock) robot_clock.on_state(state.time_s, arrival_s);
+          controller.on_robot(state, controller_s(arrival_s));
         } catch (const std::invalid_argument& e) {  // well-formed, but not the two hands it needs
           return robot_drops.drop(e.what());
         }
@@ -297,12 +316,13 @@ int run(const TaskOptions& options) {
 
 int main(int argc, char** argv) {
   return cli::run_main("papertrack-task", [&] {
-    const cli::Args args(argc, argv,
-                         {"--robot", "--task", "--layout", "--domain", "--config", "--partition",
-                          "--tick-rate", "--state-period", "--stale-after", "--still-window",
-                          "--still-translation", "--min-bulge", "--lift-height", "--hold",
-                          "--max-retries", "--wait-timeout", "--duration", "--status-period"},
-                         {"--stats", "--exit-when-done"});
+    const cli::Args args(
+        argc, argv,
+        {"--robot", "--task", "--layout", "--domain", "--config", "--partition", "--tick-rate",
+         "--state-period", "--stale-after", "--still-window", "--still-translation", "--min-bulge",
+         "--lift-height", "--hold", "--max-retries", "--wait-timeout", "--duration",
+         "--status-period", "--clock"},
+        {"--stats", "--exit-when-done"});
     if (args.help()) {
       std::cout << kUsage;
       return 0;

@@ -1,8 +1,9 @@
-// The robot interface's shared rules: hand kinematics and the command deadline.
+// The robot interface's shared rules: hand kinematics, the command deadline and the robot's clock.
 #include <gtest/gtest.h>
 
 #include "papertrack/robot/command_deadline.hpp"
 #include "papertrack/robot/hand_geometry.hpp"
+#include "papertrack/robot/robot_clock.hpp"
 
 namespace papertrack::robot {
 namespace {
@@ -44,6 +45,40 @@ TEST(CommandDeadline, ExpiresOnlyAfterTheDeadlineSinceTheNewestCommand) {
   d.command_arrived(1.31);
   EXPECT_TRUE(d.live(1.5));
   EXPECT_THROW(CommandDeadline(0.0), std::invalid_argument);
+}
+
+TEST(RobotClock, FollowsARobotWhoseClockRunsAtHalfSpeed) {
+  RobotClock clock;
+  EXPECT_DOUBLE_EQ(clock.now(100.0), 100.0);  // before any state: the caller's clock
+  // A simulated world at 0.5x real time: its states' time advances 0.05 s per 0.1 s.
+  clock.on_state(100.0, 100.0);
+  EXPECT_DOUBLE_EQ(clock.now(100.0), 100.0);
+  EXPECT_DOUBLE_EQ(clock.now(100.08), 100.08);  // carried forward between states
+  clock.on_state(100.05, 100.1);                // the robot is behind: the clock holds
+  EXPECT_DOUBLE_EQ(clock.now(100.1), 100.08);
+  EXPECT_DOUBLE_EQ(clock.now(100.13), 100.08);
+  EXPECT_NEAR(clock.now(100.14), 100.09, 1e-9);
+  // Ten seconds on: the robot's clock shows five, and a capture stamp maps with the offset.
+  double t = 100.1;
+  for (int i = 0; i < 100; ++i) {
+    t += 0.1;
+    clock.on_state(100.05 + 0.05 * (i + 1), t);
+  }
+  EXPECT_NEAR(clock.now(t), 105.05, 1e-9);
+  EXPECT_NEAR(clock.offset_s(), t - 105.05, 1e-9);
+  EXPECT_NEAR(clock.to_robot(t - 0.03), 105.02, 1e-9);  // a frame 30 ms old is 30 ms old
+  // States stop (the robot is lost): the clock runs on, so the controller sees them age.
+  EXPECT_NEAR(clock.now(t + 1.0), 106.05, 1e-9);
+}
+
+TEST(RobotClock, TheFirstStateMayMoveItBackOnceThenItNeverDecreases) {
+  RobotClock clock;
+  EXPECT_DOUBLE_EQ(clock.now(1000.0), 1000.0);
+  clock.on_state(5.0, 1000.5);  // a robot that counts from its own start
+  EXPECT_DOUBLE_EQ(clock.now(1000.5), 5.0);
+  clock.on_state(5.0, 1000.6);  // a state repeated late: held, not moved back
+  EXPECT_DOUBLE_EQ(clock.now(1000.6), 5.0);
+  EXPECT_NEAR(clock.now(1000.7), 5.1, 1e-9);
 }
 
 }  // namespace
