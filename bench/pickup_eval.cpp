@@ -39,10 +39,12 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr const char* kUsage =
-    "usage: pickup_eval [--trials N] [--sources physics,isometric,oracle] [--first-seed S]\n"
+    "usage: pickup_eval [--trials N] [--oracle-trials N] [--sources physics,isometric,oracle]\n"
+    "                   [--first-seed S]\n"
     "                   [--jobs J] [--dds-trials N] [--dds-models physics,isometric]\n"
     "                   [--papertrack PROGRAM] [--dds-domain D] [--max-world-s S]\n"
     "                   [--markdown FILE] [--plot FILE] [--out DIR]\n"
+    "                   [--save-rows FILE] [--load-rows FILE,...]\n"
     "Seeded pick-up trials: N per source in one process (seeds S..S+N-1), then N per model\n"
     "through the services over loopback DDS (papertrack demo --task pickup).\n";
 
@@ -54,6 +56,7 @@ struct Row {
   double x_m = 0, y_m = 0, yaw_deg = 0;
   bool curled = false;
   bool success = false;
+  bool truth_success = false;  // picked up, judged without the model's condition
   double time_to_success_s = 0;
   std::string cause;
   std::string final_state;
@@ -81,6 +84,7 @@ Row row_of(const trials::TrialResult& r, const std::string& source) {
   row.yaw_deg = r.start.yaw_rad * 180.0 / std::numbers::pi;
   row.curled = r.curled;
   row.success = r.success;
+  row.truth_success = r.truth_success;
   row.time_to_success_s = r.time_to_success_s;
   row.cause = r.cause;
   row.final_state = r.final_state;
@@ -94,17 +98,18 @@ Row row_of(const trials::TrialResult& r, const std::string& source) {
 
 /// In-process trials of every source, `jobs` at a time.
 std::vector<Row> run_in_process(const std::vector<std::string>& sources, int trials,
-                                std::uint32_t first_seed, int jobs, double max_world_s,
-                                const geometry::CameraRig& rig,
+                                int oracle_trials, std::uint32_t first_seed, int jobs,
+                                double max_world_s, const geometry::CameraRig& rig,
                                 const markers::SheetLayout& layout) {
   struct Job {
     std::string source;
     std::uint32_t seed;
   };
   std::vector<Job> queue;
-  for (int k = 0; k < trials; ++k)
+  for (int k = 0; k < std::max(trials, oracle_trials); ++k)
     for (const auto& s : sources)
-      queue.push_back({s, first_seed + static_cast<std::uint32_t>(k)});
+      if (k < (s == "oracle" ? oracle_trials : trials))
+        queue.push_back({s, first_seed + static_cast<std::uint32_t>(k)});
   std::vector<Row> rows(queue.size());
   std::atomic<std::size_t> next{0};
   std::mutex print;
@@ -178,6 +183,7 @@ Row run_over_dds(const fs::path& papertrack, const std::string& model, std::uint
   try {
     const nlohmann::json r = nlohmann::json::parse(in);
     row.success = r.value("success", false);
+    row.truth_success = r.value("truth_success", false);
     row.time_to_success_s = r.value("time_to_success_s", 0.0);
     row.cause = r.value("cause", std::string());
     row.final_state = r.value("final_state", std::string());
@@ -197,6 +203,48 @@ Row run_over_dds(const fs::path& papertrack, const std::string& model, std::uint
   return row;
 }
 
+nlohmann::json to_json(const Row& r) {
+  return {{"source", r.source},
+          {"dds", r.dds},
+          {"seed", r.seed},
+          {"x_m", r.x_m},
+          {"y_m", r.y_m},
+          {"yaw_deg", r.yaw_deg},
+          {"curled", r.curled},
+          {"success", r.success},
+          {"truth_success", r.truth_success},
+          {"time_to_success_s", r.time_to_success_s},
+          {"cause", r.cause},
+          {"final_state", r.final_state},
+          {"retries", r.retries},
+          {"best_hold_s", r.best_hold_s},
+          {"worst_model_rms_mm", r.worst_model_rms_mm},
+          {"cost_s", r.cost_s},
+          {"world_s", r.world_s}};
+}
+
+Row row_from_json(const nlohmann::json& j) {
+  Row r;
+  r.source = j.at("source").get<std::string>();
+  r.dds = j.at("dds").get<bool>();
+  r.seed = j.at("seed").get<std::uint32_t>();
+  r.x_m = j.at("x_m").get<double>();
+  r.y_m = j.at("y_m").get<double>();
+  r.yaw_deg = j.at("yaw_deg").get<double>();
+  r.curled = j.at("curled").get<bool>();
+  r.success = j.at("success").get<bool>();
+  r.truth_success = j.at("truth_success").get<bool>();
+  r.time_to_success_s = j.at("time_to_success_s").get<double>();
+  r.cause = j.at("cause").get<std::string>();
+  r.final_state = j.at("final_state").get<std::string>();
+  r.retries = j.at("retries").get<std::uint32_t>();
+  r.best_hold_s = j.at("best_hold_s").get<double>();
+  r.worst_model_rms_mm = j.at("worst_model_rms_mm").get<double>();
+  r.cost_s = j.at("cost_s").get<double>();
+  r.world_s = j.at("world_s").get<double>();
+  return r;
+}
+
 /// Failure causes with their numbers blanked, so that alike failures count together.
 std::string cause_kind(const std::string& cause) {
   static const std::regex number(R"(-?[0-9]+(\.[0-9]+)?)");
@@ -204,7 +252,7 @@ std::string cause_kind(const std::string& cause) {
 }
 
 struct Summary {
-  int trials = 0, successes = 0;
+  int trials = 0, successes = 0, truth_successes = 0;
   std::vector<double> times_s, costs_s;
 };
 
@@ -214,6 +262,7 @@ std::map<std::string, Summary> summarise(const std::vector<Row>& rows) {
     Summary& s = out[r.source + (r.dds ? " (DDS)" : "")];
     ++s.trials;
     s.costs_s.push_back(r.cost_s);
+    if (r.truth_success) ++s.truth_successes;
     if (r.success) {
       ++s.successes;
       s.times_s.push_back(r.time_to_success_s);
@@ -279,42 +328,70 @@ void write_plot(const std::string& path, const std::vector<Row>& rows) {
 std::string markdown(const std::vector<Row>& rows, const std::string& command) {
   std::ostringstream md;
   char line[1024];
-  md << "<!-- written by bench/pickup_eval; the command is below -->\n";
-  md << "### Results\n\n";
+  md << "<!-- written by bench/pickup_eval (the command is under Results); edit the program, not "
+        "this file -->\n";
+  md << R"md(# The pick-up, measured
+
+Seeded trials of the whole closed loop of the paper's section VI: the right hand bulges the sheet,
+the left hand pinches the ridge, the right lets go, the left lifts and holds (docs/task.md).
+
+**The trials.** Each seed draws a start (`robot_sim::random_sheet_start`): the sheet front up,
+flat or (30 %) with its last 30-60 mm curled, its yaw uniform, its centre anywhere in the cameras'
+workspace within the hands' reach with all four corners inside. The same seeds are used for every
+source, so rows compare the same starts.
+
+- **In one process** (`trials::run_pickup_trial`, common/trials): the simulated robot and its
+  sheet (docs/robot_sim.md), the five default cameras rendered with their usual effects at 15 Hz,
+  the detector, the tracker (`--model`) and `task::PickupController`, stepped on the world's
+  clock faster than real time; Paper3D reaches the controller 60 ms after capture and RobotState
+  at 30 Hz, as the services do.
+- **Over DDS** (`papertrack demo --task pickup --seed S --model M`): the same libraries as real
+  processes (world, five captures, modeller, task controller) on loopback DDS, one run per trial
+  (docs/services/papertrack.md).
+- **Oracle**: the controller fed the true sheet (`evaluation::true_paper_state`) instead of the
+  tracked one, so that control failures and tracking failures can be told apart.
+
+**Success** (`evaluation::PickupJudge`, from the ground truth, never the controller's word): for
+2 s without a break the true sheet's lowest point is at least 10 cm above the table, the left
+hand holds it and no right fingertip touches it, and the tracked model is within 5 mm RMS of the
+true sheet. "Picked up (truth only)" is the same judge without the model's condition.
+
+)md";
+  md << "## Results\n\n";
   md << "Command: `" << command << "`\n\n";
-  md << "| source | trials | successes | rate | time to success median / p90 (world s) | cost "
-        "per trial (median) |\n|---|---:|---:|---:|---:|---:|\n";
+  md << "| source | trials | successes | rate | picked up (truth only) | time to success median / "
+        "p90 (world s) | cost per trial (median) |\n|---|---:|---:|---:|---:|---:|---:|\n";
   for (const auto& [name, s] : summarise(rows)) {
     const bool dds = name.find("DDS") != std::string::npos;
-    std::snprintf(
-        line, sizeof line, "| %s | %d | %d | %.0f %% | %s | %.1f s %s |\n", name.c_str(), s.trials,
-        s.successes, s.trials ? 100.0 * s.successes / s.trials : 0.0,
-        s.times_s.empty()
-            ? "-"
-            : (std::to_string(static_cast<int>(std::lround(stats::median(s.times_s)))) + " / " +
-               std::to_string(static_cast<int>(std::lround(stats::percentile(s.times_s, 0.9)))))
-                  .c_str(),
-        s.costs_s.empty() ? 0.0 : stats::median(s.costs_s), dds ? "wall" : "CPU");
+    std::string times = "-";
+    if (!s.times_s.empty())
+      times = std::to_string(static_cast<int>(std::lround(stats::median(s.times_s)))) + " / " +
+              std::to_string(static_cast<int>(std::lround(stats::percentile(s.times_s, 0.9))));
+    const auto percent = [&](int n) { return s.trials ? 100.0 * n / s.trials : 0.0; };
+    std::snprintf(line, sizeof line, "| %s | %d | %d | %.0f %% | %d (%.0f %%) | %s | %.1f s %s |\n",
+                  name.c_str(), s.trials, s.successes, percent(s.successes), s.truth_successes,
+                  percent(s.truth_successes), times.c_str(),
+                  s.costs_s.empty() ? 0.0 : stats::median(s.costs_s), dds ? "wall" : "CPU");
     md << line;
   }
-  md << "\n#### Failures by cause\n\n| source | cause (numbers as #) | trials |\n|---|---|---:|\n";
+  md << "\n### Failures by cause\n\n| source | cause (numbers as #) | trials |\n|---|---|---:|\n";
   std::map<std::pair<std::string, std::string>, int> causes;
   for (const Row& r : rows)
     if (!r.success) ++causes[{r.source + (r.dds ? " (DDS)" : ""), cause_kind(r.cause)}];
   if (causes.empty()) md << "| - | none | 0 |\n";
   for (const auto& [key, count] : causes)
     md << "| " << key.first << " | " << key.second << " | " << count << " |\n";
-  md << "\n#### Every trial\n\n| source | seed | start x, y (m), yaw (deg) | curled | result | "
-        "time (s) | retries | best hold (s) | worst model RMS in hold (mm) | final state / cause "
-        "|\n|---|---:|---|---|---|---:|---:|---:|---:|---|\n";
+  md << "\n### Every trial\n\n| source | seed | start x, y (m), yaw (deg) | curled | result | "
+        "picked up (truth) | time (s) | retries | best hold (s) | worst model RMS in hold (mm) | "
+        "final state / cause |\n|---|---:|---|---|---|---|---:|---:|---:|---:|---|\n";
   for (const Row& r : rows) {
-    std::snprintf(line, sizeof line,
-                  "| %s%s | %u | %.2f, %.2f, %.0f | %s | %s | %s | %u | %.1f | %.1f | %s |\n",
-                  r.source.c_str(), r.dds ? " (DDS)" : "", r.seed, r.x_m, r.y_m, r.yaw_deg,
-                  r.curled ? "yes" : "", r.success ? "success" : "**failed**",
-                  r.success ? std::to_string(r.time_to_success_s).substr(0, 4).c_str() : "-",
-                  r.retries, r.best_hold_s, r.worst_model_rms_mm,
-                  r.success ? r.final_state.c_str() : r.cause.c_str());
+    std::snprintf(
+        line, sizeof line,
+        "| %s%s | %u | %.2f, %.2f, %.0f | %s | %s | %s | %s | %u | %.1f | %.1f | %s |\n",
+        r.source.c_str(), r.dds ? " (DDS)" : "", r.seed, r.x_m, r.y_m, r.yaw_deg,
+        r.curled ? "yes" : "", r.success ? "success" : "**failed**", r.truth_success ? "yes" : "no",
+        r.success ? std::to_string(r.time_to_success_s).substr(0, 4).c_str() : "-", r.retries,
+        r.best_hold_s, r.worst_model_rms_mm, r.success ? r.final_state.c_str() : r.cause.c_str());
     md << line;
   }
   return md.str();
@@ -328,6 +405,7 @@ int run(const cli::Args& args, const std::string& command) {
   if (!args.positional().empty())
     throw cli::UsageError("unexpected argument '" + args.positional().front() + "'");
   const int trials = args.integer("--trials", 50, 0, 10000);
+  const int oracle_trials = args.integer("--oracle-trials", trials, 0, 10000);
   const int dds_trials = args.integer("--dds-trials", 0, 0, 1000);
   const auto first_seed = static_cast<std::uint32_t>(args.integer("--first-seed", 1, 0, 1 << 30));
   const int jobs = args.integer("--jobs", 2, 1, 64);
@@ -344,7 +422,7 @@ int run(const cli::Args& args, const std::string& command) {
   const markers::SheetLayout layout = markers::SheetLayout::make({});
   const geometry::CameraRig rig = geometry::make_default_rig(15.0);
   std::vector<Row> rows =
-      run_in_process(sources, trials, first_seed, jobs, max_world_s, rig, layout);
+      run_in_process(sources, trials, oracle_trials, first_seed, jobs, max_world_s, rig, layout);
 
   if (dds_trials > 0) {
     std::optional<fs::path> program;
@@ -372,6 +450,25 @@ int run(const cli::Args& args, const std::string& command) {
     }
   }
 
+  // Rows of earlier runs (--load-rows A.json,B.json): one report over runs made apart, such as
+  // the in-process trials and the DDS trials run side by side.
+  for (const auto& file : split(args.value("--load-rows").value_or(""))) {
+    std::ifstream in(file);
+    if (!in) throw std::runtime_error("cannot read " + file);
+    try {
+      for (const auto& j : nlohmann::json::parse(in))
+        rows.push_back(row_from_json(j));
+    } catch (const nlohmann::json::exception& e) {
+      throw std::runtime_error(file + ": not rows of pickup_eval (" + e.what() + ")");
+    }
+  }
+  if (const auto file = args.value("--save-rows")) {
+    nlohmann::json all = nlohmann::json::array();
+    for (const Row& r : rows)
+      all.push_back(to_json(r));
+    std::ofstream out(*file);
+    if (!(out << all.dump(1) << "\n")) throw std::runtime_error("cannot write " + *file);
+  }
   const std::string md = markdown(rows, command);
   if (const auto file = args.value("--markdown")) {
     std::ofstream out(*file);
@@ -393,8 +490,9 @@ int main(int argc, char** argv) {
   return papertrack::cli::run_main("pickup_eval", [&] {
     const papertrack::cli::Args args(
         argc, argv,
-        {"--trials", "--sources", "--first-seed", "--jobs", "--dds-trials", "--dds-models",
-         "--papertrack", "--dds-domain", "--max-world-s", "--markdown", "--plot", "--out"});
+        {"--trials", "--oracle-trials", "--sources", "--first-seed", "--jobs", "--dds-trials",
+         "--dds-models", "--papertrack", "--dds-domain", "--max-world-s", "--markdown", "--plot",
+         "--out", "--save-rows", "--load-rows"});
     return papertrack::run(args, command);
   });
 }

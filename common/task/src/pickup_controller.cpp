@@ -684,7 +684,6 @@ Lift::Lift(my_context ctx) : Node(ctx, "lift") {
   sheet_start_top_m = mc.sheet_top_m();
   HandCommand c = *mc.targets[index_of(HandSide::kLeft)];
   c.world_T_wrist_target.translation().z() = cfg().lift_height_m + cfg().left_hand.finger_length_m;
-  if (cfg().present_xy_m) c.world_T_wrist_target.translation().head<2>() = *cfg().present_xy_m;
   c.max_speed_m_s = cfg().lift_speed_m_s;
   mc.command(c);
 }

@@ -109,12 +109,9 @@ TrialResult run_pickup_trial(const TrialOptions& options, const geometry::Camera
   config.paper = paper;
   config.right_hand = world_options.right_hand;
   config.left_hand = world_options.left_hand;
-  if (options.present_at_workspace_centre && !config.present_xy_m && rig.workspace())
-    config.present_xy_m =
-        Eigen::Vector2d(0.5 * (rig.workspace()->x_min_m + rig.workspace()->x_max_m),
-                        0.5 * (rig.workspace()->y_min_m + rig.workspace()->y_max_m));
   task::PickupController controller(config);
   evaluation::PickupJudge judge(options.criterion, world_options.right_hand);
+  evaluation::PickupJudge truth_judge(options.criterion, world_options.right_hand);
 
   std::optional<TrackedCameras> cameras;
   if (options.source == SheetSource::kTracked)
@@ -178,6 +175,7 @@ TrialResult run_pickup_trial(const TrialOptions& options, const geometry::Camera
     const sim::SheetMesh truth = world.sheet_mesh();
     judge.add({now_s, &truth, &robot_state, cameras ? (model ? &*model : nullptr) : nullptr},
               layout);
+    truth_judge.add({now_s, &truth, &robot_state, nullptr}, layout);
 
     const robot::TaskState& state = controller.state();
     if (judge.verdict().success || result.reached_stop_state) break;
@@ -195,6 +193,7 @@ TrialResult run_pickup_trial(const TrialOptions& options, const geometry::Camera
   const robot::TaskState& state = controller.state();
   result.verdict = judge.verdict();
   result.success = judge.verdict().success;
+  result.truth_success = truth_judge.verdict().success;
   result.time_to_success_s = result.success ? judge.verdict().success_time_s : 0.0;
   result.final_state = robot::path_string(state);
   result.retries = state.retries;

@@ -76,9 +76,6 @@ struct PickupConfig {
   double handover_speed_m_s = 0.03;
   double lift_height_m = 0.42;  // the pinch this high: the sheet's lowest point > 0.1 m
   double lift_speed_m_s = 0.08;
-  /// Where the lifted sheet is held (x, y of the pinch): in the cameras' view, so that the
-  /// hanging sheet stays tracked (docs/task.md); unset: straight above the grasp point.
-  std::optional<Eigen::Vector2d> present_xy_m;
   double follow_fraction = 0.5;    // the sheet's top rises at least this share of the hand's
   double follow_slack_m = 0.02;    // ... less this slack
   double hold_tolerance_m = 0.05;  // the sheet's top within this below the pinch

@@ -47,9 +47,6 @@ struct TrialOptions {
   /// End the trial as soon as the controller enters a state whose path contains this (for
   /// short runs such as the closed-loop test); "" runs to the end.
   std::string stop_at_state;
-  /// Hold the lifted sheet over the middle of the cameras' workspace (PickupConfig::present_xy_m),
-  /// where the most cameras see it, unless the controller's config says otherwise.
-  bool present_at_workspace_centre = true;
   evaluation::PickupCriterion criterion;
   task::PickupConfig controller;       // its paper is set from the layout
   robot_sim::RobotWorldOptions world;  // its sheet size is set from the layout
@@ -73,7 +70,10 @@ struct TrialResult {
   std::uint32_t seed = 0;
   robot_sim::StartPose start;
   bool curled = false;
-  bool success = false;            // the judge's verdict
+  bool success = false;  // the judge's verdict
+  /// The same judge without the model's condition: the hands picked the true sheet up, whatever
+  /// the tracking showed meanwhile (tells tracking failures from control failures).
+  bool truth_success = false;
   double time_to_success_s = 0.0;  // world time from the start to the judge's success
   std::string cause;               // why it failed ("" on success)
   std::string final_state;         // the controller's path at the end
