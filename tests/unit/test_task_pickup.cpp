@@ -150,6 +150,18 @@ TEST(PickupController, NoSheetAtAllTimesOutIntoAbort) {
   EXPECT_NE(rig.controller.state().failure_cause.find("no tracked still sheet"), std::string::npos);
 }
 
+TEST(PickupController, UnreachableTargetRetriesWithItsReason) {
+  Rig rig;
+  ASSERT_TRUE(rig.run_until("bulge/lower", 10.0));
+  rig.hand(HandSide::kRight).faults = robot::kTargetUnreachable;
+  ASSERT_TRUE(rig.run_until("recover", 0.5));
+  EXPECT_EQ(rig.last().state.reason,
+            "right hand's target out of its reach (the driver clamped it) (retry 1 of 3)");
+  rig.hand(HandSide::kRight).faults = robot::kNoFault;
+  ASSERT_TRUE(rig.run_until("succeeded", 60.0));
+  EXPECT_EQ(rig.controller.state().retries, 1u);
+}
+
 TEST(PickupController, SheetLostDuringTheAttemptRetriesFromWaiting) {
   Rig rig;
   ASSERT_TRUE(rig.run_until("bulge/lower", 10.0));

@@ -432,6 +432,14 @@ sc::result WaitSheet::decide() {
 sc::result Attempt::react(const EvTick&) {
   Machine& mc = m();
   if (!mc.robot_fresh()) return fail_task("robot state lost");
+  // A target the driver had to clamp into its workspace will not be reached where it was meant:
+  // try again from the start (the sheet may have to be approached otherwise), not on regardless.
+  for (HandSide side : {HandSide::kLeft, HandSide::kRight}) {
+    const robot::HandState* h = mc.hand(side);
+    if (h && (h->faults & robot::kTargetUnreachable))
+      return retry<Recover>(std::string(side == HandSide::kLeft ? "left" : "right") +
+                            " hand's target out of its reach (the driver clamped it)");
+  }
   if (mc.paper_age_s() > cfg().stale_after_s)
     return retry<Recover>("sheet lost: Paper3D older than " + seconds(cfg().stale_after_s));
   return discard_event();
