@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <iterator>
 #include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -397,6 +398,21 @@ true sheet. "Picked up (truth only)" is the same judge without the model's condi
   return md.str();
 }
 
+/// Writes the report into `file`: when the file already has the results markers, only the part
+/// between them is replaced, so that the analysis written around them stays.
+void write_report(const std::string& file, const std::string& md) {
+  const std::string begin = "<!-- pickup_eval results -->\n", end = "<!-- /pickup_eval results -->\n";
+  std::string text = begin + md + end;
+  if (std::ifstream in(file); in) {
+    const std::string old((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const auto b = old.find(begin), e = old.find(end);
+    if (b != std::string::npos && e != std::string::npos && b < e)
+      text = old.substr(0, b) + text + old.substr(e + end.size());
+  }
+  std::ofstream out(file);
+  if (!(out << text)) throw std::runtime_error("cannot write " + file);
+}
+
 int run(const cli::Args& args, const std::string& command) {
   if (args.help()) {
     std::cout << kUsage;
@@ -471,8 +487,7 @@ int run(const cli::Args& args, const std::string& command) {
   }
   const std::string md = markdown(rows, command);
   if (const auto file = args.value("--markdown")) {
-    std::ofstream out(*file);
-    if (!(out << md)) throw std::runtime_error("cannot write " + *file);
+    write_report(*file, md);
   } else {
     std::cout << md;
   }
