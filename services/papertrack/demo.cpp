@@ -143,9 +143,11 @@ int run_tracking(const DemoOptions& options) {
   return 0;
 }
 
-/// The wall-clock time the demo keeps judging after the controller says it succeeded: the
-/// judge's hold (2 s) may end a little after the controller's.
+/// The world time the demo keeps judging after the controller says it succeeded: the judge's
+/// hold (2 s) may end a little after the controller's. At most this long on the wall clock (a
+/// world that stopped).
 constexpr double kJudgeGrace_s = 2.5;
+constexpr double kJudgeGraceWall_s = 15.0;
 
 int run_pickup(const DemoOptions& options) {
   DemoSystem system(options);
@@ -168,6 +170,7 @@ int run_pickup(const DemoOptions& options) {
   // says succeeded), or the time limit.
   std::optional<PickupEnd> end;
   std::optional<double> task_ended_s;
+  double task_ended_world_s = 0.0;
   system.loop.every(std::chrono::milliseconds(100), [&] {
     const PickupStats& s = pickup.stats();
     const double now_s = system.clock.seconds();
@@ -180,9 +183,13 @@ int run_pickup(const DemoOptions& options) {
       bool task_exited = false;
       for (const auto& service : system.supervisor.status())
         if (service.name == "task" && !service.running && service.last_exit) task_exited = true;
-      if ((task_done || task_exited) && !task_ended_s) task_ended_s = now_s;
+      if ((task_done || task_exited) && !task_ended_s) {
+        task_ended_s = now_s;
+        task_ended_world_s = s.newest_world_s;
+      }
       const bool succeeded = s.task && s.task->outcome == robot::TaskOutcome::kSucceeded;
-      if (task_ended_s && (!succeeded || now_s - *task_ended_s >= kJudgeGrace_s))
+      if (task_ended_s && (!succeeded || s.newest_world_s - task_ended_world_s >= kJudgeGrace_s ||
+                           now_s - *task_ended_s >= kJudgeGraceWall_s))
         end = PickupEnd::kTaskEnded;
     }
     if (end) system.loop.stop();

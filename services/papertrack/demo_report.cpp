@@ -17,6 +17,12 @@ std::string format(const char* fmt, auto... values) {
   return buffer;
 }
 
+/// Model updates per second over the period.
+double model_rate_hz(const PipelineStats& stats, double period_s) {
+  if (!stats.period_has_update) return 0.0;
+  return static_cast<double>(stats.last_update - stats.period_first_update) / period_s;
+}
+
 bool path_within(const std::string& path, const std::string& state) {
   return path == state ||
          (path.size() > state.size() && path.rfind(state, 0) == 0 && path[state.size()] == '/');
@@ -63,10 +69,7 @@ std::string StatusLine::tracking(PipelineStats& stats, double demo_s,
         t.period_started ? static_cast<double>(t.last_frame - t.period_start_frame) / dt : 0.0;
     line += format(" %s %4.1f fps %2d mk |", id.c_str(), fps, t.markers);
   }
-  const double model_hz =
-      stats.period_has_update
-          ? static_cast<double>(stats.last_update - stats.period_first_update) / dt
-          : 0.0;
+  const double model_hz = model_rate_hz(stats, dt);
   line += format(" model %5.1f Hz", model_hz);
   const auto& latencies = stats.period_latencies_ms;
   if (!latencies.empty())
@@ -88,10 +91,7 @@ std::string StatusLine::pickup(PipelineStats& stats, const PickupStats& pickup,
   else
     line += " (no TaskState yet) |";
   line += format(" %3d markers |", stats.markers_seen());
-  const double model_hz =
-      stats.period_has_update
-          ? static_cast<double>(stats.last_update - stats.period_first_update) / dt
-          : 0.0;
+  const double model_hz = model_rate_hz(stats, dt);
   line += format(" model %4.1f Hz", model_hz);
   if (error) line += format(", %.1f mm RMS", error->surface_rms_mm);
   line += " |";
