@@ -193,7 +193,7 @@ void PickupObserver::on_world(const sim::WorldState& world) {
   const evaluation::PickupVerdict& verdict = judge_.add(sample, layout_);
   evaluation::PickupSample truth_only = sample;
   truth_only.model = nullptr;
-  truth_judge_.add(truth_only, layout_);
+  const bool truth_held = truth_judge_.add(truth_only, layout_).not_held_because.empty();
   if (verdict.success && !was_success) stats_.judge_success_demo_s = clock_.seconds();
   bool left_holding = false;
   for (const robot::HandState& h : stats_.robot->hands)
@@ -202,7 +202,7 @@ void PickupObserver::on_world(const sim::WorldState& world) {
   for (const Eigen::Vector3d& node : world.sheet.nodes_m)
     highest_m = std::max(highest_m, node.z());
   stats_.judged.push_back({world.time_s, evaluation::lowest_point_m(world.sheet), highest_m,
-                           left_holding, verdict.not_held_because.empty()});
+                           left_holding, verdict.not_held_because.empty(), truth_held});
 }
 
 }  // namespace papertrack::demo

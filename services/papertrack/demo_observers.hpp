@@ -119,7 +119,8 @@ struct JudgedSample {
   double lowest_m = 0.0;
   double highest_m = 0.0;  // the bulge's or the lifted sheet's top
   bool left_holding = false;
-  bool held = false;  // counted towards the hold (every condition met)
+  bool held = false;        // counted towards the hold (every condition met)
+  bool truth_held = false;  // every condition but the model's met
 };
 
 /// The pick-up as the controller reports it (TaskState) and as the judge sees it (WorldState's

@@ -241,7 +241,7 @@ void write_pickup_timeline(const PickupStats& pickup, double min_lowest_m, const
   const int top_px = 30,
             states_px = row_px * static_cast<int>(std::max<std::size_t>(rows.size(), 1));
   const int plot_top = top_px + states_px + 30, held_top = plot_top + plot_px + 12;
-  cv::Mat picture(held_top + held_px + 50, left_px + width_px + 30, CV_8UC3,
+  cv::Mat picture(held_top + held_px + 60, left_px + width_px + 30, CV_8UC3,
                   cv::Scalar(255, 255, 255));
   auto x_of = [&](double t) {
     return left_px + static_cast<int>(std::lround((t - t0) / (t1 - t0) * width_px));
@@ -281,14 +281,19 @@ void write_pickup_timeline(const PickupStats& pickup, double min_lowest_m, const
     cv::line(picture, {x_of(a.world_s), y_of(a.lowest_m)}, {x_of(b.world_s), y_of(b.lowest_m)},
              {160, 60, 0}, 2, cv::LINE_AA);
   }
-  // Held: green when every condition of the judge is met, orange when the left hand holds only.
-  text(picture, "judge: held (green), left hand holds (orange)", {6, held_top + 13}, 0.4);
+  // Held: green when every condition of the judge is met, blue when all but the model's are,
+  // orange when the left hand holds only.
+  text(picture, "judge: held (green), but for the model (blue),", {6, held_top + 13}, 0.4);
+  text(picture, "left hand holds (orange)", {6, held_top + 29}, 0.4);
   for (std::size_t i = 1; i < pickup.judged.size(); ++i) {
     const JudgedSample& s = pickup.judged[i];
     if (!s.left_holding) continue;
     cv::rectangle(picture, {x_of(pickup.judged[i - 1].world_s), held_top},
                   {x_of(s.world_s), held_top + held_px},
-                  s.held ? cv::Scalar(0, 170, 0) : cv::Scalar(0, 140, 255), cv::FILLED);
+                  s.held         ? cv::Scalar(0, 170, 0)
+                  : s.truth_held ? cv::Scalar(200, 120, 40)
+                                 : cv::Scalar(0, 140, 255),
+                  cv::FILLED);
   }
   cv::rectangle(picture, {left_px, held_top}, {left_px + width_px, held_top + held_px},
                 {200, 200, 200});
