@@ -283,13 +283,17 @@ void write_pickup_result(const std::filesystem::path& file, const DemoOptions& o
   j["worst_model_rms_mm"] = v.worst_model_rms_mm;
   j["truth_success"] = truth_judge.verdict().success;
   j["truth_best_hold_s"] = truth_judge.verdict().best_hold_s;
+  const std::optional<double> start = pickup.task_start_world_s();
+  j["truth_time_to_success_s"] = truth_judge.verdict().success && start
+                                     ? nlohmann::json(truth_judge.verdict().success_time_s - *start)
+                                     : nlohmann::json();
   j["controller_outcome"] =
       pickup.task ? std::string(robot::to_string(pickup.task->outcome)) : std::string("none");
   j["stop_after_state"] =
       options.stop_after_state ? nlohmann::json(*options.stop_after_state) : nlohmann::json();
   // Every state entered (as seen: a memory-node TaskState keeps only the newest, so two
   // transitions in one event may show as one), with its world time since the start.
-  const double start_s = pickup.task_start_world_s().value_or(0.0);
+  const double start_s = start.value_or(0.0);
   nlohmann::json states = nlohmann::json::array();
   for (const StateEntry& e : pickup.entries)
     states.push_back(

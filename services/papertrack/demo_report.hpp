@@ -77,7 +77,7 @@ PickupOutcome pickup_outcome(const DemoOptions& options, const PickupStats& pick
 std::string pickup_final_line(const DemoOptions& options, const PickupOutcome& outcome);
 /// The --result file: {"seed", "model", "success", "time_to_success_s", "cause", "final_state",
 /// "retries", "attempts", "wall_s", "best_hold_s", "worst_model_rms_mm", "truth_success",
-/// "truth_best_hold_s", "controller_outcome", "states", ...}.
+/// "truth_best_hold_s", "truth_time_to_success_s", "controller_outcome", "states", ...}.
 void write_pickup_result(const std::filesystem::path& file, const DemoOptions& options,
                          const PickupOutcome& outcome, const PickupStats& pickup,
                          const evaluation::PickupJudge& judge,
