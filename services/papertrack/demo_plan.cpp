@@ -35,17 +35,11 @@ std::vector<process::ServiceSpec> demo_services(const DemoOptions& options,
     modeller_args.insert(modeller_args.end(), {"--max-age", *options.max_age_s});
   services.push_back({"modeller", "local", "papertrack-modeller", with_dds(modeller_args),
                       process::RestartPolicy::kOnFailure});
-  if (pickup) {
-    std::vector<std::string> task_args{"--robot",          kPickupRobotId,    "--clock", "robot",
-                                       "--exit-when-done", "--status-period", "5"};
-    // The lifted sheet is held where most cameras see it: the middle of their workspace.
-    if (const auto& area = rig.workspace())
-      task_args.insert(task_args.end(),
-                       {"--present-x", std::to_string(0.5 * (area->x_min_m + area->x_max_m)),
-                        "--present-y", std::to_string(0.5 * (area->y_min_m + area->y_max_m))});
-    services.push_back(
-        {"task", "local", "papertrack-task", with_dds(task_args), process::RestartPolicy::kNever});
-  }
+  if (pickup)
+    services.push_back({"task", "local", "papertrack-task",
+                        with_dds({"--robot", kPickupRobotId, "--clock", "robot", "--exit-when-done",
+                                  "--status-period", "5"}),
+                        process::RestartPolicy::kNever});
   return services;
 }
 

@@ -43,7 +43,7 @@ constexpr const char* kUsage =
     "                       [--stale-after S] [--still-window S] [--still-translation M]\n"
     "                       [--min-bulge M] [--lift-height M] [--hold S] [--max-retries N]\n"
     "                       [--wait-timeout S] [--duration S] [--status-period S] [--stats]\n"
-    "                       [--exit-when-done] [--clock wall|robot] [--present-x M --present-y M]\n"
+    "                       [--exit-when-done] [--clock wall|robot]\n"
     "Picks the tracked sheet up with two hands (docs/task.md): reads Paper3D and RobotState,\n"
     "writes RobotCommand and TaskState.\n"
     "  --robot ID            the robot to command (RobotCommand/RobotState key, default robot)\n"
@@ -69,10 +69,7 @@ constexpr const char* kUsage =
     "  --exit-when-done      exit when the task ended: 0 succeeded, 3 failed\n"
     "  --clock wall|robot    the controller's clock: this host's (default), or the robot's\n"
     "                        (RobotState time, carried forward between states): timeouts then\n"
-    "                        follow a simulated world that steps slower than real time\n"
-    "  --present-x M, --present-y M  hold the lifted sheet there (x, y of the pinch, metres;\n"
-    "                        e.g. the middle of the cameras' workspace, where most see it);\n"
-    "                        default: straight above the grasp point\n";
+    "                        follow a simulated world that steps slower than real time\n";
 
 /// Everything the command line says, parsed once.
 struct TaskOptions {
@@ -109,11 +106,6 @@ TaskOptions parse_options(const cli::Args& args) {
   p.hold_s = args.number("--hold", p.hold_s, 0.0, 60.0);
   p.max_retries = args.integer("--max-retries", p.max_retries, 0, 100);
   p.wait_sheet_timeout_s = args.number("--wait-timeout", p.wait_sheet_timeout_s, 0.1, 1e6);
-  if (args.has("--present-x") != args.has("--present-y"))
-    throw cli::UsageError("--present-x and --present-y go together");
-  if (args.has("--present-x"))
-    p.present_xy_m = Eigen::Vector2d(args.number("--present-x", 0.0, -1.0, 1.0),
-                                     args.number("--present-y", 0.0, -1.0, 1.0));
   try {
     p.validate();
   } catch (const std::invalid_argument& e) {
@@ -324,29 +316,13 @@ int run(const TaskOptions& options) {
 
 int main(int argc, char** argv) {
   return cli::run_main("papertrack-task", [&] {
-    const cli::Args args(argc, argv,
-                         {"--robot",
-                          "--task",
-                          "--layout",
-                          "--domain",
-                          "--config",
-                          "--partition",
-                          "--tick-rate",
-                          "--state-period",
-                          "--stale-after",
-                          "--still-window",
-                          "--still-translation",
-                          "--min-bulge",
-                          "--lift-height",
-                          "--hold",
-                          "--max-retries",
-                          "--wait-timeout",
-                          "--duration",
-                          "--status-period",
-                          "--clock",
-                          "--present-x",
-                          "--present-y"},
-                         {"--stats", "--exit-when-done"});
+    const cli::Args args(
+        argc, argv,
+        {"--robot", "--task", "--layout", "--domain", "--config", "--partition", "--tick-rate",
+         "--state-period", "--stale-after", "--still-window", "--still-translation", "--min-bulge",
+         "--lift-height", "--hold", "--max-retries", "--wait-timeout", "--duration",
+         "--status-period", "--clock"},
+        {"--stats", "--exit-when-done"});
     if (args.help()) {
       std::cout << kUsage;
       return 0;
