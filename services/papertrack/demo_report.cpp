@@ -17,6 +17,12 @@ std::string format(const char* fmt, auto... values) {
   return buffer;
 }
 
+/// Model updates per second over the period.
+double model_rate_hz(const PipelineStats& stats, double period_s) {
+  if (!stats.period_has_update) return 0.0;
+  return static_cast<double>(stats.last_update - stats.period_first_update) / period_s;
+}
+
 bool path_within(const std::string& path, const std::string& state) {
   return path == state ||
          (path.size() > state.size() && path.rfind(state, 0) == 0 && path[state.size()] == '/');
@@ -63,10 +69,7 @@ std::string StatusLine::tracking(PipelineStats& stats, double demo_s,
         t.period_started ? static_cast<double>(t.last_frame - t.period_start_frame) / dt : 0.0;
     line += format(" %s %4.1f fps %2d mk |", id.c_str(), fps, t.markers);
   }
-  const double model_hz =
-      stats.period_has_update
-          ? static_cast<double>(stats.last_update - stats.period_first_update) / dt
-          : 0.0;
+  const double model_hz = model_rate_hz(stats, dt);
   line += format(" model %5.1f Hz", model_hz);
   const auto& latencies = stats.period_latencies_ms;
   if (!latencies.empty())
@@ -88,10 +91,7 @@ std::string StatusLine::pickup(PipelineStats& stats, const PickupStats& pickup,
   else
     line += " (no TaskState yet) |";
   line += format(" %3d markers |", stats.markers_seen());
-  const double model_hz =
-      stats.period_has_update
-          ? static_cast<double>(stats.last_update - stats.period_first_update) / dt
-          : 0.0;
+  const double model_hz = model_rate_hz(stats, dt);
   line += format(" model %4.1f Hz", model_hz);
   if (error) line += format(", %.1f mm RMS", error->surface_rms_mm);
   line += " |";
@@ -283,13 +283,17 @@ void write_pickup_result(const std::filesystem::path& file, const DemoOptions& o
   j["worst_model_rms_mm"] = v.worst_model_rms_mm;
   j["truth_success"] = truth_judge.verdict().success;
   j["truth_best_hold_s"] = truth_judge.verdict().best_hold_s;
+  const std::optional<double> start = pickup.task_start_world_s();
+  j["truth_time_to_success_s"] = truth_judge.verdict().success && start
+                                     ? nlohmann::json(truth_judge.verdict().success_time_s - *start)
+                                     : nlohmann::json();
   j["controller_outcome"] =
       pickup.task ? std::string(robot::to_string(pickup.task->outcome)) : std::string("none");
   j["stop_after_state"] =
       options.stop_after_state ? nlohmann::json(*options.stop_after_state) : nlohmann::json();
   // Every state entered (as seen: a memory-node TaskState keeps only the newest, so two
   // transitions in one event may show as one), with its world time since the start.
-  const double start_s = pickup.task_start_world_s().value_or(0.0);
+  const double start_s = start.value_or(0.0);
   nlohmann::json states = nlohmann::json::array();
   for (const StateEntry& e : pickup.entries)
     states.push_back(
