@@ -31,6 +31,7 @@
 #include "papertrack/geometry/default_rig.hpp"
 #include "papertrack/models/make_model.hpp"
 #include "papertrack/process/child_process.hpp"
+#include "papertrack/robot_sim/sheet_start.hpp"
 #include "papertrack/stats/percentile.hpp"
 #include "papertrack/trials/pickup_trial.hpp"
 
@@ -142,7 +143,8 @@ std::vector<Row> run_in_process(const std::vector<std::string>& sources, int tri
 
 /// One trial through the services: `papertrack demo --task pickup`, its --result file read.
 Row run_over_dds(const fs::path& papertrack, const std::string& model, std::uint32_t seed,
-                 int domain, const fs::path& out_dir) {
+                 int domain, const fs::path& out_dir, const geometry::CameraRig& rig,
+                 const markers::SheetLayout& layout) {
   const fs::path dir = out_dir / ("dds_" + model + "_" + std::to_string(seed));
   fs::create_directories(dir);
   const fs::path result_file = dir / "result.json";
@@ -181,23 +183,30 @@ Row run_over_dds(const fs::path& papertrack, const std::string& model, std::uint
                 "/demo.log)";
     return row;
   }
+  // The sheet's start, drawn from the seed as papertrack-sim run --robot --seed draws it.
+  const robot_sim::SheetStart drawn =
+      robot_sim::random_sheet_start(seed, layout.spec().width_mm, layout.spec().height_mm,
+                                    robot_sim::reachable_start_area({}, rig.workspace()));
+  const robot_sim::StartPose pose =
+      robot_sim::start_pose(drawn, layout.spec().width_mm, layout.spec().height_mm);
+  row.x_m = pose.x_m;
+  row.y_m = pose.y_m;
+  row.yaw_deg = pose.yaw_rad * 180.0 / std::numbers::pi;
+  row.curled = drawn.bend.has_value();
+  // A key the demo leaves null (no success, no time) reads as the fallback.
+  const auto number = [](const nlohmann::json& r, const char* key, double fallback) {
+    return r.contains(key) && r[key].is_number() ? r[key].get<double>() : fallback;
+  };
   try {
     const nlohmann::json r = nlohmann::json::parse(in);
     row.success = r.value("success", false);
     row.truth_success = r.value("truth_success", false);
-    row.time_to_success_s = r.value("time_to_success_s", 0.0);
+    row.time_to_success_s = number(r, "time_to_success_s", 0.0);
     row.cause = r.value("cause", std::string());
     row.final_state = r.value("final_state", std::string());
     row.retries = r.value("retries", 0u);
-    row.best_hold_s = r.value("best_hold_s", 0.0);
-    row.worst_model_rms_mm = r.value("worst_model_rms_mm", 0.0);
-    row.world_s = r.value("world_s", 0.0);
-    if (r.contains("start")) {
-      row.x_m = r["start"].value("x_m", 0.0);
-      row.y_m = r["start"].value("y_m", 0.0);
-      row.yaw_deg = r["start"].value("yaw_deg", 0.0);
-      row.curled = r["start"].value("curled", false);
-    }
+    row.best_hold_s = number(r, "best_hold_s", 0.0);
+    row.worst_model_rms_mm = number(r, "worst_model_rms_mm", 0.0);
   } catch (const nlohmann::json::exception& e) {
     row.cause = std::string("unreadable result: ") + e.what();
   }
@@ -457,7 +466,7 @@ int run(const cli::Args& args, const std::string& command) {
     for (const auto& model : dds_models) {
       for (int k = 0; k < dds_trials; ++k) {
         const auto seed = first_seed + static_cast<std::uint32_t>(k);
-        rows.push_back(run_over_dds(*program, model, seed, domain, out_dir));
+        rows.push_back(run_over_dds(*program, model, seed, domain, out_dir, rig, layout));
         const Row& r = rows.back();
         std::fprintf(stderr, "DDS %s seed %u: %s (%.0f s wall)%s%s\n", model.c_str(), seed,
                      r.success ? "success" : "failed", r.cost_s, r.success ? "" : ": ",
