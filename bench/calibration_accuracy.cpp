@@ -32,6 +32,7 @@
 #include "papertrack/markers/sheet_layout.hpp"
 #include "papertrack/vision/image_io.hpp"
 #include "papertrack/vision/marker_detector.hpp"
+#include "papertrack/vision/mat_view.hpp"
 
 namespace {
 
@@ -137,8 +138,7 @@ int run(const cli::Args& args) {
       const auto image =
           vision::read_grey_image((sequence / ids[c] / (stems[f] + ".png")).string());
       if (!image.ok()) throw std::runtime_error(image.error);
-      const auto found = detector.detect({image.image.data, image.image.cols, image.image.rows,
-                                          static_cast<std::ptrdiff_t>(image.image.step)});
+      const auto found = detector.detect(vision::view_of(image.image));
       calibration::SheetView view{c, f, image.image.cols, image.image.rows,
                                   estimation::observations_from_detections(layout, c, found)};
       if (!view.markers.empty()) problem.views.push_back(std::move(view));

@@ -11,6 +11,7 @@
 #include "papertrack/sim/planar_render.hpp"
 #include "papertrack/sim/planar_view.hpp"
 #include "papertrack/vision/marker_detector.hpp"
+#include "papertrack/vision/mat_view.hpp"
 
 namespace {
 
@@ -45,8 +46,7 @@ Score measure(const Condition& c, const markers::SheetLayout& layout, std::uint3
   const cv::Mat image = sim::to_grey8(f);
   const auto truth = sim::ground_truth(layout, h, camera.image_size);
   vision::MarkerDetector detector;
-  const auto found = detector.detect(
-      {image.data, image.cols, image.rows, static_cast<std::ptrdiff_t>(image.step)});
+  const auto found = detector.detect(vision::view_of(image));
   Score s;
   for (const auto& t : truth)
     s.expected += t.in_image;

@@ -43,6 +43,7 @@
 #include "papertrack/sim/planar_render.hpp"
 #include "papertrack/sim/planar_view.hpp"
 #include "papertrack/vision/marker_detector.hpp"
+#include "papertrack/vision/mat_view.hpp"
 
 // ---------------------------------------------------------------------------------------------
 // Allocation counting: every global operator new of the process (our code, the standard library
@@ -307,16 +308,12 @@ const Scene& scene() {
   return s;
 }
 
-vision::GreyImageView view_of(const cv::Mat& m) {
-  return {m.data, m.cols, m.rows, static_cast<std::ptrdiff_t>(m.step)};
-}
-
 // ---------------------------------------------------------------------------------------------
 // Benchmarks
 
 void BM_Papertrack(benchmark::State& state) {
   const Scene& s = scene();
-  const auto image = view_of(s.ours);
+  const auto image = vision::view_of(s.ours);
   vision::MarkerDetector detector;
   detector.detect(image);  // warm-up: buffers sized for this frame
   vision::StageTimes sum;

@@ -38,6 +38,7 @@
 #include "papertrack/stats/percentile.hpp"
 #include "papertrack/tracking/tracker.hpp"
 #include "papertrack/vision/marker_detector.hpp"
+#include "papertrack/vision/mat_view.hpp"
 
 namespace {
 
@@ -188,8 +189,7 @@ int run(const cli::Args& args) {
           const sim::WorldState world = (k < kWarmupRounds ? *uncovered : *scenario).at(t);
           const cv::Mat image = renderer.render(
               world, cameras[c], effects, sim::synthetic_frame_seed(seed, cameras[c].id(), k));
-          const auto found = detectors[c].detect(
-              {image.data, image.cols, image.rows, static_cast<std::ptrdiff_t>(image.step)});
+          const auto found = detectors[c].detect(vision::view_of(image));
           const auto observations = estimation::observations_from_detections(layout, c, found);
           for (std::size_t m = 0; m < trackers.size(); ++m) {
             const auto& state = trackers[m].deliver(c, t, observations);

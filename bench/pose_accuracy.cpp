@@ -19,6 +19,7 @@
 #include "papertrack/estimation/pose_estimator.hpp"
 #include "papertrack/sim/mesh_render.hpp"
 #include "papertrack/vision/marker_detector.hpp"
+#include "papertrack/vision/mat_view.hpp"
 #include "support/pose_truth.hpp"
 
 namespace {
@@ -192,8 +193,7 @@ void rendered_table(int seeds) {
         for (std::size_t c = 0; c < default_cameras().size(); ++c) {
           const cv::Mat frame = renderer.render(scene.state, default_cameras()[c], effects,
                                                 std::uint32_t(seed * 100 + int(c)));
-          const auto found = detector.detect(
-              {frame.data, frame.cols, frame.rows, static_cast<std::ptrdiff_t>(frame.step)});
+          const auto found = detector.detect(vision::view_of(frame));
           for (MarkerObservation& m : observations_from_detections(standard_layout(), c, found)) {
             obs.push_back(std::move(m));
           }

@@ -28,6 +28,7 @@
 #include "papertrack/vision/image_io.hpp"
 #include "papertrack/vision/local_threshold.hpp"
 #include "papertrack/vision/marker_detector.hpp"
+#include "papertrack/vision/mat_view.hpp"
 
 namespace {
 
@@ -49,10 +50,6 @@ struct Score {
   double sq = 0, max = 0;
 };
 
-vision::GreyImageView view_of(const cv::Mat& image) {
-  return {image.data, image.cols, image.rows, static_cast<std::ptrdiff_t>(image.step)};
-}
-
 // Which check of the detector turns down the marker whose corners are given: the detector is run
 // on a crop around it, with the frame's own threshold window.
 std::string rejection(const cv::Mat& image, const std::vector<Eigen::Vector2d>& corners) {
@@ -70,7 +67,7 @@ std::string rejection(const cv::Mat& image, const std::vector<Eigen::Vector2d>& 
   params.threshold.radius_px = vision::auto_threshold_radius(image.cols, image.rows);
   vision::MarkerDetector detector(params);
   const cv::Mat crop = image(box).clone();
-  detector.detect(view_of(crop));
+  detector.detect(vision::view_of(crop));
   const vision::DetectionStats& s = detector.last_stats();
   if (s.candidates == 0) return "no candidate (topology)";
   std::string out;
@@ -136,7 +133,7 @@ int main(int argc, char** argv) {
           for (std::size_t c = 0; c < rig.size(); ++c) {
             const cv::Mat image =
                 renderer.render(world, rig[c], effects, static_cast<std::uint32_t>(seed * 100 + c));
-            const auto found = detector.detect(view_of(image));
+            const auto found = detector.detect(vision::view_of(image));
             const sim::CameraTruth& cam = truth.cameras[c];
             ++s.views;
             std::map<int, std::size_t> index_of;  // marker id -> truth index

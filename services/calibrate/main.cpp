@@ -25,6 +25,7 @@
 #include "papertrack/text/natural_order.hpp"
 #include "papertrack/vision/image_io.hpp"
 #include "papertrack/vision/marker_detector.hpp"
+#include "papertrack/vision/mat_view.hpp"
 
 namespace {
 
@@ -275,8 +276,7 @@ int run(const cli::Args& args) {
       if (it == frames[f].images.end()) continue;
       const auto image = vision::read_grey_image(it->second.string());
       if (!image.ok()) throw std::runtime_error(it->second.string() + ": " + image.error);
-      const auto found = detector.detect({image.image.data, image.image.cols, image.image.rows,
-                                          static_cast<std::ptrdiff_t>(image.image.step)});
+      const auto found = detector.detect(vision::view_of(image.image));
       calibration::SheetView view{c, f, image.image.cols, image.image.rows,
                                   estimation::observations_from_detections(layout, c, found)};
       if (!view.markers.empty()) problem.views.push_back(std::move(view));

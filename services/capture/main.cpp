@@ -31,6 +31,7 @@
 #include "papertrack/sim/scenario.hpp"
 #include "papertrack/sim/synthetic_camera.hpp"
 #include "papertrack/vision/marker_detector.hpp"
+#include "papertrack/vision/mat_view.hpp"
 #include "service_support.hpp"
 
 namespace {
@@ -193,8 +194,7 @@ int run(const cli::Args& args) {
                                std::to_string(grey.rows) + " px, but camera " + camera_id +
                                " is calibrated for " + std::to_string(camera.width_px()) + "x" +
                                std::to_string(camera.height_px()));
-    const auto markers =
-        detector.detect({grey.data, grey.cols, grey.rows, static_cast<std::ptrdiff_t>(grey.step)});
+    const auto markers = detector.detect(vision::view_of(grey));
     dds::Paper2DHeader header;
     header.camera_id = camera_id;
     header.frame_number = static_cast<std::uint64_t>(frame->frame_number);

@@ -13,6 +13,7 @@
 #include "papertrack/vision/image_io.hpp"
 #include "papertrack/vision/local_threshold.hpp"
 #include "papertrack/vision/marker_detector.hpp"
+#include "papertrack/vision/mat_view.hpp"
 #include "papertrack/vision/overlay.hpp"
 
 namespace {
@@ -98,8 +99,7 @@ int run(int argc, char** argv) {
     const cv::Mat& image = loaded.image;
     entry["width"] = image.cols;
     entry["height"] = image.rows;
-    const vision::GreyImageView view{image.data, image.cols, image.rows,
-                                     static_cast<std::ptrdiff_t>(image.step)};
+    const vision::GreyImageView view = vision::view_of(image);
     std::vector<vision::StageTimes> runs;
     std::span<const vision::DetectedMarker> found;
     for (int r = 0; r < repeat; ++r) {

@@ -17,6 +17,7 @@
 #include "papertrack/tracking/tracker.hpp"
 #include "papertrack/vision/image_io.hpp"
 #include "papertrack/vision/marker_detector.hpp"
+#include "papertrack/vision/mat_view.hpp"
 #include "state_json.hpp"
 
 namespace {
@@ -97,8 +98,7 @@ int run(int argc, char** argv) {
         ++failures;
         continue;
       }
-      const auto found = detector.detect({image.image.data, image.image.cols, image.image.rows,
-                                          static_cast<std::ptrdiff_t>(image.image.step)});
+      const auto found = detector.detect(vision::view_of(image.image));
       tracker.deliver(c, t_s, estimation::observations_from_detections(layout, c, found));
       ++cameras_used;
     }

@@ -8,6 +8,7 @@
 #include "papertrack/sim/scenario.hpp"
 #include "papertrack/sim/synthetic_camera.hpp"
 #include "papertrack/vision/marker_detector.hpp"
+#include "papertrack/vision/mat_view.hpp"
 #include "papertrack/vision/overlay.hpp"
 #include "render_sequence.hpp"
 
@@ -41,8 +42,7 @@ MosaicSummary render_mosaic(const MosaicJob& job) {
     const cv::Mat& v = views.back();
     std::string label = rig[c].id();
     if (job.detections) {
-      const auto markers =
-          detector.detect({v.data, v.cols, v.rows, static_cast<std::ptrdiff_t>(v.step)});
+      const auto markers = detector.detect(vision::view_of(v));
       found.emplace_back(markers.begin(), markers.end());
       summary.markers_found += static_cast<int>(markers.size());
       label += ": " + std::to_string(markers.size()) + " markers";

@@ -11,10 +11,6 @@
 
 namespace papertrack::testing {
 
-inline vision::GreyImageView view_of(const cv::Mat& m) {
-  return {m.data, m.cols, m.rows, static_cast<std::ptrdiff_t>(m.step)};
-}
-
 struct DetectionScore {
   int expected = 0;        // markers fully inside the image
   int found_expected = 0;  // of those, detected with the right id

@@ -10,6 +10,7 @@
 #include "papertrack/sim/planar_render.hpp"
 #include "papertrack/sim/planar_view.hpp"
 #include "papertrack/vision/marker_detector.hpp"
+#include "papertrack/vision/mat_view.hpp"
 #include "support/detection_checks.hpp"
 
 // AddressSanitizer brings its own operator new and delete; counting is done in the other builds.
@@ -62,12 +63,12 @@ TEST(MarkerDetector, DoesNotAllocatePerFrameAfterWarmUp) {
   vision::MarkerDetector detector;
   // Warm-up: every buffer grows to what frames of this size and content need.
   for (const cv::Mat* m : {&a, &b, &c})
-    ASSERT_EQ(detector.detect(testing::view_of(*m)).size(), 30u);
+    ASSERT_EQ(detector.detect(vision::view_of(*m)).size(), 30u);
   const long before = allocations.load();
   std::size_t found = 0;
   for (int k = 0; k < 5; ++k)
     for (const cv::Mat* m : {&a, &b, &c})
-      found += detector.detect(testing::view_of(*m)).size();
+      found += detector.detect(vision::view_of(*m)).size();
   EXPECT_EQ(allocations.load() - before, 0);
   EXPECT_EQ(found, 15u * 30u);
   // Working memory stays within 4x the frame.

@@ -18,6 +18,7 @@
 #include "papertrack/geometry/camera_rig.hpp"
 #include "papertrack/sim/synthetic_camera.hpp"
 #include "papertrack/vision/marker_detector.hpp"
+#include "papertrack/vision/mat_view.hpp"
 #include "support/run_program.hpp"
 
 namespace papertrack {
@@ -411,8 +412,7 @@ TEST_P(SyntheticTruth, ProjectsWhereTheDetectorFindsTheDots) {
   EXPECT_EQ(source.last_world()->time_s, 0.0);
 
   vision::MarkerDetector detector;
-  const auto found = detector.detect({frame->grey.data, frame->grey.cols, frame->grey.rows,
-                                      static_cast<std::ptrdiff_t>(frame->grey.step)});
+  const auto found = detector.detect(vision::view_of(frame->grey));
   int fully_visible = 0, found_fully_visible = 0, dots = 0;
   double sum_sq = 0, worst = 0;
   for (std::size_t m = 0; m < truth->markers.size(); ++m) {

@@ -12,6 +12,7 @@
 #include "papertrack/sim/planar_render.hpp"
 #include "papertrack/sim/planar_view.hpp"
 #include "papertrack/vision/marker_detector.hpp"
+#include "papertrack/vision/mat_view.hpp"
 #include "support/detection_checks.hpp"
 
 namespace papertrack {
@@ -19,7 +20,7 @@ namespace {
 
 using markers::Face;
 using testing::score;
-using testing::view_of;
+using vision::view_of;
 
 const markers::SheetLayout& sheet() {
   static const markers::SheetLayout layout = markers::SheetLayout::make({});

@@ -12,6 +12,7 @@
 #include "papertrack/estimation/pose_estimator.hpp"
 #include "papertrack/sim/mesh_render.hpp"
 #include "papertrack/vision/marker_detector.hpp"
+#include "papertrack/vision/mat_view.hpp"
 #include "support/pose_truth.hpp"
 
 namespace papertrack::estimation {
@@ -19,12 +20,6 @@ namespace {
 
 using testing::default_cameras;
 using testing::standard_layout;
-
-// (tests/support/detection_checks.hpp has one too, but it includes sim/planar_view.hpp, whose
-// sim::MarkerTruth clashes with ground_truth.hpp's.)
-vision::GreyImageView view_of(const cv::Mat& m) {
-  return {m.data, m.cols, m.rows, static_cast<std::ptrdiff_t>(m.step)};
-}
 
 struct Score {
   int poses = 0, multi_view = 0;
@@ -45,8 +40,8 @@ Score estimate_rendered(const char* scenario, std::uint32_t seed, sim::MeshRende
   for (std::size_t c = 0; c < default_cameras().size(); ++c) {
     const cv::Mat frame =
         renderer.render(scene.state, default_cameras()[c], effects, seed * 100 + std::uint32_t(c));
-    for (MarkerObservation& m :
-         observations_from_detections(standard_layout(), c, detector.detect(view_of(frame)))) {
+    for (MarkerObservation& m : observations_from_detections(
+             standard_layout(), c, detector.detect(vision::view_of(frame)))) {
       obs.push_back(std::move(m));
     }
   }

@@ -14,6 +14,7 @@
 #include "papertrack/sim/mesh_render.hpp"
 #include "papertrack/sim/synthetic_camera.hpp"
 #include "papertrack/vision/marker_detector.hpp"
+#include "papertrack/vision/mat_view.hpp"
 #include "support/detection_checks.hpp"
 #include "support/scratch.hpp"
 
@@ -86,7 +87,7 @@ TEST(SheetStart, TheCamerasFilmTheRobotWorld) {
     ASSERT_TRUE(cv::imwrite(file.string(), frame));
     const cv::Mat back = cv::imread(file.string(), cv::IMREAD_GRAYSCALE);
     ASSERT_EQ(back.size(), frame.size());
-    const auto markers = detector.detect(testing::view_of(back));
+    const auto markers = detector.detect(vision::view_of(back));
     std::printf("robot world, camera %zu: %zu markers\n", c, markers.size());
     for (const auto& m : markers)
       found.insert(m.id);

@@ -7,15 +7,12 @@
 #include <set>
 
 #include "papertrack/vision/local_threshold.hpp"
+#include "papertrack/vision/mat_view.hpp"
 #include "papertrack/vision/median_filter.hpp"
 #include "papertrack/vision/region_graph.hpp"
 
 namespace papertrack::vision {
 namespace {
-
-GreyImageView view(const cv::Mat& m) {
-  return {m.data, m.cols, m.rows, static_cast<std::ptrdiff_t>(m.step)};
-}
 
 cv::Mat random_grey(int w, int h, unsigned seed, double blur = 0) {
   cv::Mat m(h, w, CV_8U);
@@ -96,7 +93,7 @@ TEST_P(ThresholdMatchesIntegralImage, EveryPixel) {
   cv::integral(image, integral, CV_64F);
   LocalThreshold threshold;
   BitImage out;
-  threshold.apply(view(image), p.radius, p.offset, p.flat_offset, out);
+  threshold.apply(view_of(image), p.radius, p.offset, p.flat_offset, out);
   ASSERT_EQ(out.width(), p.width);
   ASSERT_EQ(out.height(), p.height);
   int mismatches = 0;
@@ -133,7 +130,7 @@ TEST(LocalThreshold, FlatWindowRuleMatchesTheReference) {
   for (const int r : {14, 16, 24}) {
     LocalThreshold threshold;
     BitImage out;
-    threshold.apply(view(image), r, 2.0, 8.0, out);
+    threshold.apply(view_of(image), r, 2.0, 8.0, out);
     int mismatches = 0;
     for (int y = 0; y < image.rows; ++y)
       for (int x = 0; x < image.cols; ++x) {
@@ -149,10 +146,10 @@ TEST(LocalThreshold, RejectsBadRadius) {
   const cv::Mat image = random_grey(16, 16, 1);
   LocalThreshold threshold;
   BitImage out;
-  EXPECT_THROW(threshold.apply(view(image), 0, 0, 0, out), std::invalid_argument);
-  EXPECT_THROW(threshold.apply(view(image), kMaxThresholdRadius + 1, 0, 0, out),
+  EXPECT_THROW(threshold.apply(view_of(image), 0, 0, 0, out), std::invalid_argument);
+  EXPECT_THROW(threshold.apply(view_of(image), kMaxThresholdRadius + 1, 0, 0, out),
                std::invalid_argument);
-  EXPECT_THROW(threshold.apply(view(image), 8, 0, 300, out), std::invalid_argument);
+  EXPECT_THROW(threshold.apply(view_of(image), 8, 0, 300, out), std::invalid_argument);
 }
 
 // A bar far wider than the window: its middle is flat for the local window, yet comes out light
@@ -163,7 +160,7 @@ TEST(LocalThreshold, FlatMiddleOfALargeBarStaysLight) {
   image(cv::Rect(40, 70, 220, 60)).setTo(220);  // 60 px tall: flat for a 31 px window
   LocalThreshold threshold;
   BitImage out;
-  threshold.apply(view(image), 14, 2.0, 8.0, out);
+  threshold.apply(view_of(image), 14, 2.0, 8.0, out);
   for (int y = 72; y < 128; ++y)
     for (int x = 42; x < 258; ++x)
       ASSERT_TRUE(out.get(x, y)) << x << "," << y;
@@ -175,7 +172,7 @@ TEST(LocalThreshold, FlatAreasTurnDarkWithPositiveOffset) {
   cv::Mat image(60, 60, CV_8U, cv::Scalar(200));
   LocalThreshold threshold;
   BitImage out;
-  threshold.apply(view(image), 20, 2.0, 4.0, out);
+  threshold.apply(view_of(image), 20, 2.0, 4.0, out);
   for (int y = 0; y < 60; ++y)
     for (int x = 0; x < 60; ++x)
       ASSERT_FALSE(out.get(x, y));
