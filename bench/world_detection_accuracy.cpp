@@ -63,9 +63,9 @@ std::string rejection(const cv::Mat& image, const std::vector<Eigen::Vector2d>& 
       cv::Rect(cv::Point(int(x0 - pad), int(y0 - pad)), cv::Point(int(x1 + pad), int(y1 + pad))) &
       cv::Rect(0, 0, image.cols, image.rows);
   if (box.width < vision::kMinImageSidePx || box.height < vision::kMinImageSidePx) return "tiny";
-  vision::DetectorParams params;
-  params.threshold.radius_px = vision::auto_threshold_radius(image.cols, image.rows);
-  vision::MarkerDetector detector(params);
+  vision::DetectorOptions options;
+  options.threshold.radius_px = vision::auto_threshold_radius(image.cols, image.rows);
+  vision::MarkerDetector detector(options);
   const cv::Mat crop = image(box).clone();
   detector.detect(vision::view_of(crop));
   const vision::DetectionStats& s = detector.last_stats();

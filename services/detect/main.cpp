@@ -63,18 +63,18 @@ int run(int argc, char** argv) {
     return 0;
   }
   if (args.positional().empty()) throw cli::UsageError("no IMAGE given");
-  vision::DetectorParams params;
-  params.threshold.radius_px = args.integer("--radius", 0, 0, vision::kMaxThresholdRadius);
-  params.threshold.offset = args.number("--offset", params.threshold.offset, -255, 255);
-  params.threshold.flat_offset =
-      args.number("--flat-offset", params.threshold.flat_offset, -255, 255);
-  params.min_contrast = args.number("--min-contrast", params.min_contrast, 0, 255);
-  params.median = !args.has("--no-median");
+  vision::DetectorOptions options;
+  options.threshold.radius_px = args.integer("--radius", 0, 0, vision::kMaxThresholdRadius);
+  options.threshold.offset = args.number("--offset", options.threshold.offset, -255, 255);
+  options.threshold.flat_offset =
+      args.number("--flat-offset", options.threshold.flat_offset, -255, 255);
+  options.min_contrast = args.number("--min-contrast", options.min_contrast, 0, 255);
+  options.median = !args.has("--no-median");
   const int repeat = args.integer("--repeat", 1, 1, 100000);
   const bool json = args.has("--json");
   const auto overlay = args.value("--overlay");
 
-  vision::MarkerDetector detector(params);
+  vision::MarkerDetector detector(options);
   nlohmann::json images = nlohmann::json::array();
   bool any_error = false;
   const auto& paths = args.positional();

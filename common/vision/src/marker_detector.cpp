@@ -305,7 +305,7 @@ std::optional<Vec2> dot_homography_center(const DetectedMarker& marker,
 }  // namespace
 
 struct MarkerDetector::Impl {
-  DetectorParams params;
+  DetectorOptions options;
   LocalThreshold threshold;
   MedianFilter median;
   BitImage binary, decisive, filtered;
@@ -369,7 +369,7 @@ int DetectionStats::*MarkerDetector::Impl::evaluate(
       bar_moments[i].add(region_moments(graph, c));
     filled_area += bar_moments[i].n;
   }
-  if (filled_area < params.min_marker_area_px) return &S::too_small;
+  if (filled_area < options.min_marker_area_px) return &S::too_small;
 
   // Geometric order: the two bars furthest apart are B0 and B3, B0 the one with fewer dots.
   std::array<Vec2, kBarCount> centers;
@@ -470,7 +470,7 @@ int DetectionStats::*MarkerDetector::Impl::evaluate(
   double bar_grey = 0;
   for (int i = 0; i < kBarCount; ++i)
     bar_grey += 0.25 * region_mean_grey(graph, bar_ids[i], image, 4);
-  if ((bar_grey - body_grey) * side < params.min_contrast) return &S::low_contrast;
+  if ((bar_grey - body_grey) * side < options.min_contrast) return &S::low_contrast;
 
   // Dots: order each bar's dots along v_perp (front) or -v_perp (back), refine their centres and
   // check each against the place the marker's geometry predicts.
@@ -505,13 +505,13 @@ int DetectionStats::*MarkerDetector::Impl::evaluate(
       // shrink an error across the tilt: a merged or missing dot is off by a whole unit.
       const Vec2 e = c - predicted;
       const double r = Vec2{e.cross(ey), ex.cross(e)}.norm() / unit_area;
-      if (r > 1.6 * params.max_dot_residual) return &S::dot_place;
+      if (r > 1.6 * options.max_dot_residual) return &S::dot_place;
       squared_residuals += r * r;
       out.dot_storage[out.dot_count++] = {i, j, to_point(c)};
     }
   }
   const double rms = std::sqrt(squared_residuals / out.dot_count);
-  if (rms > params.max_dot_residual) return &S::dot_place;
+  if (rms > options.max_dot_residual) return &S::dot_place;
 
   // The centre from the homography of the refined dots where they span the plane; the bar-based
   // estimate otherwise (all dots on the axis).
@@ -526,12 +526,12 @@ int DetectionStats::*MarkerDetector::Impl::evaluate(
   out.center_px = to_point(refined_center);
   for (int i = 0; i < kBarCount; ++i)
     out.bars_px[i] = to_point(b[i]);
-  out.quality = std::clamp(1.0 - rms / params.max_dot_residual, 0.0, 1.0);
+  out.quality = std::clamp(1.0 - rms / options.max_dot_residual, 0.0, 1.0);
   return &S::accepted;
 }
 
-MarkerDetector::MarkerDetector(DetectorParams params) : impl_(std::make_unique<Impl>()) {
-  impl_->params = params;
+MarkerDetector::MarkerDetector(DetectorOptions options) : impl_(std::make_unique<Impl>()) {
+  impl_->options = options;
 }
 MarkerDetector::~MarkerDetector() = default;
 MarkerDetector::MarkerDetector(MarkerDetector&&) noexcept = default;
@@ -541,15 +541,15 @@ std::span<const DetectedMarker> MarkerDetector::detect(const GreyImageView& imag
   if (image.empty()) throw std::invalid_argument("MarkerDetector: empty image");
   Impl& d = *impl_;
   const auto start = Clock::now();
-  const int radius = d.params.threshold.radius_px > 0
-                         ? d.params.threshold.radius_px
+  const int radius = d.options.threshold.radius_px > 0
+                         ? d.options.threshold.radius_px
                          : auto_threshold_radius(image.width, image.height);
-  d.threshold.apply(image, radius, d.params.threshold.offset, d.params.threshold.flat_offset,
-                    d.binary, &d.decisive, d.params.median_keep_margin);
+  d.threshold.apply(image, radius, d.options.threshold.offset, d.options.threshold.flat_offset,
+                    d.binary, &d.decisive, d.options.median_keep_margin);
   const auto t1 = Clock::now();
   d.times.threshold_ms = std::chrono::duration<double, std::milli>(t1 - start).count();
   const BitImage* binary = &d.binary;
-  if (d.params.median) {
+  if (d.options.median) {
     d.median.apply(d.binary, d.filtered, &d.decisive);
     binary = &d.filtered;
   }
@@ -570,8 +570,8 @@ const StageTimes& MarkerDetector::last_times() const {
 const DetectionStats& MarkerDetector::last_stats() const {
   return impl_->stats;
 }
-const DetectorParams& MarkerDetector::params() const {
-  return impl_->params;
+const DetectorOptions& MarkerDetector::options() const {
+  return impl_->options;
 }
 
 std::size_t MarkerDetector::working_memory_bytes() const {

@@ -23,7 +23,7 @@ using markers::Face;
 using markers::MarkerCode;
 using markers::Point2;
 
-struct ThresholdParams {
+struct ThresholdOptions {
   /// Half size r of the (2r+1) x (2r+1) mean window, pixels. 0 picks max(width, height) / 40
   /// (at least 8): the window must span about two marker units of the largest marker so that the
   /// inside of a bar still sees its dark border.
@@ -35,8 +35,8 @@ struct ThresholdParams {
   double flat_offset = 8.0;
 };
 
-struct DetectorParams {
-  ThresholdParams threshold;
+struct DetectorOptions {
+  ThresholdOptions threshold;
   bool median = true;  // 3x3 median on the binary image
   /// Pixels further than this (grey levels) from their threshold keep their value through the
   /// median: it removes noise, not a 40 px marker's 2-pixel dots.
@@ -65,7 +65,7 @@ struct DetectedMarker {
   std::array<DetectedDot, kMaxDotsPerMarker> dot_storage{};
   int dot_count = 0;
   /// 1 for a marker whose dots sit exactly where its geometry predicts, falling towards 0 as the
-  /// RMS dot residual approaches DetectorParams::max_dot_residual.
+  /// RMS dot residual approaches DetectorOptions::max_dot_residual.
   double quality = 0.0;
 
   std::span<const DetectedDot> dots() const { return {dot_storage.data(), std::size_t(dot_count)}; }
@@ -93,7 +93,7 @@ struct DetectionStats {
 
 class MarkerDetector {
  public:
-  explicit MarkerDetector(DetectorParams params = {});
+  explicit MarkerDetector(DetectorOptions options = {});
   ~MarkerDetector();
   MarkerDetector(MarkerDetector&&) noexcept;
   MarkerDetector& operator=(MarkerDetector&&) noexcept;
@@ -104,7 +104,7 @@ class MarkerDetector {
 
   const StageTimes& last_times() const;
   const DetectionStats& last_stats() const;
-  const DetectorParams& params() const;
+  const DetectorOptions& options() const;
   /// Bytes of working memory held (buffers sized by the largest frame seen).
   std::size_t working_memory_bytes() const;
 
