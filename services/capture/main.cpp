@@ -68,164 +68,254 @@ constexpr const char* kUsage =
     "                     for a camera's own hardware and must not delay detection; else 0)\n"
     "  --status-period S  a status line on stdout every S seconds (default 5; 0: none)\n";
 
+/// Everything the command line says, parsed once (every usage error before any file is read).
+struct CaptureOptions {
+  std::string camera_id;
+  std::string source;  // as given: for make_frame_source and for messages
+  camera::SourceSpec source_spec;
+  service::DdsFlags dds;
+  std::optional<std::string> rig_folder;   // none: the built-in default rig
+  std::optional<std::string> layout_file;  // none: the A4 5 x 6 sheet
+  std::optional<std::string> scenario;     // synthetic only: render it here
+  std::uint32_t seed = 1;
+  bool hands = false;
+  std::optional<double> rate_hz;  // none: the camera's calibrated rate, else 15
+  double duration_s = 0.0;        // 0: until stopped
+  double status_period_s = 5.0;   // 0: no status lines
+  int preload_frames = 0;         // 0: grab every frame
+  int grab_nice = 0;
+
+  bool synthetic() const { return source_spec.kind == camera::SourceKind::kSynthetic; }
+};
+
+CaptureOptions parse_options(const cli::Args& args) {
+  if (!args.positional().empty())
+    throw cli::UsageError("unexpected argument '" + args.positional()[0] + "'");
+  CaptureOptions o;
+  o.camera_id = args.required("--camera");
+  o.source = args.required("--source");
+  o.source_spec = camera::parse_source_spec(o.source);
+  o.dds = service::dds_flags(args);
+  o.duration_s = args.number("--duration", o.duration_s, 0.0, 1e9);
+  o.status_period_s = args.number("--status-period", o.status_period_s, 0.0, 3600.0);
+  o.seed = static_cast<std::uint32_t>(
+      args.integer("--seed", static_cast<int>(o.seed), 0, std::numeric_limits<int>::max()));
+  o.grab_nice = args.integer("--grab-nice", o.synthetic() ? 10 : 0, 0, 19);
+  o.preload_frames = args.integer("--preload", o.preload_frames, 0, 10000);
+  o.scenario = args.value("--scenario");
+  if (o.scenario && !o.synthetic()) throw cli::UsageError("--scenario needs --source synthetic");
+  o.hands = args.has("--hands");
+  if (args.has("--rate")) o.rate_hz = args.number("--rate", 15.0, 0.1, 1000.0);
+  o.rig_folder = args.value("--rig");
+  o.layout_file = args.value("--layout");
+  return o;
+}
+
+/// What the camera is and films: its calibration (an unknown camera is an error before anything
+/// is opened), the frame rate and the sheet.
+struct CameraSetup {
+  geometry::CameraRig rig;
+  geometry::PinholeCamera camera;
+  double rate_hz = 15.0;
+  markers::SheetLayout layout;
+};
+
+CameraSetup load_setup(const CaptureOptions& o) {
+  geometry::CameraRig rig = service::load_rig(o.rig_folder);
+  const geometry::PinholeCamera* found = rig.find(o.camera_id);
+  if (found == nullptr) {
+    std::string ids;
+    for (const auto& c : rig.cameras())
+      ids += (ids.empty() ? "" : ", ") + c.id();
+    throw std::runtime_error("camera '" + o.camera_id + "' has no calibration in " +
+                             o.rig_folder.value_or("the default rig") + " (" + ids + ")");
+  }
+  const geometry::PinholeCamera camera = *found;
+  const double rate_hz =
+      o.rate_hz.value_or(camera.frame_rate_hz() > 0 ? camera.frame_rate_hz() : 15.0);
+  return {std::move(rig), camera, rate_hz, service::load_layout(o.layout_file)};
+}
+
+/// The capture's DDS side: Paper2D per frame, and the calibration as CameraInfo (written once,
+/// here).
+struct Publishing {
+  Publishing(const CaptureOptions& o, const geometry::PinholeCamera& camera)
+      : participant(
+            dds::Participant::create(o.dds.domain_config(), "papertrack-capture " + o.camera_id)),
+        publisher(participant, o.dds.partitions),
+        paper2d_topic(participant),
+        info_topic(participant),
+        paper2d(publisher, paper2d_topic),
+        info(publisher, info_topic) {
+    info.write(*dds::to_camera_info(camera));
+  }
+
+  dds::Participant participant;
+  dds::Publisher publisher;
+  dds::Topic<dds::Paper2DMsg> paper2d_topic;
+  dds::Topic<dds::CameraInfoMsg> info_topic;
+  dds::Writer<dds::Paper2DMsg> paper2d;
+  dds::Writer<dds::CameraInfoMsg> info;
+};
+
+/// The WorldState topic papertrack-sim run publishes, for a synthetic source that films it.
+struct LiveWorld {
+  LiveWorld(dds::Participant& participant, const std::vector<std::string>& partitions)
+      : subscriber(participant, partitions), topic(participant), reader(subscriber, topic) {}
+
+  /// The newest world there is; waits for the first one (papertrack-sim may start later).
+  /// Called on the grab thread (ReadAheadSource) only.
+  std::optional<sim::WorldState> newest(const process::StopSignal& stop) {
+    for (;;) {
+      reader.take_all([&](const dds::WorldStateMsg& m, const dds::SampleInfo&) {
+        latest = dds::to_sim_world(m);
+      });
+      if (latest) return latest;
+      if (stop.requested()) return std::nullopt;
+      reader.wait_for_data(std::chrono::milliseconds(100));
+    }
+  }
+
+  dds::Subscriber subscriber;
+  dds::Topic<dds::WorldStateMsg> topic;
+  dds::Reader<dds::WorldStateMsg> reader;
+  std::optional<sim::WorldState> latest;
+};
+
+/// The frame source the options name, read ahead on a thread of its own (and preloaded with
+/// --preload). A live synthetic source reads `live`, which must outlive it.
+std::unique_ptr<camera::FrameSource> open_source(const CaptureOptions& o, const CameraSetup& setup,
+                                                 LiveWorld* live, const process::StopSignal& stop) {
+  std::unique_ptr<camera::FrameSource> source;
+  sim::SyntheticCameraOptions synthetic;
+  synthetic.seed = o.seed;
+  synthetic.rate_hz = setup.rate_hz;
+  synthetic.paced = o.preload_frames == 0;  // preloaded: as fast as it renders, then paced
+  synthetic.with_truth = false;
+  if (o.synthetic() && o.scenario) {
+    sim::ScenarioOptions scenario_options;
+    scenario_options.paper_width_mm = setup.layout.spec().width_mm;
+    scenario_options.paper_height_mm = setup.layout.spec().height_mm;
+    scenario_options.with_hands = o.hands;
+    if (setup.rig.workspace()) scenario_options.workspace = *setup.rig.workspace();
+    std::shared_ptr<const sim::Scenario> scenario =
+        sim::make_scenario(*o.scenario, o.seed, scenario_options);
+    source = std::make_unique<sim::SyntheticCameraSource>(scenario, setup.layout, setup.camera,
+                                                          synthetic);
+  } else if (o.synthetic()) {
+    sim::WorldFeed feed = [live, &stop](double) { return live->newest(stop); };
+    source = std::make_unique<sim::SyntheticCameraSource>(std::move(feed), "live world",
+                                                          setup.layout, setup.camera, synthetic);
+  } else {
+    camera::SourceOptions source_options;
+    source_options.camera_id = o.camera_id;
+    source_options.rate_hz = setup.rate_hz;
+    source_options.paced =
+        o.preload_frames == 0 && (o.source_spec.kind == camera::SourceKind::kFolder ||
+                                  o.source_spec.kind == camera::SourceKind::kVideo);
+    source = camera::make_frame_source(o.source, source_options);
+  }
+  if (o.preload_frames > 0)
+    source = std::make_unique<camera::PreloadedSource>(std::move(source), o.preload_frames,
+                                                       setup.rate_hz);
+  return std::make_unique<camera::ReadAheadSource>(
+      std::move(source), camera::ReadAheadOptions{.nice_increment = o.grab_nice});
+}
+
 struct Counters {
   std::uint64_t frames = 0;
   std::uint64_t markers = 0;
   double detect_ms = 0.0;
   double grab_ms = 0.0;
+
+  void add(std::size_t frame_markers, double frame_detect_ms, double frame_grab_ms) {
+    ++frames;
+    markers += frame_markers;
+    detect_ms += frame_detect_ms;
+    grab_ms += frame_grab_ms;
+  }
 };
 
-int run(const cli::Args& args) {
-  if (!args.positional().empty())
-    throw cli::UsageError("unexpected argument '" + args.positional()[0] + "'");
-  const std::string camera_id = args.required("--camera");
-  const std::string source_spec = args.required("--source");
-  const camera::SourceSpec spec = camera::parse_source_spec(source_spec);
-  const service::DdsFlags flags = service::dds_flags(args);
-  const double duration_s = args.number("--duration", 0.0, 0.0, 1e9);
-  const double status_period_s = args.number("--status-period", 5.0, 0.0, 3600.0);
-  const auto seed =
-      static_cast<std::uint32_t>(args.integer("--seed", 1, 0, std::numeric_limits<int>::max()));
-  const bool synthetic_source = spec.kind == camera::SourceKind::kSynthetic;
-  const int grab_nice = args.integer("--grab-nice", synthetic_source ? 10 : 0, 0, 19);
-  const int preload = args.integer("--preload", 0, 0, 10000);
-  const std::optional<std::string> scenario_name = args.value("--scenario");
-  if (scenario_name && spec.kind != camera::SourceKind::kSynthetic)
-    throw cli::UsageError("--scenario needs --source synthetic");
-
-  // The calibration first: an unknown camera is an error before anything is opened.
-  const geometry::CameraRig rig = service::load_rig(args.value("--rig"));
-  const geometry::PinholeCamera* found = rig.find(camera_id);
-  if (found == nullptr) {
-    std::string ids;
-    for (const auto& c : rig.cameras())
-      ids += (ids.empty() ? "" : ", ") + c.id();
-    throw std::runtime_error("camera '" + camera_id + "' has no calibration in " +
-                             args.value("--rig").value_or("the default rig") + " (" + ids + ")");
-  }
-  const geometry::PinholeCamera camera = *found;
-  const double rate_hz = args.number(
-      "--rate", camera.frame_rate_hz() > 0 ? camera.frame_rate_hz() : 15.0, 0.1, 1000.0);
-  const markers::SheetLayout layout = service::load_layout(args.value("--layout"));
-
-  process::StopSignal stop;  // before DDS and the source: Ctrl-C always ends cleanly
-  dds::Participant participant =
-      dds::Participant::create(flags.domain_config(), "papertrack-capture " + camera_id);
-  dds::Publisher publisher(participant, flags.partitions);
-  dds::Topic<dds::Paper2DMsg> paper2d_topic(participant);
-  dds::Topic<dds::CameraInfoMsg> info_topic(participant);
-  dds::Writer<dds::Paper2DMsg> paper2d_writer(publisher, paper2d_topic);
-  dds::Writer<dds::CameraInfoMsg> info_writer(publisher, info_topic);
-  info_writer.write(*dds::to_camera_info(camera));
-
-  // The source.
-  std::optional<dds::Subscriber> subscriber;
-  std::optional<dds::Topic<dds::WorldStateMsg>> world_topic;
-  std::optional<dds::Reader<dds::WorldStateMsg>> world_reader;
-  std::optional<sim::WorldState> latest_world;  // the grab thread's (ReadAheadSource)
-  // After what its feed uses: the grab thread ends before they go.
-  std::unique_ptr<camera::FrameSource> source;
-  sim::SyntheticCameraOptions synthetic;
-  synthetic.seed = seed;
-  synthetic.rate_hz = rate_hz;
-  synthetic.paced = preload == 0;  // preloaded: as fast as it renders, then paced from memory
-  synthetic.with_truth = false;
-  if (spec.kind == camera::SourceKind::kSynthetic && scenario_name) {
-    sim::ScenarioOptions options;
-    options.paper_width_mm = layout.spec().width_mm;
-    options.paper_height_mm = layout.spec().height_mm;
-    options.with_hands = args.has("--hands");
-    if (rig.workspace()) options.workspace = *rig.workspace();
-    std::shared_ptr<const sim::Scenario> scenario =
-        sim::make_scenario(*scenario_name, seed, options);
-    source = std::make_unique<sim::SyntheticCameraSource>(scenario, layout, camera, synthetic);
-  } else if (spec.kind == camera::SourceKind::kSynthetic) {
-    subscriber.emplace(participant, flags.partitions);
-    world_topic.emplace(participant);
-    world_reader.emplace(*subscriber, *world_topic);
-    // The newest world there is; waits for the first one (papertrack-sim may start later).
-    sim::WorldFeed feed = [&](double) -> std::optional<sim::WorldState> {
-      for (;;) {
-        world_reader->take_all([&](const dds::WorldStateMsg& m, const dds::SampleInfo&) {
-          latest_world = dds::to_sim_world(m);
-        });
-        if (latest_world) return latest_world;
-        if (stop.requested()) return std::nullopt;
-        world_reader->wait_for_data(std::chrono::milliseconds(100));
-      }
-    };
-    source = std::make_unique<sim::SyntheticCameraSource>(std::move(feed), "live world", layout,
-                                                          camera, synthetic);
-  } else {
-    camera::SourceOptions options;
-    options.camera_id = camera_id;
-    options.rate_hz = rate_hz;
-    options.paced = preload == 0 && (spec.kind == camera::SourceKind::kFolder ||
-                                     spec.kind == camera::SourceKind::kVideo);
-    source = camera::make_frame_source(source_spec, options);
-  }
-  if (preload > 0)
-    source = std::make_unique<camera::PreloadedSource>(std::move(source), preload, rate_hz);
-  source = std::make_unique<camera::ReadAheadSource>(
-      std::move(source), camera::ReadAheadOptions{.nice_increment = grab_nice});
-  std::printf("papertrack-capture %s: %s -> DDS domain %d (%s)\n", camera_id.c_str(),
-              source->describe().c_str(), flags.domain_id,
-              flags.domain_config().description.c_str());
+void print_status(const std::string& camera_id, const Counters& period, double period_s) {
+  const double n = static_cast<double>(std::max<std::uint64_t>(period.frames, 1));
+  std::printf(
+      "papertrack-capture %s: %.1f frames/s, %.1f markers, detect %.2f ms, wait and grab "
+      "%.2f ms per frame\n",
+      camera_id.c_str(), static_cast<double>(period.frames) / period_s,
+      static_cast<double>(period.markers) / n, period.detect_ms / n, period.grab_ms / n);
   std::fflush(stdout);
+}
 
+void require_calibrated_size(const CaptureOptions& o, const geometry::PinholeCamera& camera,
+                             const cv::Mat& grey) {
+  if (grey.cols != camera.width_px() || grey.rows != camera.height_px())
+    throw std::runtime_error(o.source + ": frame of " + std::to_string(grey.cols) + "x" +
+                             std::to_string(grey.rows) + " px, but camera " + o.camera_id +
+                             " is calibrated for " + std::to_string(camera.width_px()) + "x" +
+                             std::to_string(camera.height_px()));
+}
+
+/// Grabs, detects and publishes until a signal, --duration or the end of the source; returns
+/// the frames published.
+std::uint64_t capture_loop(const CaptureOptions& o, const geometry::PinholeCamera& camera,
+                           camera::FrameSource& source, dds::Writer<dds::Paper2DMsg>& paper2d,
+                           process::StopSignal& stop) {
   vision::MarkerDetector detector;
   Counters counters, period;
   const auto started = std::chrono::steady_clock::now();
   auto last_status = started;
   while (!stop.requested()) {
     const auto now = std::chrono::steady_clock::now();
-    if (duration_s > 0 && now - started >= std::chrono::duration<double>(duration_s)) {
+    if (o.duration_s > 0 && now - started >= std::chrono::duration<double>(o.duration_s)) {
       stop.request();  // also ends a grab that waits for the world
       break;
     }
     const double grab_start_s = camera::steady_clock_s();
-    std::optional<camera::Frame> frame = source->next();
+    std::optional<camera::Frame> frame = source.next();
     if (!frame) break;
     const std::int64_t capture_ns = service::wire_time_ns(frame->capture_time_s);
     const double grab_ms = (camera::steady_clock_s() - grab_start_s) * 1e3;
     const cv::Mat& grey = frame->grey;
-    if (grey.cols != camera.width_px() || grey.rows != camera.height_px())
-      throw std::runtime_error(source_spec + ": frame of " + std::to_string(grey.cols) + "x" +
-                               std::to_string(grey.rows) + " px, but camera " + camera_id +
-                               " is calibrated for " + std::to_string(camera.width_px()) + "x" +
-                               std::to_string(camera.height_px()));
+    require_calibrated_size(o, camera, grey);
     const auto markers = detector.detect(vision::view_of(grey));
     dds::Paper2DHeader header;
-    header.camera_id = camera_id;
+    header.camera_id = o.camera_id;
     header.frame_number = static_cast<std::uint64_t>(frame->frame_number);
     header.capture_time_ns = capture_ns;
     header.width_px = grey.cols;
     header.height_px = grey.rows;
     header.detect_duration_ms = detector.last_times().total_ms;
-    paper2d_writer.write(*dds::to_paper2d(header, markers), capture_ns);
+    paper2d.write(*dds::to_paper2d(header, markers), capture_ns);
 
-    for (Counters* c : {&counters, &period}) {
-      ++c->frames;
-      c->markers += markers.size();
-      c->detect_ms += detector.last_times().total_ms;
-      c->grab_ms += grab_ms;
-    }
+    counters.add(markers.size(), detector.last_times().total_ms, grab_ms);
+    period.add(markers.size(), detector.last_times().total_ms, grab_ms);
     const auto after = std::chrono::steady_clock::now();
     const double since_s = std::chrono::duration<double>(after - last_status).count();
-    if (status_period_s > 0 && since_s >= status_period_s) {
-      const double n = static_cast<double>(std::max<std::uint64_t>(period.frames, 1));
-      std::printf(
-          "papertrack-capture %s: %.1f frames/s, %.1f markers, detect %.2f ms, wait and grab "
-          "%.2f ms per frame\n",
-          camera_id.c_str(), static_cast<double>(period.frames) / since_s,
-          static_cast<double>(period.markers) / n, period.detect_ms / n, period.grab_ms / n);
-      std::fflush(stdout);
+    if (o.status_period_s > 0 && since_s >= o.status_period_s) {
+      print_status(o.camera_id, period, since_s);
       period = {};
       last_status = after;
     }
   }
-  std::printf("papertrack-capture %s: stopped after %llu frames%s\n", camera_id.c_str(),
-              static_cast<unsigned long long>(counters.frames),
+  return counters.frames;
+}
+
+int run(const CaptureOptions& o) {
+  const CameraSetup setup = load_setup(o);
+  process::StopSignal stop;  // before DDS and the source: Ctrl-C always ends cleanly
+  Publishing publishing(o, setup.camera);
+  std::optional<LiveWorld> live;  // before the source: its grab thread ends before this goes
+  if (o.synthetic() && !o.scenario) live.emplace(publishing.participant, o.dds.partitions);
+  const std::unique_ptr<camera::FrameSource> source =
+      open_source(o, setup, live ? &*live : nullptr, stop);
+  std::printf("papertrack-capture %s: %s -> DDS domain %d (%s)\n", o.camera_id.c_str(),
+              source->describe().c_str(), o.dds.domain_id,
+              o.dds.domain_config().description.c_str());
+  std::fflush(stdout);
+
+  const std::uint64_t frames = capture_loop(o, setup.camera, *source, publishing.paper2d, stop);
+  std::printf("papertrack-capture %s: stopped after %llu frames%s\n", o.camera_id.c_str(),
+              static_cast<unsigned long long>(frames),
               stop.signal_number() != 0 ? " (signal)" : "");
   return 0;
 }
@@ -243,6 +333,6 @@ int main(int argc, char** argv) {
       std::cout << kUsage;
       return 0;
     }
-    return run(args);
+    return run(parse_options(args));
   });
 }
