@@ -117,96 +117,135 @@ std::vector<dds::FrameRef> frame_refs(const std::vector<tracking::FrameId>& fram
   return refs;
 }
 
-int run(const cli::Args& args) {
-  const auto started = std::chrono::steady_clock::now();
+/// Everything the command line says, parsed once.
+struct ModellerOptions {
+  std::string model_name = "physics";
+  tracking::TrackerOptions tracker;  // the model and --max-age
+  service::DdsFlags dds;
+  std::optional<std::string> rig_folder;   // none: the cameras of the CameraInfo topic
+  std::optional<std::string> layout_file;  // none: the A4 5 x 6 sheet
+  double duration_s = 0.0;                 // 0: until stopped
+  double status_period_s = 5.0;            // 0: no status lines
+};
+
+ModellerOptions parse_options(const cli::Args& args) {
   if (!args.positional().empty())
     throw cli::UsageError("unexpected argument '" + args.positional()[0] + "'");
-  const std::string model_name = args.value("--model").value_or("physics");
-  const std::optional<models::ModelKind> kind = models::model_kind_from_name(model_name);
+  ModellerOptions o;
+  o.model_name = args.value("--model").value_or(o.model_name);
+  const std::optional<models::ModelKind> kind = models::model_kind_from_name(o.model_name);
   if (!kind)
-    throw cli::UsageError("unknown model '" + model_name + "' (softmax, physics or isometric)");
-  const service::DdsFlags flags = service::dds_flags(args);
-  const double duration_s = args.number("--duration", 0.0, 0.0, 1e9);
-  const double status_period_s = args.number("--status-period", 5.0, 0.0, 3600.0);
-  tracking::TrackerOptions options;
-  options.model = *kind;
-  options.max_data_age_s = args.number("--max-age", options.max_data_age_s, 0.001, 10.0);
+    throw cli::UsageError("unknown model '" + o.model_name + "' (softmax, physics or isometric)");
+  o.dds = service::dds_flags(args);
+  o.duration_s = args.number("--duration", o.duration_s, 0.0, 1e9);
+  o.status_period_s = args.number("--status-period", o.status_period_s, 0.0, 3600.0);
+  o.tracker.model = *kind;
+  o.tracker.max_data_age_s = args.number("--max-age", o.tracker.max_data_age_s, 0.001, 10.0);
+  o.rig_folder = args.value("--rig");
+  o.layout_file = args.value("--layout");
+  return o;
+}
 
-  const markers::SheetLayout layout = service::load_layout(args.value("--layout"));
-  tracking::Modeller modeller(layout, options, dds::kMaxCameras);
-  if (const auto rig = args.value("--rig")) modeller.use_rig(service::load_rig(rig));
-  Paper2DIntake intake(modeller, layout);
+/// The modeller's DDS side: Paper2D and CameraInfo in, Paper3D out.
+struct Endpoints {
+  explicit Endpoints(const service::DdsFlags& flags)
+      : participant(dds::Participant::create(flags.domain_config(), "papertrack-modeller")),
+        publisher(participant, flags.partitions),
+        subscriber(participant, flags.partitions),
+        paper2d_topic(participant),
+        info_topic(participant),
+        paper3d_topic(participant),
+        paper2d(subscriber, paper2d_topic),
+        info(subscriber, info_topic),
+        paper3d(publisher, paper3d_topic) {}
 
-  dds::Participant participant =
-      dds::Participant::create(flags.domain_config(), "papertrack-modeller");
-  dds::Publisher publisher(participant, flags.partitions);
-  dds::Subscriber subscriber(participant, flags.partitions);
-  dds::Topic<dds::Paper2DMsg> paper2d_topic(participant);
-  dds::Topic<dds::CameraInfoMsg> info_topic(participant);
-  dds::Topic<dds::Paper3DMsg> paper3d_topic(participant);
-  dds::Reader<dds::Paper2DMsg> paper2d_reader(subscriber, paper2d_topic);
-  dds::Reader<dds::CameraInfoMsg> info_reader(subscriber, info_topic);
-  dds::Writer<dds::Paper3DMsg> paper3d_writer(publisher, paper3d_topic);
+  dds::Participant participant;
+  dds::Publisher publisher;
+  dds::Subscriber subscriber;
+  dds::Topic<dds::Paper2DMsg> paper2d_topic;
+  dds::Topic<dds::CameraInfoMsg> info_topic;
+  dds::Topic<dds::Paper3DMsg> paper3d_topic;
+  dds::Reader<dds::Paper2DMsg> paper2d;
+  dds::Reader<dds::CameraInfoMsg> info;
+  dds::Writer<dds::Paper3DMsg> paper3d;
+};
+
+/// Updates published, in all and since the last status line.
+struct UpdateCounts {
+  std::uint64_t published = 0;
+  std::uint64_t period_published = 0;
+  std::uint64_t period_deliveries = 0;  // the modeller's deliveries when the period began
+  std::chrono::steady_clock::time_point period_start = std::chrono::steady_clock::now();
+};
+
+/// One model update for every frame stored since the last, published as Paper3D.
+void publish_update(tracking::Modeller& modeller, dds::Writer<dds::Paper3DMsg>& paper3d,
+                    UpdateCounts& counts, std::chrono::steady_clock::time_point started) {
+  const models::PaperState* state = modeller.update();
+  if (state == nullptr) return;
+  paper3d.write(*dds::to_paper3d(*state, frame_refs(modeller.frames())));
+  if (counts.published == 0)
+    std::printf("papertrack-modeller: first Paper3D %.3f s after start (tracker built in %.3f s)\n",
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count(),
+                modeller.last_build_s());
+  ++counts.published;
+  ++counts.period_published;
+}
+
+/// The status line of the period that ends now; starts the next period.
+void print_status(UpdateCounts& counts, tracking::Modeller& modeller,
+                  const dds::DropCounter& drops) {
+  const auto now = std::chrono::steady_clock::now();
+  const double since_s = std::chrono::duration<double>(now - counts.period_start).count();
+  const double frames_per_update =
+      counts.period_published > 0
+          ? static_cast<double>(modeller.deliveries() - counts.period_deliveries) /
+                static_cast<double>(counts.period_published)
+          : 0.0;
+  const auto [update_ms, estimation_ms] = modeller.take_mean_update_ms();
   std::printf(
-      "papertrack-modeller: %s model, %s, DDS domain %d (%s)\n", model_name.c_str(),
-      args.has("--rig") ? ("rig " + *args.value("--rig")).c_str() : "cameras from CameraInfo",
-      flags.domain_id, flags.domain_config().description.c_str());
+      "papertrack-modeller: %.1f updates/s, %zu cameras, %.2f frames per update, update %.2f ms "
+      "(estimation %.2f), published %llu, superseded %llu, dropped %llu: %s\n",
+      static_cast<double>(counts.period_published) / since_s, modeller.camera_count(),
+      frames_per_update, update_ms, estimation_ms,
+      static_cast<unsigned long long>(counts.published),
+      static_cast<unsigned long long>(modeller.superseded()),
+      static_cast<unsigned long long>(drops.total()), drops.summary().c_str());
+  std::fflush(stdout);
+  counts.period_start = now;
+  counts.period_published = 0;
+  counts.period_deliveries = modeller.deliveries();
+}
+
+int run(const ModellerOptions& o) {
+  const auto started = std::chrono::steady_clock::now();
+  const markers::SheetLayout layout = service::load_layout(o.layout_file);
+  tracking::Modeller modeller(layout, o.tracker, dds::kMaxCameras);
+  if (o.rig_folder) modeller.use_rig(service::load_rig(o.rig_folder));
+  Paper2DIntake intake(modeller, layout);
+  Endpoints endpoints(o.dds);
+  std::printf("papertrack-modeller: %s model, %s, DDS domain %d (%s)\n", o.model_name.c_str(),
+              o.rig_folder ? ("rig " + *o.rig_folder).c_str() : "cameras from CameraInfo",
+              o.dds.domain_id, o.dds.domain_config().description.c_str());
   std::fflush(stdout);
 
-  dds::WaitsetLoop loop(participant);
-  std::uint64_t published = 0, period_published = 0, period_deliveries = 0;
-  loop.on_data(info_reader, [&](const dds::CameraInfoMsg& info, const dds::SampleInfo&) {
+  dds::WaitsetLoop loop(endpoints.participant);
+  loop.on_data(endpoints.info, [&](const dds::CameraInfoMsg& info, const dds::SampleInfo&) {
     if (intake.on_camera_info(info))
       std::printf("papertrack-modeller: camera %s, %zu cameras\n",
                   std::string(dds::text(info.camera_id)).c_str(), modeller.camera_count());
   });
+  UpdateCounts counts;
   loop.on_data(
-      paper2d_reader,
+      endpoints.paper2d,
       [&](const dds::Paper2DMsg& message, const dds::SampleInfo&) { intake.on_paper2d(message); },
-      [&] {
-        const models::PaperState* state = modeller.update();
-        if (state == nullptr) return;
-        paper3d_writer.write(*dds::to_paper3d(*state, frame_refs(modeller.frames())));
-        if (published == 0)
-          std::printf(
-              "papertrack-modeller: first Paper3D %.3f s after start (tracker built in %.3f s)\n",
-              std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count(),
-              modeller.last_build_s());
-        ++published;
-        ++period_published;
-      });
-  auto last_status = std::chrono::steady_clock::now();
-  if (status_period_s > 0)
-    loop.every(std::chrono::duration_cast<std::chrono::nanoseconds>(
-                   std::chrono::duration<double>(status_period_s)),
-               [&] {
-                 const auto now = std::chrono::steady_clock::now();
-                 const double since_s = std::chrono::duration<double>(now - last_status).count();
-                 last_status = now;
-                 const double frames_per_update =
-                     period_published > 0
-                         ? static_cast<double>(modeller.deliveries() - period_deliveries) /
-                               static_cast<double>(period_published)
-                         : 0.0;
-                 const auto [update_ms, estimation_ms] = modeller.take_mean_update_ms();
-                 std::printf(
-                     "papertrack-modeller: %.1f updates/s, %zu cameras, %.2f frames per update, "
-                     "update %.2f ms (estimation %.2f), published %llu, superseded %llu, dropped "
-                     "%llu: %s\n",
-                     static_cast<double>(period_published) / since_s, modeller.camera_count(),
-                     frames_per_update, update_ms, estimation_ms,
-                     static_cast<unsigned long long>(published),
-                     static_cast<unsigned long long>(modeller.superseded()),
-                     static_cast<unsigned long long>(intake.drops().total()),
-                     intake.drops().summary().c_str());
-                 std::fflush(stdout);
-                 period_published = 0;
-                 period_deliveries = modeller.deliveries();
-               });
+      [&] { publish_update(modeller, endpoints.paper3d, counts, started); });
+  if (o.status_period_s > 0)
+    loop.every(service::period_of(o.status_period_s),
+               [&] { print_status(counts, modeller, intake.drops()); });
   dds::SignalShutdown shutdown(loop);
-  if (duration_s > 0)
-    loop.run_for(std::chrono::duration_cast<std::chrono::nanoseconds>(
-        std::chrono::duration<double>(duration_s)));
+  if (o.duration_s > 0)
+    loop.run_for(service::period_of(o.duration_s));
   else
     loop.run();
   std::printf("papertrack-modeller: stopped after %llu updates of %llu frames; dropped %llu: %s\n",
@@ -228,6 +267,6 @@ int main(int argc, char** argv) {
       std::cout << kUsage;
       return 0;
     }
-    return run(args);
+    return run(parse_options(args));
   });
 }

@@ -50,4 +50,8 @@ std::int64_t wire_time_ns(double steady_s) {
   return dds::now_ns() - static_cast<std::int64_t>(std::llround(age_s * 1e9));
 }
 
+std::chrono::nanoseconds period_of(double s) {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(s));
+}
+
 }  // namespace papertrack::service

@@ -2,6 +2,7 @@
 // What the DDS services (papertrack-capture, -modeller, -sim run, papertrack demo) share: the
 // DDS flags every one of them takes, the rig and layout they load, and capture-time clocks.
 
+#include <chrono>
 #include <cstdint>
 #include <filesystem>
 #include <optional>
@@ -44,5 +45,8 @@ markers::SheetLayout load_layout(const std::optional<std::string>& file);
 /// Cyclone's clock (ns since the UNIX epoch, what capture times are on the wire) for a moment
 /// given on camera::steady_clock_s(), the clock frames are stamped with.
 std::int64_t wire_time_ns(double steady_s);
+
+/// A flag's seconds as the nanoseconds dds::WaitsetLoop's run_for and every take.
+std::chrono::nanoseconds period_of(double s);
 
 }  // namespace papertrack::service
