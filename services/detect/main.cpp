@@ -13,6 +13,7 @@
 #include "papertrack/vision/image_io.hpp"
 #include "papertrack/vision/local_threshold.hpp"
 #include "papertrack/vision/marker_detector.hpp"
+#include "papertrack/vision/mat_view.hpp"
 #include "papertrack/vision/overlay.hpp"
 
 namespace {
@@ -62,18 +63,18 @@ int run(int argc, char** argv) {
     return 0;
   }
   if (args.positional().empty()) throw cli::UsageError("no IMAGE given");
-  vision::DetectorParams params;
-  params.threshold.radius_px = args.integer("--radius", 0, 0, vision::kMaxThresholdRadius);
-  params.threshold.offset = args.number("--offset", params.threshold.offset, -255, 255);
-  params.threshold.flat_offset =
-      args.number("--flat-offset", params.threshold.flat_offset, -255, 255);
-  params.min_contrast = args.number("--min-contrast", params.min_contrast, 0, 255);
-  params.median = !args.has("--no-median");
+  vision::DetectorOptions options;
+  options.threshold.radius_px = args.integer("--radius", 0, 0, vision::kMaxThresholdRadius);
+  options.threshold.offset = args.number("--offset", options.threshold.offset, -255, 255);
+  options.threshold.flat_offset =
+      args.number("--flat-offset", options.threshold.flat_offset, -255, 255);
+  options.min_contrast = args.number("--min-contrast", options.min_contrast, 0, 255);
+  options.median = !args.has("--no-median");
   const int repeat = args.integer("--repeat", 1, 1, 100000);
   const bool json = args.has("--json");
   const auto overlay = args.value("--overlay");
 
-  vision::MarkerDetector detector(params);
+  vision::MarkerDetector detector(options);
   nlohmann::json images = nlohmann::json::array();
   bool any_error = false;
   const auto& paths = args.positional();
@@ -98,8 +99,7 @@ int run(int argc, char** argv) {
     const cv::Mat& image = loaded.image;
     entry["width"] = image.cols;
     entry["height"] = image.rows;
-    const vision::GreyImageView view{image.data, image.cols, image.rows,
-                                     static_cast<std::ptrdiff_t>(image.step)};
+    const vision::GreyImageView view = vision::view_of(image);
     std::vector<vision::StageTimes> runs;
     std::span<const vision::DetectedMarker> found;
     for (int r = 0; r < repeat; ++r) {
