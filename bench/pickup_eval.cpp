@@ -340,7 +340,7 @@ std::string markdown(const std::vector<Row>& rows, const std::string& command) {
   char line[1024];
   md << "<!-- written by bench/pickup_eval (the command is under Results); edit the program, not "
         "this file -->\n";
-  md << R"md(# The pick-up, measured
+  md << R"md(## How it is measured
 
 Seeded trials of the whole closed loop of the paper's section VI: the right hand bulges the sheet,
 the left hand pinches the ridge, the right lets go, the left lifts and holds (docs/task.md).
@@ -410,7 +410,8 @@ true sheet. "Picked up (truth only)" is the same judge without the model's condi
 /// Writes the report into `file`: when the file already has the results markers, only the part
 /// between them is replaced, so that the analysis written around them stays.
 void write_report(const std::string& file, const std::string& md) {
-  const std::string begin = "<!-- pickup_eval results -->\n", end = "<!-- /pickup_eval results -->\n";
+  const std::string begin = "<!-- pickup_eval results -->\n",
+                    end = "<!-- /pickup_eval results -->\n";
   std::string text = begin + md + end;
   if (std::ifstream in(file); in) {
     const std::string old((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());

@@ -22,10 +22,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::chrono::nanoseconds period_of(double s) {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(s));
-}
-
 /// What both demos share: the rig and layout, the demo's DDS participant and loop, the
 /// supervised services.
 struct DemoSystem {
@@ -101,7 +97,7 @@ int run_tracking(const DemoOptions& options) {
       std::fflush(stdout);
     }
   });
-  system.loop.run_for(period_of(options.duration_s));
+  system.loop.run_for(service::period_of(options.duration_s));
   const double stale_s =
       stats.model ? static_cast<double>(dds::now_ns() - stats.model->arrival_ns) * 1e-9 : 1e9;
   const RunFacts run = system.stop(system.clock.seconds());
@@ -205,7 +201,7 @@ int run_pickup(const DemoOptions& options) {
       std::fflush(stdout);
     }
   });
-  system.loop.run_for(period_of(options.duration_s));
+  system.loop.run_for(service::period_of(options.duration_s));
   const double wall_s = system.clock.seconds();
   const RunFacts run = system.stop(wall_s);
   if (!end) end = run.interrupted ? PickupEnd::kInterrupted : PickupEnd::kTimeLimit;

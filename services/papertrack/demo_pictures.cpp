@@ -13,6 +13,7 @@
 #include "papertrack/robot/task_state.hpp"
 #include "papertrack/sim/synthetic_camera.hpp"
 #include "papertrack/vision/marker_detector.hpp"
+#include "papertrack/vision/mat_view.hpp"
 #include "papertrack/vision/overlay.hpp"
 
 namespace papertrack::demo {
@@ -52,10 +53,6 @@ sim::SheetMesh mesh_of(const models::PaperState& state, const markers::SheetLayo
 void write_png(const fs::path& file, const cv::Mat& picture) {
   if (!cv::imwrite(file.string(), picture, {cv::IMWRITE_PNG_COMPRESSION, 6}))
     throw std::runtime_error(file.string() + ": cannot write");
-}
-
-vision::GreyImageView view_of(const cv::Mat& grey) {
-  return {grey.data, grey.cols, grey.rows, static_cast<std::ptrdiff_t>(grey.step)};
 }
 
 /// The model's grid lines projected into `picture` (the camera's image, colour).
@@ -109,7 +106,7 @@ int write_camera_mosaic(const sim::WorldState& world, const geometry::CameraRig&
   for (std::size_t c = 0; c < rig.size(); ++c) {
     views.push_back(renderer.render(world, rig[c], sim::typical_camera_effects(),
                                     sim::synthetic_frame_seed(1, rig[c].id(), 0)));
-    const auto markers = detector.detect(view_of(views.back()));
+    const auto markers = detector.detect(vision::view_of(views.back()));
     found.emplace_back(markers.begin(), markers.end());
     total += static_cast<int>(markers.size());
     labels.push_back(rig[c].id() + ": " + std::to_string(markers.size()) + " markers");
@@ -198,7 +195,7 @@ int write_pickup_filmstrip(const std::vector<StateEntry>& entries, const geometr
     const cv::Mat grey =
         renderer.render(*e.world, *camera, sim::typical_camera_effects(),
                         sim::synthetic_frame_seed(1, camera->id(), static_cast<std::uint32_t>(k)));
-    const auto markers = detector.detect(view_of(grey));
+    const auto markers = detector.detect(vision::view_of(grey));
     cv::Mat tile = vision::draw_detections(grey, markers);
     if (e.model && e.model->initialised) draw_model_grid(tile, *e.model, *camera);
     // The state's name and time large enough to read once the strip is scaled down.

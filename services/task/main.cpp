@@ -124,10 +124,6 @@ TaskOptions parse_options(const cli::Args& args) {
   return o;
 }
 
-std::chrono::nanoseconds period_of(double s) {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(s));
-}
-
 /// One line on stderr per topic and second at most; the lines held back are counted in the next.
 class DropWarning {
  public:
@@ -258,16 +254,17 @@ int run(const TaskOptions& options) {
         ++robot_states;
         flush();
       });
-  loop.every(period_of(1.0 / options.tick_rate_hz), [&] {
+  loop.every(service::period_of(1.0 / options.tick_rate_hz), [&] {
     controller.on_tick(now_s());
     flush();
-    if (std::chrono::steady_clock::now() - last_state_write >= period_of(options.state_period_s))
+    if (std::chrono::steady_clock::now() - last_state_write >=
+        service::period_of(options.state_period_s))
       write_state(controller.state());
   });
   auto last_status = std::chrono::steady_clock::now();
   std::uint64_t period_papers = 0;
   if (options.status_period_s > 0)
-    loop.every(period_of(options.status_period_s), [&] {
+    loop.every(service::period_of(options.status_period_s), [&] {
       const auto now = std::chrono::steady_clock::now();
       const double since_s = std::chrono::duration<double>(now - last_status).count();
       last_status = now;
@@ -289,7 +286,7 @@ int run(const TaskOptions& options) {
 
   dds::SignalShutdown shutdown(loop);
   if (options.duration_s > 0)
-    loop.run_for(period_of(options.duration_s));
+    loop.run_for(service::period_of(options.duration_s));
   else
     loop.run();
 

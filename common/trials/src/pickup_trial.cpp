@@ -11,6 +11,7 @@
 #include "papertrack/sim/synthetic_camera.hpp"
 #include "papertrack/tracking/tracker.hpp"
 #include "papertrack/vision/marker_detector.hpp"
+#include "papertrack/vision/mat_view.hpp"
 
 namespace papertrack::trials {
 namespace {
@@ -34,39 +35,49 @@ void check(const TrialOptions& o) {
     throw std::invalid_argument("pick-up trial: latency and grace must be >= 0");
 }
 
-/// The cameras, detector and tracker of a tracked trial: one round of all cameras at a time.
+/// The cameras, detector and tracker of a tracked trial. Each camera films in its own phase (as
+/// the services' free-running cameras do) and every frame is one model update, as the modeller
+/// makes one per arriving frame: the physics model advances a fixed time per update.
 class TrackedCameras {
  public:
   TrackedCameras(const geometry::CameraRig& rig, const markers::SheetLayout& layout,
-                 models::ModelKind model, double camera_rate_hz, std::uint32_t seed)
+                 models::ModelKind model, const models::ModelOptions& model_options,
+                 double camera_rate_hz, std::uint32_t seed)
       : rig_(rig),
         layout_(layout),
         renderer_(layout),
         detectors_(rig.size()),
-        tracker_(rig.cameras(), layout, tracker_options(model, camera_rate_hz)),
+        tracker_(rig.cameras(), layout, tracker_options(model, model_options, camera_rate_hz)),
+        seen_(rig.size(), 0),
         seed_(seed) {}
 
-  /// Films the world at its time, detects, updates the tracker; returns the model's state.
-  const models::PaperState& film(const sim::WorldState& world, std::uint64_t round) {
-    markers_seen_ = 0;
-    for (std::size_t c = 0; c < rig_.size(); ++c) {
-      const geometry::PinholeCamera& camera = rig_[c];
-      const cv::Mat image = renderer_.render(world, camera, effects_,
-                                             sim::synthetic_frame_seed(seed_, camera.id(), round));
-      const auto found = detectors_[c].detect(
-          {image.data, image.cols, image.rows, static_cast<std::ptrdiff_t>(image.step)});
-      markers_seen_ += static_cast<int>(found.size());
-      tracker_.store(c, world.time_s, estimation::observations_from_detections(layout_, c, found));
-    }
-    return tracker_.update();
+  /// Camera `c` films the world at its time (its `frame`-th frame), detects, and the tracker
+  /// takes it in; returns the model's state.
+  const models::PaperState& film(std::size_t c, const sim::WorldState& world, std::uint64_t frame) {
+    const geometry::PinholeCamera& camera = rig_[c];
+    const cv::Mat image = renderer_.render(world, camera, effects_,
+                                           sim::synthetic_frame_seed(seed_, camera.id(), frame));
+    const auto found = detectors_[c].detect(vision::view_of(image));
+    seen_[c] = static_cast<int>(found.size());
+    return tracker_.deliver(c, world.time_s,
+                            estimation::observations_from_detections(layout_, c, found));
   }
-  int markers_seen() const { return markers_seen_; }
+  /// Markers in every camera's newest frame.
+  int markers_seen() const {
+    int n = 0;
+    for (int s : seen_)
+      n += s;
+    return n;
+  }
 
  private:
-  static tracking::TrackerOptions tracker_options(models::ModelKind model, double rate_hz) {
+  static tracking::TrackerOptions tracker_options(models::ModelKind model,
+                                                  const models::ModelOptions& model_options,
+                                                  double rate_hz) {
     tracking::TrackerOptions options;
     options.model = model;
-    options.max_data_age_s = 1.0 / rate_hz;  // one round of the cameras
+    options.model_options = model_options;
+    options.max_data_age_s = 1.0 / rate_hz;  // every camera's newest frame
     return options;
   }
 
@@ -76,8 +87,8 @@ class TrackedCameras {
   std::vector<vision::MarkerDetector> detectors_;
   tracking::PaperTracker tracker_;
   sim::FrameEffects effects_ = sim::typical_camera_effects();
+  std::vector<int> seen_;
   std::uint32_t seed_;
-  int markers_seen_ = 0;
 };
 
 bool path_contains(const robot::TaskState& state, const std::string& part) {
@@ -115,7 +126,8 @@ TrialResult run_pickup_trial(const TrialOptions& options, const geometry::Camera
 
   std::optional<TrackedCameras> cameras;
   if (options.source == SheetSource::kTracked)
-    cameras.emplace(rig, layout, options.model, options.camera_rate_hz, options.seed);
+    cameras.emplace(rig, layout, options.model, options.model_options, options.camera_rate_hz,
+                    options.seed);
 
   TrialResult result;
   result.seed = options.seed;
@@ -128,7 +140,7 @@ TrialResult run_pickup_trial(const TrialOptions& options, const geometry::Camera
   const double camera_period_s = 1.0 / options.camera_rate_hz;
   const double robot_period_s = 1.0 / options.robot_rate_hz;
   double next_frame_s = 0.0, next_robot_s = 0.0;
-  std::uint64_t round = 0;
+  std::uint64_t round = 0, frame = 0;
   long markers_total = 0;
   int markers_now = 0;
   std::optional<double> controller_done_s;
@@ -144,18 +156,27 @@ TrialResult run_pickup_trial(const TrialOptions& options, const geometry::Camera
 
   while (true) {
     const double now_s = world.time_s();
-    if (now_s >= next_frame_s) {
-      next_frame_s += camera_period_s;
-      const sim::WorldState scene = world.world_state();
-      if (cameras) {
-        model = cameras->film(scene, round);
-        markers_now = cameras->markers_seen();
-        markers_total += markers_now;
+    if (cameras) {
+      // Camera c's frame k is due at (k + c / n) camera periods.
+      std::optional<sim::WorldState> scene;
+      while (now_s >= next_frame_s) {
+        const std::size_t c = static_cast<std::size_t>(frame % rig.size());
+        if (!scene) scene = world.world_state();
+        model = cameras->film(c, *scene, frame / rig.size());
         in_flight.emplace_back(now_s + options.paper_latency_s, *model);
-      } else {
-        in_flight.emplace_back(now_s + options.paper_latency_s,
-                               evaluation::true_paper_state(scene.sheet, layout, now_s));
+        ++frame;
+        next_frame_s =
+            static_cast<double>(frame) * camera_period_s / static_cast<double>(rig.size());
+        if (c + 1 == rig.size()) {
+          markers_now = cameras->markers_seen();
+          markers_total += markers_now;
+          ++round;
+        }
       }
+    } else if (now_s >= next_frame_s) {
+      next_frame_s += camera_period_s;
+      in_flight.emplace_back(now_s + options.paper_latency_s,
+                             evaluation::true_paper_state(world.sheet_mesh(), layout, now_s));
       ++round;
     }
     while (!in_flight.empty() && in_flight.front().first <= now_s) {

@@ -3,7 +3,8 @@
 // (robot_sim::RobotWorld), cameras (sim::MeshRenderer with the cameras' effects), detector,
 // tracker and controller (task::PickupController) as the services, on the world's own clock:
 //
-//   world --15 Hz--> five rendered frames -> detector -> tracker --latency--> controller
+//   world --15 Hz per camera, in turn--> rendered frame -> detector -> tracker (one update per
+//         frame, as the modeller) --latency--> controller
 //   world --30 Hz--> RobotState -----------------------------------------> controller
 //   controller -> RobotCommand -> world;  world + RobotState + model -> evaluation::PickupJudge
 //
@@ -20,6 +21,7 @@
 #include "papertrack/evaluation/pickup_judge.hpp"
 #include "papertrack/geometry/camera_rig.hpp"
 #include "papertrack/markers/sheet_layout.hpp"
+#include "papertrack/models/make_model.hpp"
 #include "papertrack/models/paper_model.hpp"
 #include "papertrack/robot_sim/sheet_start.hpp"
 #include "papertrack/task/pickup_controller.hpp"
@@ -35,6 +37,7 @@ struct TrialOptions {
   std::uint32_t seed = 1;  // the sheet's start (robot_sim::random_sheet_start) and camera noise
   SheetSource source = SheetSource::kTracked;
   models::ModelKind model = models::ModelKind::kPhysics;
+  models::ModelOptions model_options;  // the tracker's (tracking::TrackerOptions::model_options)
   double camera_rate_hz = 15.0;
   /// Capture to the controller's Paper3D arrival: rendering, detection, DDS and the model, as the
   /// services take (docs/benchmarks.md: capture to Paper3D p50 40-70 ms).
