@@ -1,7 +1,9 @@
 papertrack_library(sim
   SOURCES src/coverage_raster.cpp src/planar_view.cpp src/planar_render.cpp src/image_effects.cpp
           src/world_state.cpp
-          src/mesh_render.cpp src/box_texture.cpp src/ray_table.cpp src/sensor_noise.cpp
+          src/mesh_render.cpp src/mesh_render_checks.cpp src/mesh_render_setup.cpp
+          src/mesh_render_raster.cpp src/mesh_render_edges.cpp src/mesh_render_hands.cpp
+          src/mesh_render_effects.cpp src/box_texture.cpp src/ray_table.cpp src/sensor_noise.cpp
           src/sheet_shapes.cpp src/hands.cpp src/sheet_raycast.cpp src/scenario.cpp
           src/ground_truth.cpp src/hiding.cpp src/synthetic_camera.cpp src/calibration_sequence.cpp
   DEPS papertrack::markers papertrack::geometry papertrack::camera opencv_core opencv_imgproc
