@@ -289,7 +289,7 @@ void write_plot(const std::string& path, const std::vector<Row>& rows) {
                         cv::Scalar c = {0, 0, 0}) {
     cv::putText(img, s, p, cv::FONT_HERSHEY_SIMPLEX, scale, c, 1, cv::LINE_AA);
   };
-  text("success rate per source", {left, 25}, 0.55);
+  text("success (filled), picked up by truth (outline)", {left, 25}, 0.45);
   text("time to success (world s), each trial", {mid + 40, 25}, 0.55);
   const int plot_h = h - top - bottom;
   const auto py = [&](double f) { return top + static_cast<int>(plot_h * (1.0 - f)); };
@@ -320,10 +320,17 @@ void write_plot(const std::string& path, const std::vector<Row>& rows) {
     const cv::Scalar colour = colours[i % 5];
     const double rate = s.trials ? static_cast<double>(s.successes) / s.trials : 0.0;
     const int x = left + i * slot + slot / 6;
+    // Filled: the judge's success; outlined: picked up, judged on the true sheet alone.
+    const double truth_rate = s.trials ? static_cast<double>(s.truth_successes) / s.trials : 0.0;
+    cv::rectangle(img, {x, py(truth_rate)}, {x + slot * 2 / 3, py(0)}, colour, 2);
     cv::rectangle(img, {x, py(rate)}, {x + slot * 2 / 3, py(0)}, colour, cv::FILLED);
     char label[64];
     std::snprintf(label, sizeof label, "%d/%d", s.successes, s.trials);
-    text(label, {x, py(rate) - 6});
+    text(label, {x, py(std::max(rate, truth_rate)) - 6});
+    if (s.truth_successes != s.successes) {
+      std::snprintf(label, sizeof label, "(%d)", s.truth_successes);
+      text(label, {x, py(std::max(rate, truth_rate)) - 22}, 0.4, colour);
+    }
     text(name, {x - 4, h - bottom + 22 + 16 * (i % 2)}, 0.4);
     const int row_y = top + 10 + (plot_h - 20) * i / std::max(1, n - 1);
     text(name, {tx0, row_y - 6}, 0.35, colour);

@@ -38,6 +38,7 @@ constexpr double kRate_hz = 30.0;
 constexpr double kDeadline_s = 0.3;
 // The driver steps by the wall time since its last step, at most two periods.
 constexpr double kMaxStep_s = 2.0 / kRate_hz;
+constexpr double kSubstep_s = 1.0 / 600.0;  // RobotWorldOptions::substep_s
 
 std::string loopback() {
   return std::string(PAPERTRACK_SOURCE_DIR) + "/deploy/dds/loopback.xml";
@@ -202,8 +203,12 @@ TEST_F(RobotDriver, AHandStopsWithinTheDeadlineWhenCommandsStop) {
       "wall time after the test stopped publishing)\n",
       at_last->time_s - first_.time_s, stop_after_s,
       std::chrono::duration<double, std::milli>(*timeout_seen_after).count());
-  EXPECT_LE(stop_after_s, kDeadline_s + kMaxStep_s + 1e-6);
-  EXPECT_GE(stop_after_s, kDeadline_s - kMaxStep_s - 1e-6);
+  // The world's clock moves in whole substeps (1/600 s) with the remainder carried over, so a
+  // step may be up to one substep longer than the two periods it is clamped to; on both ends of
+  // the interval that is two substeps (measured: 0.230 s against 0.2333 under load).
+  const double slack_s = kMaxStep_s + 2.0 * kSubstep_s + 1e-6;
+  EXPECT_LE(stop_after_s, kDeadline_s + slack_s);
+  EXPECT_GE(stop_after_s, kDeadline_s - slack_s);
 
   // From then on the hand stays where it stopped, short of the target, with the fault set.
   const Eigen::Vector3d stopped =
