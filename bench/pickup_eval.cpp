@@ -283,7 +283,7 @@ std::map<std::string, Summary> summarise(const std::vector<Row>& rows) {
 
 void write_plot(const std::string& path, const std::vector<Row>& rows) {
   const auto summary = summarise(rows);
-  const int w = 900, h = 460, left = 60, top = 50, bottom = 90, mid = 430;
+  const int w = 900, h = 480, left = 60, top = 75, bottom = 90, mid = 430;
   cv::Mat img(h, w, CV_8UC3, cv::Scalar(255, 255, 255));
   const auto text = [&](const std::string& s, cv::Point p, double scale = 0.45,
                         cv::Scalar c = {0, 0, 0}) {
