@@ -57,14 +57,6 @@ constexpr const char* kUsage =
 constexpr double kCameraRateHz = 15.0;
 constexpr int kWarmupRounds = 2;
 
-std::vector<std::string> split(const std::string& text) {
-  std::vector<std::string> out;
-  std::stringstream ss(text);
-  for (std::string item; std::getline(ss, item, ',');)
-    if (!item.empty()) out.push_back(item);
-  return out;
-}
-
 struct Cell {
   evaluation::ErrorAccumulator error;
   std::vector<double> update_ms;
@@ -126,17 +118,18 @@ int run(const cli::Args& args) {
   }
   if (!args.positional().empty())
     throw cli::UsageError("unexpected argument '" + args.positional().front() + "'");
-  const auto scenarios =
-      args.value("--scenarios") ? split(*args.value("--scenarios")) : sim::scenario_names();
+  const auto scenarios = args.value("--scenarios") ? cli::split_list(*args.value("--scenarios"))
+                                                   : sim::scenario_names();
   std::vector<int> hidden;
-  for (const auto& h : split(args.value("--hidden").value_or("0,25,50,75"))) {
+  for (const auto& h : cli::split_list(args.value("--hidden").value_or("0,25,50,75"))) {
     const int v = std::stoi(h);
     if (v < 0 || v > 75) throw cli::UsageError("--hidden levels must be in 0..75");
     hidden.push_back(v);
   }
   std::vector<models::ModelKind> kinds;
   std::vector<std::string> model_names;
-  for (const auto& m : split(args.value("--models").value_or("softmax,physics,isometric"))) {
+  for (const auto& m :
+       cli::split_list(args.value("--models").value_or("softmax,physics,isometric"))) {
     const auto kind = models::model_kind_from_name(m);
     if (!kind) throw cli::UsageError("unknown model '" + m + "'");
     kinds.push_back(*kind);

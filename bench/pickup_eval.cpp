@@ -69,14 +69,6 @@ struct Row {
   double world_s = 0;
 };
 
-std::vector<std::string> split(const std::string& text) {
-  std::vector<std::string> out;
-  std::stringstream in(text);
-  for (std::string item; std::getline(in, item, ',');)
-    if (!item.empty()) out.push_back(item);
-  return out;
-}
-
 Row row_of(const trials::TrialResult& r, const std::string& source) {
   Row row;
   row.source = source;
@@ -443,11 +435,12 @@ int run(const cli::Args& args, const std::string& command) {
   const auto first_seed = static_cast<std::uint32_t>(args.integer("--first-seed", 1, 0, 1 << 30));
   const int jobs = args.integer("--jobs", 2, 1, 64);
   const double max_world_s = args.number("--max-world-s", 120.0, 1.0, 3600.0);
-  const auto sources = split(args.value("--sources").value_or("physics,isometric,oracle"));
+  const auto sources =
+      cli::split_list(args.value("--sources").value_or("physics,isometric,oracle"));
   for (const auto& s : sources)
     if (s != "oracle" && !models::model_kind_from_name(s))
       throw cli::UsageError("unknown source '" + s + "' (a model name or oracle)");
-  const auto dds_models = split(args.value("--dds-models").value_or("physics,isometric"));
+  const auto dds_models = cli::split_list(args.value("--dds-models").value_or("physics,isometric"));
   for (const auto& m : dds_models)
     if (!models::model_kind_from_name(m)) throw cli::UsageError("unknown model '" + m + "'");
   const fs::path out_dir = args.value("--out").value_or("out/pickup_eval");
@@ -485,7 +478,7 @@ int run(const cli::Args& args, const std::string& command) {
 
   // Rows of earlier runs (--load-rows A.json,B.json): one report over runs made apart, such as
   // the in-process trials and the DDS trials run side by side.
-  for (const auto& file : split(args.value("--load-rows").value_or(""))) {
+  for (const auto& file : cli::split_list(args.value("--load-rows").value_or(""))) {
     std::ifstream in(file);
     if (!in) throw std::runtime_error("cannot read " + file);
     try {

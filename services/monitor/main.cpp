@@ -61,15 +61,6 @@ struct Options {
   std::vector<std::string> partitions;
 };
 
-std::vector<std::string> split(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream ss(s);
-  std::string item;
-  while (std::getline(ss, item, ','))
-    if (!item.empty()) out.push_back(item);
-  return out;
-}
-
 json stats_ms(const std::vector<double>& v) {
   if (v.empty()) return json::object();
   double sum = 0;
@@ -390,7 +381,7 @@ int run(int argc, char** argv) {
   options.json = args.has("--json");
   if (args.value("--duration")) options.duration_s = args.number("--duration", 0, 0.0, 1e6);
   if (args.value("--count")) options.count = args.integer("--count", 1, 1, 1'000'000'000);
-  if (const auto p = args.value("--partition")) options.partitions = split(*p);
+  if (const auto p = args.value("--partition")) options.partitions = cli::split_list(*p);
   const int domain = args.integer("--domain", dds::kDefaultDomainId, 0, dds::kMaxDomainId);
   const auto participant = dds::Participant::create(
       dds::DomainConfig::resolve(domain, args.value("--config")), "papertrack-monitor");

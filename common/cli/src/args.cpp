@@ -3,6 +3,7 @@
 #include <charconv>
 #include <cmath>
 #include <iostream>
+#include <sstream>
 
 namespace papertrack::cli {
 
@@ -93,6 +94,14 @@ int run_main(std::string_view program, const std::function<int()>& body) {
     std::cerr << program << ": " << e.what() << "\n";
     return 1;
   }
+}
+
+std::vector<std::string> split_list(const std::string& text) {
+  std::vector<std::string> out;
+  std::stringstream in(text);
+  for (std::string item; std::getline(in, item, ',');)
+    if (!item.empty()) out.push_back(item);
+  return out;
 }
 
 }  // namespace papertrack::cli

@@ -41,6 +41,9 @@ class Args {
   std::vector<std::string> positional_;
 };
 
+/// The items of a comma-separated flag value ("a,b,,c" -> a, b, c: empty items are dropped).
+std::vector<std::string> split_list(const std::string& text);
+
 /// Runs a program body: UsageError -> "PROGRAM: message (see --help)" and 2; any other
 /// exception -> "PROGRAM: message" and 1; otherwise the body's exit code.
 int run_main(std::string_view program, const std::function<int()>& body);
