@@ -6,4 +6,4 @@ papertrack_library(trials
   SOURCES src/pickup_trial.cpp
   DEPS papertrack::robot_sim papertrack::task papertrack::tracking papertrack::evaluation
        papertrack::geometry papertrack::markers
-  PRIVATE_DEPS papertrack::sim papertrack::vision papertrack::estimation_vision)
+  PRIVATE_DEPS papertrack::sim papertrack::vision papertrack::estimation_vision papertrack::stats)

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <ctime>
 #include <limits>
 #include <numbers>
 #include <string>
@@ -15,6 +14,7 @@
 #include "papertrack/dds/topics.hpp"
 #include "papertrack/process/stop_signal.hpp"
 #include "papertrack/robot_sim/sheet_start.hpp"
+#include "papertrack/stats/cpu_time.hpp"
 #include "service_support.hpp"
 #include "sim_flags.hpp"
 
@@ -22,13 +22,6 @@ namespace papertrack::sim_tool {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-// This thread's CPU time: what stepping costs, apart from what the machine's load takes away.
-double thread_cpu_s() {
-  timespec t{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
-}
 
 /// One warning line for a burst of malformed commands: the first at once, the rest summed up at
 /// most once per period, so that a faulty controller cannot flood the log.
@@ -148,7 +141,7 @@ int run_robot(const cli::Args& args) {
   Pacer pacer(start_wall, rate_hz);
   auto last_step = start_wall, last_status = start_wall;
   std::uint64_t step = 0, commands = 0, period_steps = 0;
-  double period_world_s = 0.0, period_cpu_start_s = thread_cpu_s();
+  double period_world_s = 0.0, period_cpu_start_s = stats::thread_cpu_s();
   while (!stop.requested()) {
     const auto now = Clock::now();
     const double t_s = std::chrono::duration<double>(now - start_wall).count();
@@ -189,7 +182,7 @@ int run_robot(const cli::Args& args) {
     if (status_period_s > 0 &&
         now - last_status >= std::chrono::duration<double>(status_period_s)) {
       const double since_s = std::chrono::duration<double>(now - last_status).count();
-      const double cpu_s = thread_cpu_s() - period_cpu_start_s;
+      const double cpu_s = stats::thread_cpu_s() - period_cpu_start_s;
       std::printf(
           "papertrack-sim run: t = %.1f s, world %.1f s (%.2fx real time, %.2f s CPU per world "
           "s), %.1f steps/s, %llu commands, %llu dropped, %u command writers\n",
@@ -200,7 +193,7 @@ int run_robot(const cli::Args& args) {
       std::fflush(stdout);
       period_steps = 0;
       period_world_s = 0.0;
-      period_cpu_start_s = thread_cpu_s();
+      period_cpu_start_s = stats::thread_cpu_s();
       last_status = now;
     }
     pacer.wait(stop);

@@ -7,10 +7,10 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <ctime>
 
 #include "papertrack/robot/hand_geometry.hpp"
 #include "papertrack/robot_sim/robot_world.hpp"
+#include "papertrack/stats/cpu_time.hpp"
 
 namespace papertrack::robot_sim {
 namespace {
@@ -42,14 +42,6 @@ bool all_finite(const sim::SheetMesh& m) {
                      [](const Eigen::Vector3d& p) { return p.allFinite(); });
 }
 
-/// CPU time of the calling thread: the step cost without the other processes sharing the
-/// machine's two cores.
-double thread_cpu_s() {
-  timespec t{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
-}
-
 /// A scripted controller: holds the newest command of each hand and re-sends it every 0.1 s,
 /// as a live controller would, so that the deadline never fires.
 struct Script {
@@ -79,9 +71,9 @@ struct Script {
         send();
         next_send += 0.1;
       }
-      const double start = thread_cpu_s();
+      const double start = stats::thread_cpu_s();
       world.step(1.0 / 60.0);
-      step_cpu_s += thread_cpu_s() - start;
+      step_cpu_s += stats::thread_cpu_s() - start;
       each(world);
     }
   }

@@ -1,6 +1,5 @@
 #include "papertrack/trials/pickup_trial.hpp"
 
-#include <ctime>
 #include <deque>
 #include <stdexcept>
 #include <utility>
@@ -9,18 +8,13 @@
 #include "papertrack/robot_sim/robot_world.hpp"
 #include "papertrack/sim/mesh_render.hpp"
 #include "papertrack/sim/synthetic_camera.hpp"
+#include "papertrack/stats/cpu_time.hpp"
 #include "papertrack/tracking/tracker.hpp"
 #include "papertrack/vision/marker_detector.hpp"
 #include "papertrack/vision/mat_view.hpp"
 
 namespace papertrack::trials {
 namespace {
-
-double thread_cpu_s() {
-  timespec t{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
-}
 
 void check(const TrialOptions& o) {
   const auto positive = [](double v, const char* name) {
@@ -105,7 +99,7 @@ std::string source_name(const TrialOptions& options) {
 TrialResult run_pickup_trial(const TrialOptions& options, const geometry::CameraRig& rig,
                              const markers::SheetLayout& layout) {
   check(options);
-  const double cpu_start_s = thread_cpu_s();
+  const double cpu_start_s = stats::thread_cpu_s();
   const markers::SheetSpec& paper = layout.spec();
 
   robot_sim::RobotWorldOptions world_options = options.world;
@@ -230,7 +224,7 @@ TrialResult run_pickup_trial(const TrialOptions& options, const geometry::Camera
   }
   if (round > 0 && cameras)
     result.mean_markers_seen = static_cast<double>(markers_total) / static_cast<double>(round);
-  result.cpu_s = thread_cpu_s() - cpu_start_s;
+  result.cpu_s = stats::thread_cpu_s() - cpu_start_s;
   return result;
 }
 
