@@ -9,10 +9,9 @@
 #include <functional>
 #include <numbers>
 
+#include "papertrack/evaluation/true_paper_state.hpp"
 #include "papertrack/markers/sheet_layout.hpp"
 #include "papertrack/models/paper_model.hpp"
-#include "papertrack/models/surface_grid.hpp"
-#include "papertrack/models/surface_pose.hpp"
 
 namespace papertrack::testing {
 
@@ -60,29 +59,11 @@ inline Eigen::Vector3d sheet_point_m(const SheetPlacement& placement,
 inline models::PaperState make_paper_state(const SheetPlacement& placement,
                                            const HeightField& height, double data_time_s,
                                            const markers::SheetSpec& spec = {}) {
-  const markers::SheetLayout layout = markers::SheetLayout::make(spec);
-  const Eigen::Vector2i size = models::grid_size_for(layout);
-  models::PaperState state;
-  state.kind = models::ModelKind::kPhysics;
-  state.initialised = true;
-  state.stale = false;
-  state.surface = models::make_paper_grid(spec, size.x(), size.y());
-  for (std::size_t i = 0; i < state.surface.nodes_m.size(); ++i)
-    state.surface.nodes_m[i] = sheet_point_m(placement, spec, height, state.surface.paper_mm[i]);
-  models::update_normals(state.surface);
-  state.markers = models::initial_marker_states(layout);
-  const std::vector<Eigen::Vector2d> centres = models::marker_centres_mm(layout);
-  for (std::size_t i = 0; i < state.markers.size(); ++i) {
-    models::MarkerState& marker = state.markers[i];
-    marker.seen = true;
-    marker.world_T_marker = models::surface_pose(state.surface, centres[i]);
-    marker.world_T_marker.translation() = sheet_point_m(placement, spec, height, centres[i]);
-  }
-  state.world_T_sheet = models::sheet_frame(state.surface, spec);
-  state.face_up = models::face_up(state.world_T_sheet);
-  state.data_time_s = data_time_s;
-  state.updates = 1;
-  return state;
+  return evaluation::paper_state_on(
+      [&](const Eigen::Vector2d& paper_mm) {
+        return sheet_point_m(placement, spec, height, paper_mm);
+      },
+      markers::SheetLayout::make(spec), data_time_s);
 }
 
 }  // namespace papertrack::testing

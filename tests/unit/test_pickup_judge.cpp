@@ -4,6 +4,7 @@
 
 #include "papertrack/evaluation/model_error.hpp"
 #include "papertrack/evaluation/pickup_judge.hpp"
+#include "papertrack/evaluation/true_paper_state.hpp"
 
 namespace papertrack::evaluation {
 namespace {

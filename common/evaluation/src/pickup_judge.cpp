@@ -6,8 +6,6 @@
 #include <stdexcept>
 
 #include "papertrack/evaluation/model_error.hpp"
-#include "papertrack/models/surface_grid.hpp"
-#include "papertrack/models/surface_pose.hpp"
 
 namespace papertrack::evaluation {
 namespace {
@@ -105,34 +103,6 @@ std::string PickupJudge::failure_summary() const {
                 verdict_.best_hold_s, criterion_.hold_s, verdict_.highest_lowest_m * 1e3,
                 verdict_.not_held_because.empty() ? "held" : verdict_.not_held_because.c_str());
   return line;
-}
-
-models::PaperState true_paper_state(const sim::SheetMesh& truth, const markers::SheetLayout& layout,
-                                    double time_s) {
-  const markers::SheetSpec& spec = layout.spec();
-  const Eigen::Vector2i size = models::grid_size_for(layout);
-  models::PaperState state;
-  state.kind = models::ModelKind::kPhysics;
-  state.initialised = true;
-  state.stale = false;
-  state.surface = models::make_paper_grid(spec, size.x(), size.y());
-  for (std::size_t i = 0; i < state.surface.nodes_m.size(); ++i)
-    state.surface.nodes_m[i] =
-        truth.point_m(state.surface.paper_mm[i].x(), state.surface.paper_mm[i].y());
-  models::update_normals(state.surface);
-  state.markers = models::initial_marker_states(layout);
-  const std::vector<Eigen::Vector2d> centres = models::marker_centres_mm(layout);
-  for (std::size_t i = 0; i < state.markers.size(); ++i) {
-    models::MarkerState& marker = state.markers[i];
-    marker.seen = true;
-    marker.world_T_marker = models::surface_pose(state.surface, centres[i]);
-    marker.world_T_marker.translation() = truth.point_m(centres[i].x(), centres[i].y());
-  }
-  state.world_T_sheet = models::sheet_frame(state.surface, spec);
-  state.face_up = models::face_up(state.world_T_sheet);
-  state.data_time_s = time_s;
-  state.updates = 1;
-  return state;
 }
 
 }  // namespace papertrack::evaluation

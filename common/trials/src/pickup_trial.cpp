@@ -5,6 +5,7 @@
 #include <utility>
 
 #include "papertrack/estimation/from_detections.hpp"
+#include "papertrack/evaluation/true_paper_state.hpp"
 #include "papertrack/robot_sim/robot_world.hpp"
 #include "papertrack/sim/mesh_render.hpp"
 #include "papertrack/sim/synthetic_camera.hpp"

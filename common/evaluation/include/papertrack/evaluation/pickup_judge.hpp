@@ -70,10 +70,4 @@ class PickupJudge {
 /// The lowest z of the true sheet, metres.
 double lowest_point_m(const sim::SheetMesh& truth);
 
-/// The true sheet as the controller's input (the evaluation's oracle): a PaperState on the
-/// models' grid for the layout, every node and marker centre read off the true surface, all
-/// markers seen, data_time_s = time_s.
-models::PaperState true_paper_state(const sim::SheetMesh& truth, const markers::SheetLayout& layout,
-                                    double time_s);
-
 }  // namespace papertrack::evaluation
