@@ -16,7 +16,7 @@ struct Fixture {
 std::string story(const TrialResult& r) {
   std::string s = "seed " + std::to_string(r.seed) + ": " + (r.success ? "success" : r.cause);
   for (const auto& t : r.transitions)
-    s += "\n  " + robot::path_string(t.transition.state) + " (" + t.transition.state.reason + ")";
+    s += "\n  " + robot::path_string(t.state) + " (" + t.state.reason + ")";
   return s;
 }
 

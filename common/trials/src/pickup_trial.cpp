@@ -92,11 +92,6 @@ bool path_contains(const robot::TaskState& state, const std::string& part) {
 
 }  // namespace
 
-std::string source_name(const TrialOptions& options) {
-  if (options.source == SheetSource::kOracle) return "oracle";
-  return std::string(models::to_string(options.model));
-}
-
 TrialResult run_pickup_trial(const TrialOptions& options, const geometry::CameraRig& rig,
                              const markers::SheetLayout& layout) {
   check(options);
@@ -131,7 +126,8 @@ TrialResult run_pickup_trial(const TrialOptions& options, const geometry::Camera
 
   // Paper3D in flight: (arrival time, state).
   std::deque<std::pair<double, models::PaperState>> in_flight;
-  std::optional<models::PaperState> model;  // the newest tracked state (judged)
+  std::optional<models::PaperState>
+      model;  // the newest tracked state (judged); none for the oracle
   const double camera_period_s = 1.0 / options.camera_rate_hz;
   const double robot_period_s = 1.0 / options.robot_rate_hz;
   double next_frame_s = 0.0, next_robot_s = 0.0;
@@ -143,7 +139,7 @@ TrialResult run_pickup_trial(const TrialOptions& options, const geometry::Camera
   const auto take_controller_output = [&](double now_s) {
     for (task::TaskTransition& t : controller.take_transitions()) {
       if (path_contains(t.state, options.stop_at_state)) result.reached_stop_state = true;
-      result.transitions.push_back({std::move(t), markers_now});
+      result.transitions.push_back(std::move(t));
     }
     while (const auto command = controller.take_command())
       world.apply(*command, now_s);
@@ -189,8 +185,7 @@ TrialResult run_pickup_trial(const TrialOptions& options, const geometry::Camera
     take_controller_output(now_s);
 
     const sim::SheetMesh truth = world.sheet_mesh();
-    judge.add({now_s, &truth, &robot_state, cameras ? (model ? &*model : nullptr) : nullptr},
-              layout);
+    judge.add({now_s, &truth, &robot_state, model ? &*model : nullptr}, layout);
     truth_judge.add({now_s, &truth, &robot_state, nullptr}, layout);
 
     const robot::TaskState& state = controller.state();

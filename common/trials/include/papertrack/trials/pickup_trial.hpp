@@ -63,12 +63,6 @@ struct TrialOptions {
   std::function<void(const Moment&)> observe;  // may be empty
 };
 
-/// One of the controller's transitions, with how many markers the cameras saw at that moment.
-struct TrialTransition {
-  task::TaskTransition transition;
-  int markers_seen = 0;
-};
-
 struct TrialResult {
   std::uint32_t seed = 0;
   robot_sim::StartPose start;
@@ -86,16 +80,13 @@ struct TrialResult {
   double world_s = 0.0;             // world time simulated
   double cpu_s = 0.0;               // this thread's CPU time for the trial
   evaluation::PickupVerdict verdict;
-  double mean_markers_seen = 0.0;  // per camera round, tracked trials only
-  std::vector<TrialTransition> transitions;
+  double mean_markers_seen = 0.0;                 // per camera round, tracked trials only
+  std::vector<task::TaskTransition> transitions;  // the controller's, in order
 };
 
 /// Runs one trial. Throws std::invalid_argument for bad options (and what the parts throw for
 /// theirs); never for what happens in the trial, which the result reports.
 TrialResult run_pickup_trial(const TrialOptions& options, const geometry::CameraRig& rig,
                              const markers::SheetLayout& layout);
-
-/// "physics", "isometric", "softmax" or "oracle".
-std::string source_name(const TrialOptions& options);
 
 }  // namespace papertrack::trials
