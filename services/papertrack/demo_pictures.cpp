@@ -22,14 +22,9 @@ namespace {
 namespace fs = std::filesystem;
 
 /// A camera at `eye` looking at `target`, image top towards world +z (OpenCV axes).
-geometry::PinholeCamera look_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& target,
-                                int width_px, int height_px, double focal_px) {
-  const Eigen::Vector3d z = (target - eye).normalized();
-  const Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ()).normalized();
-  const Eigen::Vector3d y = z.cross(x);
-  geometry::Pose3 world_T_camera = geometry::Pose3::Identity();
-  world_T_camera.linear() << x, y, z;
-  world_T_camera.translation() = eye;
+geometry::PinholeCamera view_camera(const Eigen::Vector3d& eye, const Eigen::Vector3d& target,
+                                    int width_px, int height_px, double focal_px) {
+  const geometry::Pose3 world_T_camera = geometry::look_at(eye, target, Eigen::Vector3d::UnitZ());
   geometry::CameraIntrinsics in;
   in.fx = in.fy = focal_px;
   in.cx = 0.5 * (width_px - 1);
@@ -128,7 +123,7 @@ void write_model_picture(const sim::WorldState& truth, const models::PaperState&
     centre += n;
   centre /= static_cast<double>(std::max<std::size_t>(truth.sheet.nodes_m.size(), 1));
   const geometry::PinholeCamera view =
-      look_at(centre + Eigen::Vector3d(0.15, -0.45, 0.40), centre, 640, 480, 560.0);
+      view_camera(centre + Eigen::Vector3d(0.15, -0.45, 0.40), centre, 640, 480, 560.0);
   sim::FrameEffects effects;  // clean: no blur, no noise
   sim::WorldState sheet_only = truth;
   sheet_only.hands.clear();  // the hands would hide what is compared
