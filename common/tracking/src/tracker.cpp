@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 #include <utility>
 
@@ -40,33 +41,23 @@ struct PaperTracker::Impl {
         model(models::make_model(o.model, l, o.model_options)),
         camera_rays(estimator.cameras().size()) {}
 
-  /// The delivery with what the layout does not know removed and paper positions from the layout.
+  /// The delivery with what the layout does not know removed and paper positions from the layout,
+  /// through the one conversion every source of detections uses (estimation::make_observation).
   void clean(std::span<const estimation::MarkerObservation> markers) {
     cleaned.clear();
+    std::vector<estimation::DotPixel> pixels;
     for (const auto& obs : markers) {
-      const markers::PlacedMarker* placed = layout.find(obs.marker_id);
-      if (placed == nullptr) {
+      pixels.clear();
+      for (const auto& dot : obs.dots)
+        pixels.push_back({dot.bar, dot.index, dot.pixel_px});
+      std::optional<estimation::MarkerObservation> out =
+          estimation::make_observation(layout, obs.camera_index, obs.marker_id, pixels);
+      if (out) pending.dots_dropped += static_cast<int>(obs.dots.size() - out->dots.size());
+      if (!out || out->dots.empty()) {
         ++pending.markers_dropped;
         continue;
       }
-      estimation::MarkerObservation out;
-      out.marker_id = obs.marker_id;
-      out.center_paper_mm = {placed->center_mm.x, placed->center_mm.y};
-      for (const auto& dot : obs.dots) {
-        const markers::PlacedDot* pd = nullptr;
-        for (const auto& d : placed->dots)
-          if (d.bar == dot.bar && d.index == dot.index) pd = &d;
-        if (pd == nullptr || !dot.pixel_px.allFinite()) {
-          ++pending.dots_dropped;
-          continue;
-        }
-        out.dots.push_back({dot.bar, dot.index, {pd->center_mm.x, pd->center_mm.y}, dot.pixel_px});
-      }
-      if (out.dots.empty()) {
-        ++pending.markers_dropped;
-        continue;
-      }
-      cleaned.push_back(std::move(out));
+      cleaned.push_back(std::move(*out));
     }
   }
 
