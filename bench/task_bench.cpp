@@ -1,4 +1,4 @@
-// The task controller's reaction to a Paper3D arrival (issue 10: within 2 ms of the arrival):
+// The task controller's reaction to a Paper3D arrival (within 2 ms of the arrival, docs/task.md):
 // PickupController::on_paper until take_command() hands out the RobotCommand it produced, on one
 // core, for the reaction that does the most (Measure: the bulge estimate, the grasp plan and the
 // left hand's pre-grasp command) and for a guard-only one (Lift: is the sheet rising with the

@@ -1,5 +1,5 @@
 // papertrack-calibrate as a user runs it: a calibration sequence rendered by papertrack-sim in, a
-// rig folder and the JSON report of the contract (issue 11) out, close to the true rig; each bad
+// rig folder and the JSON report out, close to the true rig (docs/calibration.md); each bad
 // input one line and exit 1, a bad command line exit 2.
 #include <gtest/gtest.h>
 

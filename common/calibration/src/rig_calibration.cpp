@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <numbers>
 #include <numeric>
 #include <opencv2/calib3d.hpp>
 #include <set>
@@ -19,7 +20,6 @@ using detail::IntrinsicBlock;
 using detail::PoseBlock;
 using geometry::Pose3;
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kDegenerateTiltDeg = 3.0;  // views closer than this to parallel fix no focal
 constexpr double kLowTiltDeg = 20.0;
 constexpr int kFewViews = 5;
@@ -144,7 +144,7 @@ ViewDots checked_view(const SheetView& view, double tolerance_px) {
 }
 
 double angle_deg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-  return std::atan2(a.cross(b).norm(), a.dot(b)) * 180.0 / kPi;
+  return std::atan2(a.cross(b).norm(), a.dot(b)) * 180.0 / std::numbers::pi;
 }
 
 // Largest angle between two sheet normals seen from the camera.
@@ -578,7 +578,8 @@ CalibrationResult calibrate_rig(const CalibrationProblem& problem,
                                     world_T_ref.linear().transpose() * variance;
       for (int i = 0; i < 3; ++i) {
         dev.position_mm[i] = std::sqrt(std::max(0.0, cov_c(i, i))) * 1e3;
-        dev.rotation_deg[i] = std::sqrt(std::max(0.0, cp(i, i) * variance)) * 180.0 / kPi;
+        dev.rotation_deg[i] =
+            std::sqrt(std::max(0.0, cp(i, i) * variance)) * 180.0 / std::numbers::pi;
       }
     }
     if (!options.known_intrinsics) {

@@ -1,6 +1,7 @@
 #include "papertrack/sim/calibration_sequence.hpp"
 
 #include <cmath>
+#include <numbers>
 #include <stdexcept>
 #include <string>
 
@@ -8,8 +9,6 @@
 
 namespace papertrack::sim {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 // Uniform draws in [0, 1) from the hash of (seed, stream, counter).
 class Draws {
@@ -53,8 +52,8 @@ std::vector<SheetPlacement> calibration_placements(
     throw std::invalid_argument("calibration_placements: bad options");
   std::vector<SheetPlacement> out;
   if (options.table_frame)
-    out.push_back(
-        table_placement(width_mm, height_mm, 0.0, 0.0, kPi / 2, markers::Face::kFront, 0.0));
+    out.push_back(table_placement(width_mm, height_mm, 0.0, 0.0, std::numbers::pi / 2,
+                                  markers::Face::kFront, 0.0));
   Draws draws(seed, 1);
   const double corners[4][2] = {{0, 0}, {width_mm, 0}, {0, height_mm}, {width_mm, height_mm}};
   for (int k = 0; k < options.poses; ++k) {
@@ -73,12 +72,13 @@ std::vector<SheetPlacement> calibration_placements(
       // Facing the camera: the front normal points back along the ray, then tilted.
       const Eigen::Vector3d facing = -ray.direction;
       const Eigen::Vector3d u = any_perpendicular(facing);
-      const double axis_angle = draws.uniform(0, 2 * kPi);
+      const double axis_angle = draws.uniform(0, 2 * std::numbers::pi);
       const Eigen::Vector3d axis = Eigen::AngleAxisd(axis_angle, facing) * u;
-      const double tilt = draws.uniform(options.min_tilt_deg, options.max_tilt_deg) * kPi / 180;
+      const double tilt =
+          draws.uniform(options.min_tilt_deg, options.max_tilt_deg) * std::numbers::pi / 180;
       const Eigen::Vector3d normal = Eigen::AngleAxisd(tilt, axis) * facing;
       if (normal.z() < 0.2) continue;  // a board held face up, towards the rig
-      const double turn = draws.uniform(0, 2 * kPi);
+      const double turn = draws.uniform(0, 2 * std::numbers::pi);
       const Eigen::Vector3d x_axis = Eigen::AngleAxisd(turn, normal) * any_perpendicular(normal);
       // front normal = -(x cross y), so y = x cross normal.
       const Eigen::Vector3d y_axis = x_axis.cross(normal);
@@ -131,11 +131,12 @@ geometry::CameraRig random_rig(std::uint32_t seed, int cameras) {
                     draws.uniform(-1e-3, 1e-3), draws.uniform(-1e-3, 1e-3),
                     draws.uniform(-0.03, 0.01)};
     // Around the table, looking in and down at its middle.
-    const double azimuth = 2 * kPi * (c + draws.uniform(-0.15, 0.15)) / cameras;
+    const double azimuth = 2 * std::numbers::pi * (c + draws.uniform(-0.15, 0.15)) / cameras;
     const double radius = c == 0 ? draws.uniform(0.0, 0.1) : draws.uniform(0.1, 0.4);
     const Eigen::Vector3d position(radius * std::cos(azimuth), radius * std::sin(azimuth),
                                    draws.uniform(0.65, 1.0));
-    const double tilt = (c == 0 ? draws.uniform(0, 10) : draws.uniform(10, 35)) * kPi / 180;
+    const double tilt =
+        (c == 0 ? draws.uniform(0, 10) : draws.uniform(10, 35)) * std::numbers::pi / 180;
     const Eigen::Vector3d ground(position.x(), position.y(), 0);
     Eigen::Vector3d inwards = -ground;
     if (inwards.norm() < 1e-3) inwards = Eigen::Vector3d::UnitX();

@@ -18,6 +18,7 @@
 #include <cstdio>
 #include <deque>
 #include <limits>
+#include <numbers>
 #include <optional>
 #include <stdexcept>
 #include <string_view>
@@ -422,7 +423,8 @@ sc::result WaitSheet::decide() {
   if (!mc.paper_fresh()) return discard_event();
   if (mc.paper->face_up == markers::Face::kBack) return fail_task("sheet face down");
   // Lying on the table (front normal within 30 degrees of up): the hand's approach is from above.
-  const bool lying = mc.paper->world_T_sheet.linear()(2, 2) >= std::cos(30.0 * M_PI / 180.0);
+  const bool lying =
+      mc.paper->world_T_sheet.linear()(2, 2) >= std::cos(30.0 * std::numbers::pi / 180.0);
   if (!lying || !mc.sheet_still() || !mc.robot_fresh()) return discard_event();
   return to<Approach>("sheet tracked, still for " + seconds(cfg().still_window_s) +
                       ", face up; Paper3D " + std::to_string(std::lround(mc.paper_age_s() * 1e3)) +

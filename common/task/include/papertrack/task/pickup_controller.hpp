@@ -1,5 +1,5 @@
 #pragma once
-// The pick-up task controller (issue 10, docs/task.md): a hierarchical state machine
+// The pick-up task controller (docs/task.md): a hierarchical state machine
 // (Boost.Statechart, private to pickup_controller.cpp) that picks a sheet off the table with two
 // hands as the paper does (section VI): the right hand bulges the sheet, the left hand pinches the
 // ridge, the right hand lets go, the left lifts and holds.
