@@ -1,0 +1,152 @@
+// dds::from_cdr / to_cdr: the bytes a reader receives become the sample the writer wrote, and
+// every malformed variation of them (truncated, a wrong header, a length past the data or past
+// its bound, a bad enumerator) is refused without a crash. Domain 140 (docs/dds.md).
+#include <dds/ddsi/ddsi_serdata.h>
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+#include "papertrack/dds/cdr.hpp"
+#include "papertrack/dds/topics.hpp"
+#include "support/dds_test.hpp"
+
+namespace papertrack::dds {
+namespace {
+
+using namespace std::chrono_literals;
+
+Owned<Paper2DMsg> sample_paper2d(std::size_t markers) {
+  Owned<Paper2DMsg> m;
+  assign(m->camera_id, "cam3");
+  m->frame_number = 77;
+  m->capture_time_ns = 123456789;
+  m->width_px = 1280;
+  m->height_px = 960;
+  m->detect_duration_ms = 1.5f;
+  auto list = resize(m->markers, markers, kMaxMarkers);
+  for (std::size_t i = 0; i < markers; ++i) {
+    list[i].id = static_cast<std::uint16_t>(0x1234 + i);
+    list[i].face = papertrack_msg_FACE_BACK;
+    list[i].quality = 0.75f;
+    list[i].center_px[0] = 100.0 + static_cast<double>(i);
+    list[i].center_px[1] = 200.0;
+    list[i].dot_count = 3;
+    for (int k = 0; k < 3; ++k) {
+      list[i].dot_bar[k] = static_cast<std::uint8_t>(k);
+      list[i].dot_center_px[2 * k] = 10.0 * k;
+    }
+  }
+  return m;
+}
+
+void expect_same(const Paper2DMsg& a, const Paper2DMsg& b) {
+  EXPECT_EQ(text(a.camera_id), text(b.camera_id));
+  EXPECT_EQ(a.frame_number, b.frame_number);
+  EXPECT_EQ(a.capture_time_ns, b.capture_time_ns);
+  EXPECT_EQ(a.width_px, b.width_px);
+  ASSERT_EQ(elements(a.markers).size(), elements(b.markers).size());
+  for (std::size_t i = 0; i < elements(a.markers).size(); ++i) {
+    const auto &x = elements(a.markers)[i], &y = elements(b.markers)[i];
+    EXPECT_EQ(x.id, y.id);
+    EXPECT_EQ(x.face, y.face);
+    EXPECT_EQ(x.dot_count, y.dot_count);
+    EXPECT_EQ(0, std::memcmp(x.dot_center_px, y.dot_center_px, sizeof x.dot_center_px));
+  }
+}
+
+TEST(DdsCdr, RoundTripsASample) {
+  const Owned<Paper2DMsg> m = sample_paper2d(5);
+  const std::vector<std::uint8_t> bytes = to_cdr(*m);
+  const auto back = from_cdr<Paper2DMsg>(bytes);
+  ASSERT_TRUE(back.has_value());
+  expect_same(*m, **back);
+}
+
+TEST(DdsCdr, ReadsWhatARealReaderReceives) {
+  testing::TopicLink<Paper2DMsg> link(140);
+  ASSERT_TRUE(link.matched());
+  const Owned<Paper2DMsg> m = sample_paper2d(4);
+  link.writer.write(*m);
+  ASSERT_TRUE(link.reader.wait_for_data(5000ms));
+  ddsi_serdata* data = nullptr;
+  dds_sample_info_t info;
+  ASSERT_EQ(dds_takecdr(link.reader.handle(), &data, 1, &info, DDS_ANY_STATE), 1);
+  std::vector<std::uint8_t> wire(ddsi_serdata_size(data));
+  ddsi_serdata_to_ser(data, 0, wire.size(), wire.data());
+  ddsi_serdata_unref(data);
+  EXPECT_EQ(wire, to_cdr(*m));  // the writer's encoding, byte for byte
+  const auto back = from_cdr<Paper2DMsg>(wire);
+  ASSERT_TRUE(back.has_value());
+  expect_same(*m, **back);
+}
+
+TEST(DdsCdr, RefusesEveryTruncationAndABadHeader) {
+  const std::vector<std::uint8_t> bytes = to_cdr(*sample_paper2d(3));
+  for (std::size_t n = 0; n < bytes.size() - 4; ++n)  // the last bytes may be padding
+    EXPECT_FALSE(from_cdr<Paper2DMsg>(std::span(bytes.data(), n)).has_value()) << n << " bytes";
+  std::vector<std::uint8_t> bad = bytes;
+  bad[1] = 0x42;  // no such encapsulation
+  EXPECT_FALSE(from_cdr<Paper2DMsg>(bad).has_value());
+  bad = bytes;
+  bad[1] = 0x09;  // delimited XCDR2 where the type's writers use plain CDR (or the reverse)
+  if (bytes[1] == 0x09) bad[1] = 0x01;
+  EXPECT_FALSE(from_cdr<Paper2DMsg>(bad).has_value());
+}
+
+// The marker sequence's length field: right before the first marker's id (0x1234, little-endian).
+std::size_t length_offset(const std::vector<std::uint8_t>& bytes, std::uint32_t length) {
+  for (std::size_t i = 0; i + 6 <= bytes.size(); ++i) {
+    std::uint32_t v;
+    std::memcpy(&v, bytes.data() + i, 4);
+    if (v == length && bytes[i + 4] == 0x34 && bytes[i + 5] == 0x12) return i;
+  }
+  return bytes.size();
+}
+
+TEST(DdsCdr, RefusesLengthsPastTheDataOrTheBound) {
+  std::vector<std::uint8_t> bytes = to_cdr(*sample_paper2d(3));
+  const std::size_t at = length_offset(bytes, 3);
+  ASSERT_LT(at, bytes.size());
+  for (std::uint32_t length : {4u, 1000u, 0xffffffffu}) {
+    std::vector<std::uint8_t> bad = bytes;
+    std::memcpy(bad.data() + at, &length, 4);
+    EXPECT_FALSE(from_cdr<Paper2DMsg>(bad).has_value()) << length;
+  }
+  // A sequence longer than its IDL bound, with all its data: a reader must refuse it too.
+  Owned<Paper2DMsg> big = sample_paper2d(3);
+  auto& seq = big->markers;
+  auto* buffer = static_cast<papertrack_msg_Marker2D*>(
+      dds_alloc((kMaxMarkers + 1) * sizeof(papertrack_msg_Marker2D)));
+  std::memcpy(buffer, seq._buffer, 3 * sizeof(papertrack_msg_Marker2D));
+  for (std::size_t i = 3; i <= kMaxMarkers; ++i)
+    buffer[i] = seq._buffer[0];
+  dds_free(seq._buffer);
+  seq._buffer = buffer;
+  seq._length = seq._maximum = kMaxMarkers + 1;
+  EXPECT_THROW(to_cdr(*big), std::length_error);  // a writer refuses it
+  // And the bytes of one made by hand: those of the bound's worth of markers, one more appended.
+  const std::vector<std::uint8_t> full = to_cdr(*sample_paper2d(kMaxMarkers)),
+                                  less = to_cdr(*sample_paper2d(kMaxMarkers - 1));
+  const std::size_t stride = full.size() - less.size();
+  std::vector<std::uint8_t> over(full.begin(), full.end() - full[3]);  // without its padding
+  over.insert(over.end(), over.end() - static_cast<long>(stride), over.end());
+  over[3] = 0;
+  const std::size_t length_at = length_offset(over, kMaxMarkers);
+  ASSERT_LT(length_at, over.size());
+  const std::uint32_t length = kMaxMarkers + 1;
+  std::memcpy(over.data() + length_at, &length, 4);
+  EXPECT_FALSE(from_cdr<Paper2DMsg>(over).has_value());
+}
+
+TEST(DdsCdr, RefusesAnUnknownEnumerator) {
+  std::vector<std::uint8_t> bytes = to_cdr(*sample_paper2d(1));
+  const std::size_t at = length_offset(bytes, 1);
+  ASSERT_LT(at, bytes.size());
+  // Marker2D: id (2 bytes), padding to 4, face (4 bytes).
+  const std::uint32_t face = 77;
+  std::memcpy(bytes.data() + at + 8, &face, 4);
+  EXPECT_FALSE(from_cdr<Paper2DMsg>(bytes).has_value());
+}
+
+}  // namespace
+}  // namespace papertrack::dds
