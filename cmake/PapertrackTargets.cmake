@@ -17,6 +17,16 @@ if(PAPERTRACK_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+if(PAPERTRACK_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "PAPERTRACK_FUZZ needs clang (CC=clang CXX=clang++): libFuzzer is clang's")
+  endif()
+  # Coverage for libFuzzer in every library a harness links; the harnesses add -fsanitize=fuzzer.
+  add_compile_options(-fsanitize=address,undefined,fuzzer-no-link -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 # papertrack_library(NAME SOURCES... DEPS...): a library of common/, include dir "include".
 function(papertrack_library name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;PRIVATE_DEPS" ${ARGN})

@@ -6,6 +6,7 @@ set -euo pipefail
 packages=(
   build-essential cmake ninja-build ccache pkg-config git
   clang-format
+  clang libclang-rt-14-dev  # libFuzzer and the sanitizers of the fuzz harnesses (scripts/fuzz.sh)
   libeigen3-dev
   libboost-dev  # Boost.Statechart (header-only): the task controller's state machine
   libopencv-dev libopencv-contrib-dev
@@ -15,6 +16,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libapriltag-dev
   nlohmann-json3-dev
+  libyaml-cpp-dev  # reads the calibration files (common/geometry/src/yaml_storage.hpp)
   poppler-utils qpdf  # tests check sheet.pdf with pdftoppm and qpdf --check
   libjpeg-turbo-progs  # tests read JPEGs written by a second encoder (cjpeg, jpegtran)
   iproute2

@@ -66,3 +66,6 @@ file(GLOB integration_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/integr
 foreach(script ${integration_tests})
   include(${script})
 endforeach()
+
+# Fuzz harnesses: libFuzzer with PAPERTRACK_FUZZ, corpus replays (label "unit") otherwise.
+add_subdirectory(fuzz)

@@ -218,6 +218,11 @@ TEST(CalibrationIoErrors, WrongShapesAndTypes) {
   expect_error(with("camera_matrix", "1200"), "camera_matrix: expected an opencv-matrix");
   expect_error(with("camera_matrix", matrix(3, 3, "1200, 0, 640, 0, 1200, 480")),
                "camera_matrix: malformed opencv-matrix");
+  // A corrupt size is refused before anything is allocated for it (found by fuzz_camera_yaml).
+  expect_error(with("distortion_coefficients", matrix(5, 1 << 30, "0, 0, 0, 0, 0")),
+               "distortion_coefficients: malformed opencv-matrix (rows and cols");
+  expect_error(with("world_R_camera", matrix(-3, 3, "1, 0, 0")),
+               "world_R_camera: malformed opencv-matrix (rows and cols");
   expect_error(with("camera_matrix", matrix(3, 3, "1200, 0, 640, 0, 1200, 480, 0, 0.1, 1")),
                "camera_matrix: expected the form");
   expect_error(with("distortion_coefficients", matrix(1, 3, "0.1, 0, 0")),
@@ -306,6 +311,17 @@ TEST(CalibrationIoErrors, UnreadableOrNotYaml) {
                            "ELF\x01\x02\x03\x00\xff",
                            9),
                "");
+}
+
+// Text that OpenCV 4.6's YAML parser loops on forever, or throws std::length_error for (found by
+// fuzz_camera_yaml; tests/fuzz/corpus/camera_yaml/regression-*): one CalibrationError, at once.
+TEST(CalibrationIoErrors, TextThatBrokeOpenCvsParser) {
+  expect_error("---%:0\n-\n-", "");
+  expect_error("%YAML:1.0\n---%:0\n-\n-", "");
+  expect_error(
+      "%YAML:1.0\n---\ncamera_id: cam1\nworld_R_camera: !!opencv-matrix\n   rows: 3\n   : 3\n"
+      "   cols: 1\n",
+      "");
 }
 
 TEST(CalibrationIoErrors, WritingNeedsAValidIdAndAWritablePath) {

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <limits>
 
 #include "papertrack/dds/cdr.hpp"
 #include "papertrack/dds/topics.hpp"
@@ -84,6 +85,9 @@ TEST(DdsCdr, RefusesEveryTruncationAndABadHeader) {
   const std::vector<std::uint8_t> bytes = to_cdr(*sample_paper2d(3));
   for (std::size_t n = 0; n < bytes.size() - 4; ++n)  // the last bytes may be padding
     EXPECT_FALSE(from_cdr<Paper2DMsg>(std::span(bytes.data(), n)).has_value()) << n << " bytes";
+  // A header with nothing after it but its padding (found by fuzz_paper2d_cdr).
+  const std::uint8_t padding_only[] = {0x00, 0x00, 0xba, 0xba, 0xba, 0x2e};
+  EXPECT_FALSE(from_cdr<Paper2DMsg>(padding_only).has_value());
   std::vector<std::uint8_t> bad = bytes;
   bad[1] = 0x42;  // no such encapsulation
   EXPECT_FALSE(from_cdr<Paper2DMsg>(bad).has_value());
@@ -138,6 +142,27 @@ TEST(DdsCdr, RefusesLengthsPastTheDataOrTheBound) {
   EXPECT_FALSE(from_cdr<Paper2DMsg>(over).has_value());
 }
 
+// A bounded string longer than its bound (the key, camera_id, is the first field: its length
+// then its characters with a terminating NUL).
+TEST(DdsCdr, RefusesAStringPastItsBound) {
+  const std::vector<std::uint8_t> bytes = to_cdr(*sample_paper2d(1));
+  std::uint32_t length;
+  std::memcpy(&length, bytes.data() + 4, 4);
+  ASSERT_EQ(length, 5u);  // "cam3" and its NUL
+  for (std::uint32_t longer : {64u, 65u, 200u}) {  // 64: 63 characters, the bound, and its NUL
+    std::vector<std::uint8_t> bad(bytes.begin(), bytes.begin() + 4);
+    bad.insert(bad.end(), {0, 0, 0, 0});
+    std::memcpy(bad.data() + 4, &longer, 4);
+    bad.insert(bad.end(), longer - 1, 'a');
+    bad.push_back(0);
+    while (bad.size() % 4 != 0)
+      bad.push_back(0);
+    // The rest of the sample, realigned: skip the original string (4 + 5 bytes, padded to 12).
+    bad.insert(bad.end(), bytes.begin() + 16, bytes.end());
+    EXPECT_EQ(from_cdr<Paper2DMsg>(bad).has_value(), longer == 64) << longer;
+  }
+}
+
 TEST(DdsCdr, RefusesAnUnknownEnumerator) {
   std::vector<std::uint8_t> bytes = to_cdr(*sample_paper2d(1));
   const std::size_t at = length_offset(bytes, 1);
@@ -146,6 +171,19 @@ TEST(DdsCdr, RefusesAnUnknownEnumerator) {
   const std::uint32_t face = 77;
   std::memcpy(bytes.data() + at + 8, &face, 4);
   EXPECT_FALSE(from_cdr<Paper2DMsg>(bytes).has_value());
+}
+
+// Wire times of a received sample go back out (a Paper3D's frames, re-published): the ends of
+// int64 survive the round trip through seconds (found by fuzz_paper3d_cdr).
+TEST(DdsWireValues, NanosecondsSaturate) {
+  constexpr std::int64_t kMax = std::numeric_limits<std::int64_t>::max(),
+                         kMin = std::numeric_limits<std::int64_t>::min();
+  EXPECT_EQ(to_ns(to_seconds(kMax)), kMax);
+  EXPECT_EQ(to_ns(to_seconds(kMin)), kMin);
+  EXPECT_EQ(to_ns(std::numeric_limits<double>::infinity()), kMax);
+  EXPECT_EQ(to_ns(std::numeric_limits<double>::quiet_NaN()), 0);
+  EXPECT_EQ(to_ns(1.5), 1'500'000'000);
+  EXPECT_EQ(to_ns(-2.0), -2'000'000'000);
 }
 
 }  // namespace

@@ -62,7 +62,8 @@ bool decode_cdr(std::span<const std::uint8_t> bytes, const dds_topic_descriptor_
       encoding->xcdr_version < dds_stream_minimum_xcdr_version(descriptor.m_ops))
     return false;
   const std::size_t padding = bytes[3] & 3u;  // options: bytes of padding at the end
-  if (bytes.size() - kHeader < padding) return false;
+  // No type serializes to nothing, and Cyclone's stream functions take no null buffer.
+  if (bytes.size() - kHeader <= padding) return false;
   // Normalisation works in place (byte swaps), on a copy aligned as the stream expects.
   std::vector<char> data(bytes.begin() + kHeader, bytes.end() - static_cast<long>(padding));
   const auto size = static_cast<std::uint32_t>(data.size());

@@ -2,7 +2,9 @@
 
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <opencv2/core.hpp>
+#include <optional>
 #include <sstream>
 
 #include "yaml_storage.hpp"
@@ -24,69 +26,70 @@ std::string format_double(double v) {
 // Reads fields of one parsed file and turns every problem into "<source>: <field>: <problem>".
 class FieldReader {
  public:
-  FieldReader(const cv::FileStorage& storage, std::string source)
-      : root_(storage.root()), source_(std::move(source)) {}
+  FieldReader(YAML::Node root, std::string source)
+      : root_(std::move(root)), source_(std::move(source)) {}
 
   [[noreturn]] void fail(std::string_view field, const std::string& problem) const {
     throw CalibrationError(source_ + ": " + std::string(field) + ": " + problem);
   }
 
-  bool present(const char* field) const { return root_[field].type() != cv::FileNode::NONE; }
+  bool present(const char* field) const { return internal::field_of(root_, field).has_value(); }
 
-  cv::FileNode node(const char* field) const {
-    const cv::FileNode n = root_[field];
-    if (n.type() == cv::FileNode::NONE) fail(field, "missing");
-    return n;
+  YAML::Node node(const char* field) const {
+    std::optional<YAML::Node> n = internal::field_of(root_, field);
+    if (!n) fail(field, "missing");
+    return *n;
   }
 
   int integer(const char* field) const {
-    const cv::FileNode n = node(field);
-    if (!n.isInt()) fail(field, "expected an integer");
-    return static_cast<int>(n);
+    const std::optional<long long> v = internal::integer_of(node(field));
+    if (!v || *v < std::numeric_limits<int>::min() || *v > std::numeric_limits<int>::max())
+      fail(field, "expected an integer");
+    return static_cast<int>(*v);
   }
 
   double real(const char* field) const {
-    const cv::FileNode n = node(field);
-    if (!n.isInt() && !n.isReal()) fail(field, "expected a number");
-    const double v = static_cast<double>(n);
-    if (!std::isfinite(v)) fail(field, "is " + format_double(v) + ", expected a finite number");
-    return v;
+    const std::optional<double> v = internal::number_of(node(field));
+    if (!v) fail(field, "expected a number");
+    if (!std::isfinite(*v)) fail(field, "is " + format_double(*v) + ", expected a finite number");
+    return *v;
   }
 
   std::string string(const char* field) const {
-    const cv::FileNode n = node(field);
-    if (!n.isString()) fail(field, "expected a string");
-    return static_cast<std::string>(n);
+    const YAML::Node n = node(field);
+    if (!n.IsScalar()) fail(field, "expected a string");
+    return n.Scalar();
   }
 
-  // An opencv-matrix, or a plain sequence of numbers (read as a column). All elements finite.
+  // An opencv-matrix (a map of rows, cols, dt and data, row by row), or a plain sequence of
+  // numbers (read as a column). All elements finite.
   Eigen::MatrixXd matrix(const char* field) const {
-    const cv::FileNode n = node(field);
+    const YAML::Node n = node(field);
     Eigen::MatrixXd out;
-    if (n.isSeq()) {
-      out.resize(static_cast<Eigen::Index>(n.size()), 1);
+    auto numbers = [&](const YAML::Node& seq, Eigen::Index rows, Eigen::Index cols,
+                       const char* problem) {
+      out.resize(rows, cols);
       Eigen::Index i = 0;
-      for (const cv::FileNode& e : n) {
-        if (!e.isInt() && !e.isReal()) fail(field, "expected a sequence of numbers");
-        out(i++, 0) = static_cast<double>(e);
+      for (const YAML::Node& e : seq) {
+        const std::optional<double> v = internal::number_of(e);
+        if (!v) fail(field, problem);
+        out(i / cols, i % cols) = *v;
+        ++i;
       }
-    } else if (n.isMap()) {
-      cv::Mat m;
-      try {
-        n >> m;
-      } catch (const cv::Exception& e) {
-        fail(field, "malformed opencv-matrix (" + std::string(e.err) + ")");
-      }
-      if (m.empty() || m.dims != 2 || m.channels() != 1) {
-        fail(field, "expected a non-empty single-channel opencv-matrix");
-      }
-      cv::Mat d;
-      m.convertTo(d, CV_64F);
-      out.resize(d.rows, d.cols);
-      for (int r = 0; r < d.rows; ++r) {
-        for (int c = 0; c < d.cols; ++c)
-          out(r, c) = d.at<double>(r, c);
-      }
+    };
+    if (n.IsSequence()) {
+      numbers(n, static_cast<Eigen::Index>(n.size()), 1, "expected a sequence of numbers");
+    } else if (n.IsMap()) {
+      // No camera file matrix is larger: a corrupt size is an error, not a huge allocation.
+      constexpr long long kMaxSide = 64;
+      const auto rows = internal::integer_of(n["rows"]), cols = internal::integer_of(n["cols"]);
+      if (!rows || !cols || *rows < 1 || *cols < 1 || *rows > kMaxSide || *cols > kMaxSide)
+        fail(field, "malformed opencv-matrix (rows and cols must be integers in 1.." +
+                        std::to_string(kMaxSide) + ")");
+      const YAML::Node data = n["data"];
+      if (!data.IsSequence() || data.size() != static_cast<std::size_t>(*rows * *cols))
+        fail(field, "malformed opencv-matrix (data must hold rows x cols numbers)");
+      numbers(data, *rows, *cols, "malformed opencv-matrix (data must hold rows x cols numbers)");
     } else {
       fail(field, "expected an opencv-matrix or a sequence of numbers");
     }
@@ -126,7 +129,7 @@ class FieldReader {
   }
 
  private:
-  cv::FileNode root_;
+  YAML::Node root_;
   std::string source_;
 };
 
@@ -153,8 +156,7 @@ bool is_valid_camera_id(std::string_view id) {
 
 PinholeCamera camera_from_yaml(std::string_view text, std::string_view source_view) {
   const std::string source(source_view);
-  const cv::FileStorage storage = internal::open_yaml_map(text, source, "calibration fields");
-  const FieldReader in(storage, source);
+  const FieldReader in(internal::open_yaml_map(text, source, "calibration fields"), source);
 
   const std::string id = in.string("camera_id");
   if (!is_valid_camera_id(id)) {

@@ -22,22 +22,21 @@ bool is_camera_file(const std::filesystem::path& path) {
 void read_rig_file(const std::filesystem::path& path, std::optional<Workspace>& workspace,
                    std::string& world_frame) {
   const std::string source = path.string();
-  const cv::FileStorage storage =
+  const YAML::Node root =
       internal::open_yaml_map(internal::read_file_text(source), source, "rig fields");
-  const cv::FileNode frame = storage["world_frame"];
-  if (frame.type() != cv::FileNode::NONE) {
-    if (!frame.isString()) throw CalibrationError(source + ": world_frame: expected a string");
-    world_frame = static_cast<std::string>(frame);
+  if (const auto frame = internal::field_of(root, "world_frame")) {
+    if (!frame->IsScalar()) throw CalibrationError(source + ": world_frame: expected a string");
+    world_frame = frame->Scalar();
   }
   auto range = [&](const char* field) -> std::optional<std::pair<double, double>> {
-    const cv::FileNode n = storage[field];
-    if (n.type() == cv::FileNode::NONE) return std::nullopt;
+    const std::optional<YAML::Node> n = internal::field_of(root, field);
+    if (!n) return std::nullopt;
     const std::string where = source + ": " + field + ": ";
-    if (!n.isSeq() || n.size() != 2) throw CalibrationError(where + "expected [min, max]");
-    for (const cv::FileNode& e : n) {
-      if (!e.isInt() && !e.isReal()) throw CalibrationError(where + "expected [min, max]");
-    }
-    const double lo = static_cast<double>(n[0]), hi = static_cast<double>(n[1]);
+    if (!n->IsSequence() || n->size() != 2) throw CalibrationError(where + "expected [min, max]");
+    const std::optional<double> first = internal::number_of((*n)[0]),
+                                second = internal::number_of((*n)[1]);
+    if (!first || !second) throw CalibrationError(where + "expected [min, max]");
+    const double lo = *first, hi = *second;
     if (!std::isfinite(lo) || !std::isfinite(hi)) throw CalibrationError(where + "not finite");
     if (!(lo < hi)) throw CalibrationError(where + "min must be < max");
     return std::make_pair(lo, hi);

@@ -1,8 +1,14 @@
 #include "yaml_storage.hpp"
 
 #include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "papertrack/geometry/calibration_io.hpp"
@@ -19,51 +25,68 @@ std::string_view skip_space(std::string_view text) {
   return text;
 }
 
-// OpenCV's parse errors carry "(<line>): <message>" in the function field.
-std::string describe(const cv::Exception& e, int line_offset) {
-  const std::string& func = e.func;
-  const auto close = func.find("): ");
-  if (!func.empty() && func.front() == '(' && close != std::string::npos) {
-    const std::string number = func.substr(1, close - 1);
-    const std::string message = func.substr(close + 3);
-    try {
-      return "line " + std::to_string(std::stoi(number) - line_offset) + ": " + message;
-    } catch (const std::exception&) {
-      return message;
-    }
-  }
-  return e.err;
-}
-
 }  // namespace
 
-cv::FileStorage open_yaml_map(std::string_view text, const std::string& source,
-                              std::string_view what) {
+YAML::Node open_yaml_map(std::string_view text, const std::string& source, std::string_view what) {
   const std::string_view body = skip_space(text);
   if (body.empty()) throw CalibrationError(source + ": file is empty");
   if (body.front() == '{' || body.front() == '<') {
     throw CalibrationError(source + ": not a YAML file (looks like JSON or XML)");
   }
-  // OpenCV recognises YAML by its "%YAML" directive; accept plain YAML without one.
-  const int skipped_lines =
-      static_cast<int>(std::count(text.begin(), text.begin() + (body.data() - text.data()), '\n'));
-  std::string yaml(body);
-  int line_offset = -skipped_lines;
-  if (body.substr(0, 5) != "%YAML") {
-    yaml = "%YAML:1.0\n" + yaml;
-    line_offset += 1;
+  // OpenCV's "%YAML:1.0" is not a YAML directive yaml-cpp reads: blank it, keeping line numbers.
+  std::string yaml(text);
+  const std::size_t at = static_cast<std::size_t>(body.data() - text.data());
+  if (body.substr(0, 5) == "%YAML") {
+    const std::size_t eol = yaml.find('\n', at);
+    yaml.replace(at, (eol == std::string::npos ? yaml.size() : eol) - at, "");
   }
-  cv::FileStorage storage;
+  YAML::Node root;
   try {
-    storage.open(yaml,
-                 cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
-  } catch (const cv::Exception& e) {
-    throw CalibrationError(source + ": not valid YAML (" + describe(e, line_offset) + ")");
+    root = YAML::Load(yaml);
+  } catch (const YAML::ParserException& e) {
+    throw CalibrationError(source + ": not valid YAML (line " + std::to_string(e.mark.line + 1) +
+                           ": " + e.msg + ")");
+  } catch (const YAML::Exception& e) {
+    throw CalibrationError(source + ": not valid YAML (" + e.msg + ")");
   }
-  if (!storage.isOpened() || !storage.root().isMap()) {
-    throw CalibrationError(source + ": not a YAML map of " + std::string(what));
-  }
-  return storage;
+  if (!root.IsMap()) throw CalibrationError(source + ": not a YAML map of " + std::string(what));
+  return root;
+}
+
+std::optional<YAML::Node> field_of(const YAML::Node& map, const char* field) {
+  const YAML::Node node = map[field];
+  if (!node.IsDefined() || node.IsNull()) return std::nullopt;
+  return node;
+}
+
+std::optional<long long> integer_of(const YAML::Node& node) {
+  if (!node.IsScalar()) return std::nullopt;
+  std::string_view s = node.Scalar();
+  if (!s.empty() && s.front() == '+') s.remove_prefix(1);
+  long long value = 0;
+  const auto [end, error] = std::from_chars(s.data(), s.data() + s.size(), value);
+  if (error != std::errc() || end != s.data() + s.size() || s.empty()) return std::nullopt;
+  return value;
+}
+
+std::optional<double> number_of(const YAML::Node& node) {
+  if (!node.IsScalar()) return std::nullopt;
+  std::string s = node.Scalar();
+  std::string lower = s;
+  std::transform(lower.begin(), lower.end(), lower.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  // YAML's (and OpenCV's) spellings of the special values.
+  if (lower == ".nan") return std::numeric_limits<double>::quiet_NaN();
+  if (lower == ".inf" || lower == "+.inf") return std::numeric_limits<double>::infinity();
+  if (lower == "-.inf") return -std::numeric_limits<double>::infinity();
+  if (s.empty() || std::isspace(static_cast<unsigned char>(s.front())) ||
+      lower.find_first_of("xn") != std::string::npos)  // no hex floats, "nan" or "inf" words
+    return std::nullopt;
+  char* end = nullptr;
+  errno = 0;
+  const double value = std::strtod(s.c_str(), &end);
+  if (end != s.c_str() + s.size() || errno == ERANGE) return std::nullopt;
+  return value;
 }
 
 std::string read_file_text(const std::string& path) {

@@ -7,8 +7,10 @@
 
 #include <dds/dds.h>
 
+#include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 #include <span>
 #include <stdexcept>
 #include <string>
@@ -101,9 +103,16 @@ std::string_view text(const char (&field)[N]) {
   return std::string_view(field, ::strnlen(field, N));
 }
 
-/// Seconds (library time) and ns (wire time: Cyclone's clock, now_ns() in domain.hpp).
+/// Seconds (library time) and ns (wire time: Cyclone's clock, now_ns() in domain.hpp). to_ns
+/// saturates at the ends of int64 (to_seconds of its extremes rounds past them: found by
+/// fuzz_paper3d_cdr) and gives 0 for NaN.
 inline std::int64_t to_ns(double seconds) {
-  return static_cast<std::int64_t>(seconds * 1e9);
+  const double ns = seconds * 1e9;
+  constexpr double kLimit = 9223372036854774784.0;  // the largest double below 2^63
+  if (std::isnan(ns)) return 0;
+  if (ns >= kLimit) return std::numeric_limits<std::int64_t>::max();
+  if (ns <= -kLimit) return std::numeric_limits<std::int64_t>::min();
+  return static_cast<std::int64_t>(ns);
 }
 inline double to_seconds(std::int64_t ns) {
   return static_cast<double>(ns) * 1e-9;

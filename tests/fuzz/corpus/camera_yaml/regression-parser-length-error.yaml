@@ -1,0 +1,34 @@
+%YAML:1.0
+---
+# papertrack camera calibration (docs/rig.md). Camera frame: x right, y down, z forward.
+# world_T_camera = [world_R_camera | world_t_camera_m] maps camera to world coordinates;
+# world: table plane z = 0, z up, metres.
+camera_id: cam1
+image_width: 1280
+image_height: 960
+camera_matrix: !!opencv-matrix
+   rows: 3
+   cols: 3
+   dt: d
+   data: [ 1.3945999999999999e+03, 0., 6.3720000000000005e+02, 0.,
+       1.3950999999999999e+03, 4.8160000000000002e+02, 0., 0., 1. ]
+distortion_coefficients: !!opencv-matrix
+   rows: 5
+   cols: 1
+   dt: d
+   data: [ -6.0999999999999999e-02, 3.2000000000000001e-02,
+       -9.0000000000000006e-05, 1.4999999999999999e-04, 0. ]
+frame_rate_hz: 15.
+icients: !!opencv-matrix
+   rows: 5
+   cols: 1
+   dt: d
+   data: [ -6.0999999999999999e-02, 3.2000000000000001e-02,
+       -9.0000000000000006e-05, 1.4999999999999999e-04, 0. ]
+frame_rate_hz: 15.
+world_R_camera: !!opencv-matrix
+   rows: 3
+   : 3
+   cols: 1
+   dt: d
+   data: [ 1.2000000000000000e-01, 0., 8.0000000000000004e-01 ]
