@@ -223,6 +223,10 @@ TEST(CalibrationIoErrors, WrongShapesAndTypes) {
                "distortion_coefficients: malformed opencv-matrix (rows and cols");
   expect_error(with("world_R_camera", matrix(-3, 3, "1, 0, 0")),
                "world_R_camera: malformed opencv-matrix (rows and cols");
+  expect_error(with("world_R_camera", "!!opencv-matrix\n   cols: 3\n   data: [ 1, 0, 0 ]"),
+               "world_R_camera: malformed opencv-matrix (rows and cols");
+  expect_error(with("world_R_camera", "!!opencv-matrix\n   rows: 1\n   cols: 3\n"),
+               "world_R_camera: malformed opencv-matrix (data must hold");
   expect_error(with("camera_matrix", matrix(3, 3, "1200, 0, 640, 0, 1200, 480, 0, 0.1, 1")),
                "camera_matrix: expected the form");
   expect_error(with("distortion_coefficients", matrix(1, 3, "0.1, 0, 0")),

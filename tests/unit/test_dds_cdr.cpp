@@ -1,9 +1,12 @@
 // dds::from_cdr / to_cdr: the bytes a reader receives become the sample the writer wrote, and
 // every malformed variation of them (truncated, a wrong header, a length past the data or past
 // its bound, a bad enumerator) is refused without a crash. Domain 140 (docs/dds.md).
+#include <dds/ddsi/ddsi_cdrstream.h>
 #include <dds/ddsi/ddsi_serdata.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdio>
 #include <cstring>
 #include <limits>
 
@@ -148,7 +151,7 @@ TEST(DdsCdr, RefusesAStringPastItsBound) {
   const std::vector<std::uint8_t> bytes = to_cdr(*sample_paper2d(1));
   std::uint32_t length;
   std::memcpy(&length, bytes.data() + 4, 4);
-  ASSERT_EQ(length, 5u);  // "cam3" and its NUL
+  ASSERT_EQ(length, 5u);                           // "cam3" and its NUL
   for (std::uint32_t longer : {64u, 65u, 200u}) {  // 64: 63 characters, the bound, and its NUL
     std::vector<std::uint8_t> bad(bytes.begin(), bytes.begin() + 4);
     bad.insert(bad.end(), {0, 0, 0, 0});
@@ -161,6 +164,41 @@ TEST(DdsCdr, RefusesAStringPastItsBound) {
     bad.insert(bad.end(), bytes.begin() + 16, bytes.end());
     EXPECT_EQ(from_cdr<Paper2DMsg>(bad).has_value(), longer == 64) << longer;
   }
+}
+
+// What from_cdr's slack rests on: Cyclone's normalisation of a short, byte-swapped sample writes
+// past its end (found by fuzz_paper3d_cdr, tests/fuzz/corpus/paper3d_cdr/regression-normalize-*),
+// but no further than detail::kNormalizeSlack. Every short big-endian Paper3D and Paper2D prefix.
+TEST(DdsCdr, NormalisationStaysWithinTheSlack) {
+  const std::vector<std::uint8_t> paper2d = to_cdr(*sample_paper2d(2)), zeros(paper2d.size(), 0);
+  std::size_t worst = 0;
+  for (const std::vector<std::uint8_t>* sample : {&paper2d, &zeros})
+    for (const dds_topic_descriptor_t* type :
+         {&papertrack_msg_Paper3D_desc, &papertrack_msg_Paper2D_desc}) {
+      for (std::uint32_t xcdr_version : {1u, 2u}) {
+        for (std::size_t n = 1; n < 200; ++n) {
+          // The sample's first n bytes read as big-endian: every length and value swapped.
+          constexpr std::size_t kGuard = 32;
+          std::vector<char> data(n + kGuard, static_cast<char>(0xA5));
+          std::memcpy(data.data(), sample->data() + 4, std::min(n, sample->size() - 4));
+          std::uint32_t offset = 0;
+          const std::uint32_t* end = dds_stream_normalize_data(
+              data.data(), &offset, static_cast<std::uint32_t>(n), true, xcdr_version, type->m_ops);
+          (void)end;  // accepted or refused, the bytes past n are what is checked
+          std::size_t written = 0;
+          for (std::size_t i = n; i < data.size(); ++i)
+            if (data[i] != static_cast<char>(0xA5)) written = i - n + 1;
+          EXPECT_LE(written, detail::kNormalizeSlack)
+              << n << " bytes of " << type->m_typename << ", XCDR" << xcdr_version;
+          worst = std::max(worst, written);
+        }
+      }
+    }
+  std::printf("normalisation wrote up to %zu bytes past the data\n", worst);
+  // And the input that found it decodes to nothing, within the slack.
+  const std::uint8_t found[] = {0x00, 0x06, 0x00, 0x09, 0x00, 0x00, 0x00,
+                                0x00, 0x00, 0x09, 0x00, 0x00, 0x00};
+  EXPECT_FALSE(from_cdr<Paper3DMsg>(found).has_value());
 }
 
 TEST(DdsCdr, RefusesAnUnknownEnumerator) {

@@ -86,7 +86,7 @@ class FieldReader {
       if (!rows || !cols || *rows < 1 || *cols < 1 || *rows > kMaxSide || *cols > kMaxSide)
         fail(field, "malformed opencv-matrix (rows and cols must be integers in 1.." +
                         std::to_string(kMaxSide) + ")");
-      const YAML::Node data = n["data"];
+      const YAML::Node data = internal::field_of(n, "data").value_or(YAML::Node());
       if (!data.IsSequence() || data.size() != static_cast<std::size_t>(*rows * *cols))
         fail(field, "malformed opencv-matrix (data must hold rows x cols numbers)");
       numbers(data, *rows, *cols, "malformed opencv-matrix (data must hold rows x cols numbers)");
@@ -154,10 +154,9 @@ bool is_valid_camera_id(std::string_view id) {
   return true;
 }
 
-PinholeCamera camera_from_yaml(std::string_view text, std::string_view source_view) {
-  const std::string source(source_view);
-  const FieldReader in(internal::open_yaml_map(text, source, "calibration fields"), source);
+namespace {
 
+PinholeCamera read_camera_fields(const FieldReader& in, const std::string& source) {
   const std::string id = in.string("camera_id");
   if (!is_valid_camera_id(id)) {
     in.fail("camera_id", "'" + id + "' is not a valid id (letters, digits, '_', '-', '.')");
@@ -240,6 +239,18 @@ PinholeCamera camera_from_yaml(std::string_view text, std::string_view source_vi
     return PinholeCamera(id, k, world_T_camera, frame_rate_hz);
   } catch (const std::invalid_argument& e) {
     throw CalibrationError(source + ": " + e.what());
+  }
+}
+
+}  // namespace
+
+PinholeCamera camera_from_yaml(std::string_view text, std::string_view source_view) {
+  const std::string source(source_view);
+  const FieldReader in(internal::open_yaml_map(text, source, "calibration fields"), source);
+  try {
+    return read_camera_fields(in, source);
+  } catch (const YAML::Exception& e) {  // a node question the reader did not foresee
+    throw CalibrationError(source + ": " + e.msg);
   }
 }
 

@@ -19,11 +19,8 @@ bool is_camera_file(const std::filesystem::path& path) {
 }
 
 // Reads rig.yaml: world_frame and an optional workspace.
-void read_rig_file(const std::filesystem::path& path, std::optional<Workspace>& workspace,
-                   std::string& world_frame) {
-  const std::string source = path.string();
-  const YAML::Node root =
-      internal::open_yaml_map(internal::read_file_text(source), source, "rig fields");
+void read_rig_fields(const YAML::Node& root, const std::string& source,
+                     std::optional<Workspace>& workspace, std::string& world_frame) {
   if (const auto frame = internal::field_of(root, "world_frame")) {
     if (!frame->IsScalar()) throw CalibrationError(source + ": world_frame: expected a string");
     world_frame = frame->Scalar();
@@ -48,6 +45,18 @@ void read_rig_file(const std::filesystem::path& path, std::optional<Workspace>& 
                            ": missing (give both workspace_x_m and workspace_y_m or neither)");
   }
   if (x) workspace = Workspace{x->first, x->second, y->first, y->second};
+}
+
+void read_rig_file(const std::filesystem::path& path, std::optional<Workspace>& workspace,
+                   std::string& world_frame) {
+  const std::string source = path.string();
+  const YAML::Node root =
+      internal::open_yaml_map(internal::read_file_text(source), source, "rig fields");
+  try {
+    read_rig_fields(root, source, workspace, world_frame);
+  } catch (const YAML::Exception& e) {  // a node question the reader did not foresee
+    throw CalibrationError(source + ": " + e.msg);
+  }
 }
 
 std::string rig_to_yaml(const CameraRig& rig) {

@@ -59,8 +59,10 @@ std::optional<YAML::Node> field_of(const YAML::Node& map, const char* field) {
   return node;
 }
 
+// yaml-cpp: a missing key of a const map gives an invalid node whose Type() throws; IsDefined()
+// is the one safe question to ask it first (found by fuzz_camera_yaml).
 std::optional<long long> integer_of(const YAML::Node& node) {
-  if (!node.IsScalar()) return std::nullopt;
+  if (!node.IsDefined() || !node.IsScalar()) return std::nullopt;
   std::string_view s = node.Scalar();
   if (!s.empty() && s.front() == '+') s.remove_prefix(1);
   long long value = 0;
@@ -70,7 +72,7 @@ std::optional<long long> integer_of(const YAML::Node& node) {
 }
 
 std::optional<double> number_of(const YAML::Node& node) {
-  if (!node.IsScalar()) return std::nullopt;
+  if (!node.IsDefined() || !node.IsScalar()) return std::nullopt;
   std::string s = node.Scalar();
   std::string lower = s;
   std::transform(lower.begin(), lower.end(), lower.begin(),

@@ -17,6 +17,9 @@
 namespace papertrack::dds {
 
 namespace detail {
+/// Bytes past a sample's end that Cyclone 0.10.2's normalisation may write to when it rejects a
+/// short sample (it swaps a primitive straddling the end before checking the length).
+inline constexpr std::size_t kNormalizeSlack = 8;
 /// Deserializes `bytes` into `sample` (zeroed, of the type `descriptor` describes); false, with
 /// `sample` untouched, when the header, a length, a bound or an enumerator is not valid.
 bool decode_cdr(std::span<const std::uint8_t> bytes, const dds_topic_descriptor_t& descriptor,
