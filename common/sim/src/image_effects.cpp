@@ -77,9 +77,75 @@ void gaussian_blur(cv::Mat& image, double sigma_px) {
   cv::GaussianBlur(image, image, cv::Size(), sigma_px, sigma_px, cv::BORDER_REPLICATE);
 }
 
-void add_gaussian_noise(cv::Mat& image, double sigma_grey, std::uint32_t seed) {
+int point_spread_radius_px(double sigma_px, Point2 motion_px, double defocus_radius_px) {
+  const double motion = std::hypot(motion_px.x, motion_px.y);
+  for (const double v : {sigma_px, defocus_radius_px, motion})
+    if (!(v >= 0) || !std::isfinite(v))
+      throw std::invalid_argument("point_spread_kernel: blur sizes must be finite and >= 0");
+  const int radius = static_cast<int>(std::ceil(4 * sigma_px + motion / 2 + defocus_radius_px)) + 1;
+  if (radius > 127) throw std::invalid_argument("point_spread_kernel: kernel over 255 px");
+  return radius;
+}
+
+cv::Mat point_spread_kernel(double sigma_px, Point2 motion_px, double defocus_radius_px) {
+  const int radius = point_spread_radius_px(sigma_px, motion_px, defocus_radius_px);
+  const double motion = std::hypot(motion_px.x, motion_px.y);
+  cv::Mat kernel(2 * radius + 1, 2 * radius + 1, CV_32FC1, cv::Scalar(0));
+  const int samples = motion > 1e-3 ? std::max(2, static_cast<int>(std::ceil(motion * 8))) : 1;
+  const bool disc = defocus_radius_px >= 0.1;  // below a tenth of a pixel the disc is a point
+  constexpr int kSub = 8;                      // the disc's pixel coverage from 8 x 8 sub-samples
+  const double r2 = defocus_radius_px * defocus_radius_px;
+  for (int q = 0; q < samples; ++q) {
+    const double k = samples == 1 ? 0.0 : (q + 0.5) / samples - 0.5;
+    const double mx = k * motion_px.x + radius, my = k * motion_px.y + radius;
+    if (disc) {
+      const int reach = static_cast<int>(std::ceil(defocus_radius_px)) + 1;
+      for (int ky = std::max(0, int(my) - reach); ky <= std::min(2 * radius, int(my) + reach); ++ky)
+        for (int kx = std::max(0, int(mx) - reach); kx <= std::min(2 * radius, int(mx) + reach);
+             ++kx) {
+          int inside = 0;
+          for (int sy = 0; sy < kSub; ++sy)
+            for (int sx = 0; sx < kSub; ++sx) {
+              const double dx = kx - 0.5 + (sx + 0.5) / kSub - mx;
+              const double dy = ky - 0.5 + (sy + 0.5) / kSub - my;
+              inside += dx * dx + dy * dy <= r2;
+            }
+          kernel.at<float>(ky, kx) += static_cast<float>(inside) / (kSub * kSub);
+        }
+    } else if (sigma_px > 0) {
+      // Each position of the motion spread by the optics' Gaussian, evaluated exactly.
+      for (int ky = 0; ky <= 2 * radius; ++ky)
+        for (int kx = 0; kx <= 2 * radius; ++kx)
+          kernel.at<float>(ky, kx) += static_cast<float>(std::exp(
+              -((kx - mx) * (kx - mx) + (ky - my) * (ky - my)) / (2 * sigma_px * sigma_px)));
+    } else {
+      const int ix = static_cast<int>(std::floor(mx)), iy = static_cast<int>(std::floor(my));
+      const float fx = static_cast<float>(mx - ix), fy = static_cast<float>(my - iy);
+      kernel.at<float>(iy, ix) += (1 - fx) * (1 - fy);
+      kernel.at<float>(iy, ix + 1) += fx * (1 - fy);
+      kernel.at<float>(iy + 1, ix) += (1 - fx) * fy;
+      kernel.at<float>(iy + 1, ix + 1) += fx * fy;
+    }
+  }
+  if (disc && sigma_px > 0)
+    cv::GaussianBlur(kernel, kernel, cv::Size(2 * radius + 1, 2 * radius + 1), sigma_px, sigma_px,
+                     cv::BORDER_CONSTANT);
+  kernel /= cv::sum(kernel)[0];
+  return kernel;
+}
+
+void camera_blur(cv::Mat& image, double sigma_px, Point2 motion_px, double defocus_radius_px) {
+  check_type(image, "camera_blur");
+  if (std::hypot(motion_px.x, motion_px.y) <= 1e-3 && defocus_radius_px < 0.1)
+    return gaussian_blur(image, sigma_px);
+  const cv::Mat kernel = point_spread_kernel(sigma_px, motion_px, defocus_radius_px);
+  cv::filter2D(image, image, -1, kernel, cv::Point(-1, -1), 0, cv::BORDER_REPLICATE);
+}
+
+void add_gaussian_noise(cv::Mat& image, double sigma_grey, std::uint32_t seed,
+                        double shot_noise_gain) {
   check_type(image, "add_gaussian_noise");
-  if (!(sigma_grey > 0)) return;
+  if (!(sigma_grey > 0) && !(shot_noise_gain > 0)) return;
   std::mt19937 rng(seed);
   constexpr double kTwoTo32 = 4294967296.0;
   double spare = 0;
@@ -96,7 +162,11 @@ void add_gaussian_noise(cv::Mat& image, double sigma_grey, std::uint32_t seed) {
     have_spare = true;
     return r * std::cos(2 * std::numbers::pi * u2);
   };
-  transform_pixels(image, [&](int, int, double v) { return v + sigma_grey * normal(); });
+  const double read_variance = sigma_grey > 0 ? sigma_grey * sigma_grey : 0.0;
+  shot_noise_gain = std::max(shot_noise_gain, 0.0);
+  transform_pixels(image, [&](int, int, double v) {
+    return v + std::sqrt(read_variance + shot_noise_gain * std::max(v, 0.0)) * normal();
+  });
 }
 
 void apply_illumination(cv::Mat& image, const IlluminationGradient& g) {
@@ -179,8 +249,8 @@ void apply_effects(cv::Mat& image, const ImageEffects& effects) {
   for (const Occluder& o : effects.occluders)
     draw_occluder(image, o);
   apply_illumination(image, effects.illumination);
-  gaussian_blur(image, effects.blur_sigma_px);
-  add_gaussian_noise(image, effects.noise_sigma_grey, effects.noise_seed);
+  camera_blur(image, effects.blur_sigma_px, effects.motion_blur_px, effects.defocus_radius_px);
+  add_gaussian_noise(image, effects.noise_sigma_grey, effects.noise_seed, effects.shot_noise_gain);
 }
 
 }  // namespace papertrack::sim

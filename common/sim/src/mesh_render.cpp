@@ -123,7 +123,8 @@ cv::Mat MeshRenderer::render_impl(const WorldState& world, const geometry::Pinho
   const double motion = effects.motion_blur_px.norm();
   int blur_radius = 0;
   if (motion > 1e-3)
-    blur_radius = static_cast<int>(std::ceil(4 * sigma + motion / 2)) + 1;
+    blur_radius = point_spread_radius_px(
+        sigma, {effects.motion_blur_px.x(), effects.motion_blur_px.y()}, 0.0);
   else if (sigma > 0)
     blur_radius = ((cvRound(sigma * 8 + 1) | 1) - 1) / 2;  // OpenCV's own size for CV_32F
   const auto grown = [&](const cv::Rect& r, int by) {

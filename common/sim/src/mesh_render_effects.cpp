@@ -20,30 +20,10 @@ cv::Mat blur(Frame& f, const FrameEffects& effects, const cv::Rect& scene, int r
   const double sigma = effects.blur_sigma_px;
   cv::Mat out;
   if (effects.motion_blur_px.norm() > 1e-3) {
-    // The exposure's mean over the motion (centred), each position spread by the optics'
-    // Gaussian, or splatted bilinearly without it.
-    cv::Mat kernel(2 * radius + 1, 2 * radius + 1, CV_32FC1, cv::Scalar(0));
-    const double motion = effects.motion_blur_px.norm();
-    const int samples = std::max(2, static_cast<int>(std::ceil(motion * 8)));
-    for (int q = 0; q < samples; ++q) {
-      const double k = (q + 0.5) / samples - 0.5;
-      const double mx = k * effects.motion_blur_px.x() + radius;
-      const double my = k * effects.motion_blur_px.y() + radius;
-      if (sigma > 0) {
-        for (int ky = 0; ky <= 2 * radius; ++ky)
-          for (int kx = 0; kx <= 2 * radius; ++kx)
-            kernel.at<float>(ky, kx) += static_cast<float>(
-                std::exp(-((kx - mx) * (kx - mx) + (ky - my) * (ky - my)) / (2 * sigma * sigma)));
-      } else {
-        const int ix = static_cast<int>(std::floor(mx)), iy = static_cast<int>(std::floor(my));
-        const float fx = static_cast<float>(mx - ix), fy = static_cast<float>(my - iy);
-        kernel.at<float>(iy, ix) += (1 - fx) * (1 - fy);
-        kernel.at<float>(iy, ix + 1) += fx * (1 - fy);
-        kernel.at<float>(iy + 1, ix) += (1 - fx) * fy;
-        kernel.at<float>(iy + 1, ix + 1) += fx * fy;
-      }
-    }
-    kernel /= cv::sum(kernel)[0];
+    // The exposure's mean over the motion (centred), each position spread by the optics.
+    const cv::Mat kernel =
+        point_spread_kernel(sigma, {effects.motion_blur_px.x(), effects.motion_blur_px.y()}, 0.0);
+    CV_Assert(kernel.rows == 2 * radius + 1);
     cv::filter2D(f.s.frame(scene), out, CV_32F, kernel, cv::Point(-1, -1), 0, cv::BORDER_REPLICATE);
   } else if (sigma > 0) {
     cv::GaussianBlur(f.s.frame(scene), out, cv::Size(2 * radius + 1, 2 * radius + 1), sigma, sigma,
