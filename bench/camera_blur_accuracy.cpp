@@ -3,7 +3,7 @@
 // harness (not a benchmark) whose table and plot are docs/accuracy.md's "Cameras that blur".
 //
 //   build/bench/camera_blur_accuracy [--frames N] [--plot FILE.png] [--save-frames DIR]
-//                                    [--false-ids]
+//                                    [--details]
 //
 // Frames: sim::render_planar_f32 (exact area coverage) of the A4 sheet of the marker
 // specification, 1280 x 960, f = 1100 px, tilted 0-40 degrees about a random axis, turned at
@@ -41,13 +41,14 @@ namespace {
 using namespace papertrack;
 
 constexpr const char* kUsage =
-    "Usage: camera_blur_accuracy [--frames N] [--plot FILE.png] [--save-frames DIR] [--false-ids]\n"
+    "Usage: camera_blur_accuracy [--frames N] [--plot FILE.png] [--save-frames DIR] [--details]\n"
     "The detector under motion blur, defocus and gain, one effect at a time, on perspective\n"
     "frames of the standard sheet; a markdown table on stdout (docs/accuracy.md).\n"
     "  --frames N        frames per row (default 16, 30 markers each)\n"
     "  --plot FILE       also draw found % and dot error RMS against each effect into a PNG\n"
     "  --save-frames DIR write the first frame of every row as PNG\n"
-    "  --false-ids       list every false id on stderr (code, place, nearest true marker)\n";
+    "  --details       on stderr: every false id (code, place, nearest true marker) and\n"
+    "                    the detector's counts per row (rejections, second pass)\n";
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kOpticsSigmaPx = 0.6;
@@ -223,7 +224,7 @@ void draw_plot(const std::vector<Row>& rows, const std::vector<Score>& scores,
 
 int main(int argc, char** argv) {
   return cli::run_main("camera_blur_accuracy", [&] {
-    const cli::Args args(argc, argv, {"--frames", "--plot", "--save-frames"}, {"--false-ids"});
+    const cli::Args args(argc, argv, {"--frames", "--plot", "--save-frames"}, {"--details"});
     if (args.help()) {
       std::printf("%s", kUsage);
       return 0;
@@ -249,6 +250,7 @@ int main(int argc, char** argv) {
     std::printf("|---|---:|---:|---:|---:|---:|---:|---:|\n");
     for (const Row& row : rows) {
       Score s;
+      vision::DetectionStats rejected;
       for (int i = 0; i < frames; ++i) {
         const Frame f = make_frame(layout, row, i);
         if (save_dir && i == 0) {
@@ -258,9 +260,26 @@ int main(int argc, char** argv) {
             file.push_back(c == ' ' ? '_' : c);
           cv::imwrite((std::filesystem::path(*save_dir) / (file + ".png")).string(), f.image);
         }
-        score_frame(f, detector.detect(vision::view_of(f.image)), s, args.has("--false-ids"));
+        score_frame(f, detector.detect(vision::view_of(f.image)), s, args.has("--details"));
+        const auto& st = detector.last_stats();
+        rejected.candidates += st.candidates, rejected.too_small += st.too_small;
+        rejected.bar_order += st.bar_order, rejected.bar_spacing += st.bar_spacing;
+        rejected.bar_shape += st.bar_shape, rejected.marker_size += st.marker_size;
+        rejected.low_contrast += st.low_contrast, rejected.dot_place += st.dot_place;
+        rejected.dot_slots += st.dot_slots;
+        rejected.second_pass_regions += st.second_pass_regions;
+        rejected.second_pass_accepted += st.second_pass_accepted;
       }
       scores.push_back(s);
+      if (args.has("--details"))
+        std::fprintf(
+            stderr,
+            "candidates %d: too_small %d bar_order %d bar_spacing %d bar_shape %d "
+            "marker_size %d low_contrast %d dot_place %d dot_slots %d; second pass %d regions, "
+            "%d markers\n",
+            rejected.candidates, rejected.too_small, rejected.bar_order, rejected.bar_spacing,
+            rejected.bar_shape, rejected.marker_size, rejected.low_contrast, rejected.dot_place,
+            rejected.dot_slots, rejected.second_pass_regions, rejected.second_pass_accepted);
       std::printf("| %s | %s | %d of %d | %.1f %% | %d | %.3f px | %.3f px | %+.3f px |\n",
                   kind_name(row.kind), level_name(row).c_str(), s.found, s.expected,
                   s.found_percent(), s.false_ids, s.rms_along(), s.rms_across(), s.bias_along());

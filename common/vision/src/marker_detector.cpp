@@ -22,6 +22,24 @@ constexpr double kMaxBarSecondDifference = 1.5;
 constexpr double kMaxBarAcrossAsymmetry = 0.6;
 constexpr double kMaxBarSagitta = 1.2;
 using Clock = std::chrono::steady_clock;
+// How dark an empty dot place may look, as a fraction of the mean darkness of the marker's dots.
+constexpr double kMaxEmptyPlaceDarkness = 0.3;
+// A region holding more children than two markers' bars might be several merged markers.
+constexpr int kMaxRetryChildren = 2 * kBarCount + 4;
+
+// An axis-aligned pixel box.
+struct PixelBox {
+  int x = 0, y = 0, width = 0, height = 0;
+};
+PixelBox grown(const PixelBox& b, int by, const GreyImageView& image) {
+  const int x0 = std::max(0, b.x - by), y0 = std::max(0, b.y - by);
+  const int x1 = std::min(image.width, b.x + b.width + by);
+  const int y1 = std::min(image.height, b.y + b.height + by);
+  return {x0, y0, x1 - x0, y1 - y0};
+}
+
+// Levels of the second pass between ink (0) and paper (1), tried in turn until one reads a marker.
+constexpr std::array<double, 3> kSecondPassLevels{0.5, 0.4, 0.6};
 
 double ms_since(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
@@ -231,6 +249,16 @@ Vec2 refined_dot_center(const GreyImageView& image, Vec2 start, Vec2 ex, Vec2 ey
   return c;
 }
 
+// Bilinear grey level at a pixel-centre position; -1 outside the image.
+double grey_at(const GreyImageView& image, Vec2 p) {
+  const int x = fast_floor(p.x), y = fast_floor(p.y);
+  if (x < 0 || y < 0 || x + 1 >= image.width || y + 1 >= image.height) return -1.0;
+  const double fx = p.x - x, fy = p.y - y;
+  const std::uint8_t* r0 = image.row(y);
+  const std::uint8_t* r1 = image.row(y + 1);
+  return (1 - fy) * ((1 - fx) * r0[x] + fx * r0[x + 1]) + fy * ((1 - fx) * r1[x] + fx * r1[x + 1]);
+}
+
 // Position along the bar axis of the marker centre (local y = 8.5) from the four bar centres at
 // local y = 2.5, 6.5, 10.5, 14.5, with a 1D projective map s = (a t + b) / (c t + 1): exact under
 // perspective where the plain midpoint of B1 and B2 is not.
@@ -309,26 +337,46 @@ struct MarkerDetector::Impl {
   LocalThreshold threshold;
   MedianFilter median;
   BitImage binary, decisive, filtered;
-  RegionGraph graph;
+  RegionGraph frame_graph;
+  // The second pass's own buffers: one crop at a time.
+  BitImage crop_binary, crop_decisive, crop_filtered;
+  RegionGraph crop_graph;
+  std::vector<DetectedMarker> crop_found;
+  std::vector<std::int32_t> accepted_roots, retry_roots;
   std::vector<DetectedMarker> found;
   StageTimes times;
   DetectionStats stats;
 
-  void identify(const GreyImageView& image);
+  /// Markers of `g` (regions of `image`) into `out`; with `retry`, also the regions worth a
+  /// second look (see second_pass()).
+  void identify(const RegionGraph& g, const GreyImageView& image, std::vector<DetectedMarker>& out,
+                std::vector<std::int32_t>* retry);
+  void second_pass(const GreyImageView& image);
+  /// Thresholds `box` of the image by its own contrast and reads it; markers centred in
+  /// `inside` that are not known yet join `found`.
+  void retry_box(const GreyImageView& image, const PixelBox& box, const PixelBox& inside);
   /// The counter of the check that failed, or &DetectionStats::accepted.
-  int DetectionStats::*evaluate(const GreyImageView& image, std::int32_t root,
+  int DetectionStats::*evaluate(const RegionGraph& g, const GreyImageView& image, std::int32_t root,
                                 const std::array<std::int32_t, kBarCount>& bars,
                                 DetectedMarker& out) const;
 };
 
 // Topology first (cheap, rejects almost everything), then geometry on the survivors.
-void MarkerDetector::Impl::identify(const GreyImageView& image) {
-  found.clear();
-  const auto& regions = graph.regions();
-  stats = {};
-  stats.regions = static_cast<int>(regions.size());
+void MarkerDetector::Impl::identify(const RegionGraph& g, const GreyImageView& image,
+                                    std::vector<DetectedMarker>& out,
+                                    std::vector<std::int32_t>* retry) {
+  out.clear();
+  const auto& regions = g.regions();
+  stats.regions += static_cast<int>(regions.size());
+  if (retry) accepted_roots.clear(), retry->clear();
   for (std::int32_t id = 0; id < static_cast<std::int32_t>(regions.size()); ++id) {
     const Region& a = regions[id];
+    // A blurred marker may have lost dots, bars or the gaps between neighbours: any region that
+    // holds a few others and might be one or two markers gets a second look if nothing is read
+    // from it.
+    if (retry && a.child_count >= 1 &&
+        a.area_px * 4 >= static_cast<std::uint32_t>(options.min_marker_area_px))
+      retry->push_back(id);
     if (a.child_count != kBarCount) continue;
     std::array<std::int32_t, kBarCount> bars{};
     std::array<int, kBarCount> counts{};
@@ -343,17 +391,162 @@ void MarkerDetector::Impl::identify(const GreyImageView& image) {
         if (regions[c].child_count != 0) topology_ok = false;
       if (!topology_ok) break;
     }
-    if (!topology_ok || !markers::id_from_dot_counts(counts) || graph.touches_border(id)) continue;
+    if (!topology_ok || !markers::id_from_dot_counts(counts) || g.touches_border(id)) continue;
     ++stats.candidates;
     DetectedMarker marker;
-    const auto verdict = evaluate(image, id, bars, marker);
+    const auto verdict = evaluate(g, image, id, bars, marker);
     ++(stats.*verdict);
-    if (verdict == &DetectionStats::accepted) found.push_back(marker);
+    if (verdict == &DetectionStats::accepted) {
+      out.push_back(marker);
+      if (retry) accepted_roots.push_back(id);
+    }
+  }
+  if (retry) {
+    // accepted_roots is in increasing order, as is retry.
+    std::vector<std::int32_t>& r = *retry;
+    // Not the accepted markers, their bars, nor a region around one (the paper).
+    auto accepted = [&](std::int32_t id) {
+      return std::binary_search(accepted_roots.begin(), accepted_roots.end(), id);
+    };
+    r.erase(std::remove_if(r.begin(), r.end(),
+                           [&](std::int32_t id) {
+                             if (accepted(id) ||
+                                 (regions[id].parent != kNoRegion && accepted(regions[id].parent)))
+                               return true;
+                             for (std::int32_t c = regions[id].first_child; c != kNoRegion;
+                                  c = regions[c].next_sibling)
+                               if (accepted(c)) return true;
+                             return false;
+                           }),
+            r.end());
+  }
+}
+
+// The second pass, for regions of the first that might hold a marker but gave none: blur merges
+// a marker's dots with each other or with the bars' edges, or opens its gaps, where the frame's
+// threshold (the mean of a window several units wide, mostly paper) sits too close to the paper's
+// grey. Here each such region's box is thresholded again at the middle between the ink and the
+// paper grey measured in the box itself (its 5th and 95th percentiles), which is where a
+// symmetric blur puts a printed edge, and read by the same topology and checks. Nothing changes
+// for a frame whose markers were all read in the first pass.
+void MarkerDetector::Impl::second_pass(const GreyImageView& image) {
+  auto box_of = [&](std::int32_t id) {
+    const RegionShape shape = frame_graph.shape(id);
+    return PixelBox{shape.min_x, shape.min_y, shape.max_x - shape.min_x + 1,
+                    shape.max_y - shape.min_y + 1};
+  };
+  auto found_near = [&](const PixelBox& box) {
+    const double cx = box.x + 0.5 * box.width, cy = box.y + 0.5 * box.height;
+    return std::any_of(found.begin(), found.end(), [&](const DetectedMarker& m) {
+      const double size =
+          std::hypot(m.bars_px[0].x - m.bars_px[3].x, m.bars_px[0].y - m.bars_px[3].y);
+      return std::hypot(m.center_px.x - cx, m.center_px.y - cy) < 0.6 * size;
+    });
+  };
+  for (const std::int32_t id : retry_roots) {
+    if (frame_graph.touches_border(id)) continue;
+    const Region& region = frame_graph.region(id);
+    const PixelBox box = box_of(id);
+    const int w = box.width, h = box.height;
+    if (w > 6 * h || h > 6 * w) continue;
+    if (region.child_count <= kMaxRetryChildren && w <= image.width / 2 && h <= image.height / 2) {
+      if (w < 12 || h < 12) continue;
+      const int margin = std::max(4, std::max(w, h) / 8);
+      retry_box(image, grown(box, margin, image), box);
+      continue;
+    }
+    // Neighbours merged into one region (the gaps between markers closed): each child may be a
+    // bar or a marker; a box around it large enough for the whole marker is tried, unless a
+    // marker was read there already.
+    for (std::int32_t c = region.first_child; c != kNoRegion;
+         c = frame_graph.region(c).next_sibling) {
+      if (frame_graph.region(c).area_px * 16 <
+          static_cast<std::uint32_t>(options.min_marker_area_px))
+        continue;
+      const PixelBox child = box_of(c);
+      const int side = std::max(child.width, child.height);
+      if (side < 8 || side > image.width / 4 || found_near(child)) continue;
+      retry_box(image, grown(child, side + 4, image), grown(child, side / 2, image));
+    }
+  }
+}
+
+void MarkerDetector::Impl::retry_box(const GreyImageView& image, const PixelBox& box,
+                                     const PixelBox& inside) {
+  const int x0 = box.x, y0 = box.y, x1 = box.x + box.width - 1, y1 = box.y + box.height - 1;
+  const GreyImageView crop{image.row(y0) + x0, x1 - x0 + 1, y1 - y0 + 1, image.stride};
+  std::array<std::uint32_t, 256> histogram{};
+  for (int y = 0; y < crop.height; ++y) {
+    const std::uint8_t* row = crop.row(y);
+    for (int x = 0; x < crop.width; ++x)
+      ++histogram[row[x]];
+  }
+  const std::uint32_t total = static_cast<std::uint32_t>(crop.width) * crop.height;
+  auto percentile = [&](std::uint32_t rank) {
+    std::uint32_t seen = 0;
+    for (int v = 0; v < 256; ++v)
+      if ((seen += histogram[v]) > rank) return v;
+    return 255;
+  };
+  const int ink = percentile(total / 20), paper = percentile(total - total / 20 - 1);
+  if (paper - ink < 2 * options.min_contrast) return;
+  const int keep = std::max(4, (paper - ink) / 4);
+  bool any = false;
+  for (const double fraction : kSecondPassLevels) {
+    if (any) break;
+    const int level = ink + static_cast<int>(std::lround(fraction * (paper - ink)));
+    crop_binary.resize(crop.width, crop.height);
+    crop_decisive.resize(crop.width, crop.height);
+    for (int y = 0; y < crop.height; ++y) {
+      const std::uint8_t* row = crop.row(y);
+      std::uint64_t* bits = crop_binary.row(y);
+      std::uint64_t* sure = crop_decisive.row(y);
+      for (int word = 0; word < crop_binary.words_per_row(); ++word) {
+        std::uint64_t light = 0, decided = 0;
+        const int end = std::min(64, crop.width - 64 * word);
+        for (int b = 0; b < end; ++b) {
+          const int v = row[64 * word + b];
+          light |= std::uint64_t{v > level} << b;
+          decided |= std::uint64_t{std::abs(v - level) > keep} << b;
+        }
+        bits[word] = light, sure[word] = decided;
+      }
+    }
+    const BitImage* crop_bits = &crop_binary;
+    if (options.median) {
+      median.apply(crop_binary, crop_filtered, &crop_decisive);
+      crop_bits = &crop_filtered;
+    }
+    crop_graph.build(*crop_bits);
+    ++stats.second_pass_regions;
+    identify(crop_graph, crop, crop_found, nullptr);
+    for (DetectedMarker m : crop_found) {
+      auto shift = [&](Point2& p) { p.x += x0, p.y += y0; };
+      shift(m.center_px);
+      for (Point2& b : m.bars_px)
+        shift(b);
+      for (int k = 0; k < m.dot_count; ++k)
+        shift(m.dot_storage[k].center_px);
+      // A marker of this region (not of a neighbour the margin let in), once.
+      if (m.center_px.x < inside.x || m.center_px.x >= inside.x + inside.width ||
+          m.center_px.y < inside.y || m.center_px.y >= inside.y + inside.height)
+        continue;
+      const double size =
+          (Vec2{m.bars_px[0].x, m.bars_px[0].y} - Vec2{m.bars_px[3].x, m.bars_px[3].y}).norm();
+      const bool seen = std::any_of(found.begin(), found.end(), [&](const DetectedMarker& o) {
+        return o.id == m.id && std::hypot(o.center_px.x - m.center_px.x,
+                                          o.center_px.y - m.center_px.y) < 0.5 * size;
+      });
+      if (seen) continue;
+      ++stats.second_pass_accepted;
+      found.push_back(m);
+      any = true;
+    }
   }
 }
 
 int DetectionStats::*MarkerDetector::Impl::evaluate(
-    const GreyImageView& image, std::int32_t root,
+    const RegionGraph& graph, const GreyImageView& image, std::int32_t root,
     const std::array<std::int32_t, kBarCount>& bar_ids, DetectedMarker& out) const {
   using S = DetectionStats;
   const Region& a = graph.region(root);
@@ -513,6 +706,51 @@ int DetectionStats::*MarkerDetector::Impl::evaluate(
   const double rms = std::sqrt(squared_residuals / out.dot_count);
   if (rms > options.max_dot_residual) return &S::dot_place;
 
+  // The places the code leaves empty must look empty. Blur can join a dot to the bar's edge or
+  // two dots into one, and where that happens in several bars at once (an even number of dots
+  // lost) the topology reads another valid code, most often one with nearly empty bars such as
+  // (0,0,0,1): the lost dots are still darker than the bar there. Every dot place of the
+  // layout (markers.md: left x 2, 4, 6, 8, 10) is at least 1.5 units from the edge of any dot
+  // of another count, so the grey on a short line across an empty place sees no printed dot.
+  {
+    auto darkness = [&](Vec2 p) {
+      double sum = 0;
+      for (const double t : {-0.25, 0.0, 0.25}) {
+        const double g = grey_at(image, p + ex * t);
+        if (g < 0) return 0.0;
+        sum += g;
+      }
+      return side * (bar_grey - sum / 3);
+    };
+    // An empty place: the darkest of five points along the bar within half a unit, which allows
+    // for the frame's error where blur has shortened the bars.
+    auto darkest = [&](Vec2 p) {
+      double most = -1e9;
+      for (const double t : {-0.5, -0.25, 0.0, 0.25, 0.5}) {
+        const double g = grey_at(image, p + ex * t);
+        if (g < 0) return 1e9;
+        most = std::max(most, side * (bar_grey - g));
+      }
+      return most;
+    };
+    double dot_darkness = 0;
+    for (int k = 0; k < out.dot_count; ++k)
+      dot_darkness +=
+          darkness(Vec2{out.dot_storage[k].center_px.x, out.dot_storage[k].center_px.y});
+    dot_darkness /= out.dot_count;
+    for (int i = 0; i < kBarCount; ++i) {
+      const int n = dots_of(order[i]);
+      for (int slot = 0; slot < markers::kMaxDotsPerBar; ++slot) {
+        const double x = markers::dot_center_units(i, markers::kMaxDotsPerBar, slot).x;
+        bool used = false;
+        for (int j = 0; j < n; ++j)
+          used = used || std::abs(markers::dot_center_units(i, n, j).x - x) < 0.1;
+        if (!used && darkest(b[i] + ex * (x - 6.5)) > kMaxEmptyPlaceDarkness * dot_darkness)
+          return &S::dot_slots;
+      }
+    }
+  }
+
   // The centre from the homography of the refined dots where they span the plane; the bar-based
   // estimate otherwise (all dots on the axis).
   std::array<int, kBarCount> counts{};
@@ -555,10 +793,12 @@ std::span<const DetectedMarker> MarkerDetector::detect(const GreyImageView& imag
   }
   const auto t2 = Clock::now();
   d.times.median_ms = std::chrono::duration<double, std::milli>(t2 - t1).count();
-  d.graph.build(*binary);
+  d.frame_graph.build(*binary);
   const auto t3 = Clock::now();
   d.times.regions_ms = std::chrono::duration<double, std::milli>(t3 - t2).count();
-  d.identify(image);
+  d.stats = {};
+  d.identify(d.frame_graph, image, d.found, &d.retry_roots);
+  d.second_pass(image);
   d.times.identify_ms = ms_since(t3);
   d.times.total_ms = ms_since(start);
   return d.found;
@@ -577,8 +817,12 @@ const DetectorOptions& MarkerDetector::options() const {
 std::size_t MarkerDetector::working_memory_bytes() const {
   const Impl& d = *impl_;
   return d.threshold.capacity_bytes() + d.median.capacity_bytes() + d.binary.capacity_bytes() +
-         d.decisive.capacity_bytes() + d.filtered.capacity_bytes() + d.graph.capacity_bytes() +
-         d.found.capacity() * sizeof(DetectedMarker);
+         d.decisive.capacity_bytes() + d.filtered.capacity_bytes() +
+         d.frame_graph.capacity_bytes() + d.crop_binary.capacity_bytes() +
+         d.crop_decisive.capacity_bytes() + d.crop_filtered.capacity_bytes() +
+         d.crop_graph.capacity_bytes() +
+         (d.found.capacity() + d.crop_found.capacity()) * sizeof(DetectedMarker) +
+         (d.accepted_roots.capacity() + d.retry_roots.capacity()) * sizeof(std::int32_t);
 }
 
 }  // namespace papertrack::vision

@@ -89,6 +89,11 @@ struct DetectionStats {
   int marker_size = 0;   // marker or bar areas far from the model
   int low_contrast = 0;  // body and bars too alike, or of the wrong polarity
   int dot_place = 0;     // dots away from their predicted places
+  int dot_slots = 0;     // a place the code leaves empty is as dark as a dot (a lost dot)
+  /// Regions that gave no marker in the first pass and were thresholded again by their own
+  /// contrast (blurred markers), and the markers found that way (also counted in `accepted`).
+  int second_pass_regions = 0;
+  int second_pass_accepted = 0;
 };
 
 class MarkerDetector {
