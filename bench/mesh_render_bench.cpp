@@ -8,13 +8,16 @@
 
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <map>
+#include <memory>
 #include <string>
 
 #include "papertrack/geometry/default_rig.hpp"
 #include "papertrack/markers/sheet_layout.hpp"
 #include "papertrack/sim/mesh_render.hpp"
 #include "papertrack/sim/scenario.hpp"
+#include "papertrack/sim/synthetic_camera.hpp"
 
 namespace {
 
@@ -90,6 +93,47 @@ void BM_FlatMotionBlur(benchmark::State& state) {
   effects.motion_blur_px = {6.0, 2.0};
   render_loop(state, "flat", effects);
 }
+// One exposure (issue 15) of the pick-up at its fastest moment (the sheet's nodes moving most in
+// 10 ms), the camera's default optics (10 ms, f/2, focused on the table): plan_exposure and
+// render_exposure (arg 1) against the instant in focus (arg 0), camera 2.
+void BM_PickupExposure(benchmark::State& state) {
+  const Setup& s = setup();
+  sim::ScenarioOptions hands;
+  hands.with_hands = true;
+  const std::shared_ptr<const sim::Scenario> pickup = sim::make_scenario("pickup", 1, hands);
+  double fastest_t = 0, fastest = -1;
+  for (double t = 0.05; t < pickup->duration_s() - 0.05; t += 0.05) {
+    const sim::WorldState a = pickup->at(t - 0.005), b = pickup->at(t + 0.005);
+    double most = 0;
+    for (std::size_t i = 0; i < a.sheet.nodes_m.size(); ++i)
+      most = std::max(most, (b.sheet.nodes_m[i] - a.sheet.nodes_m[i]).norm());
+    if (most > fastest) fastest = most, fastest_t = t;
+  }
+  const auto& camera = s.rig[2];
+  const sim::WorldFeed feed = [&](double t) -> std::optional<sim::WorldState> {
+    return pickup->at(t);
+  };
+  const sim::WorldState middle = pickup->at(fastest_t);
+  sim::MeshRenderer renderer(s.layout);
+  renderer.render(middle, camera, s.effects, 1);
+  std::uint32_t seed = 0;
+  sim::Exposure exposure;
+  for (auto _ : state) {
+    cv::Mat frame;
+    if (state.range(0) == 1) {
+      exposure = sim::plan_exposure(&feed, fastest_t, middle, camera, s.effects);
+      frame = renderer.render_exposure(exposure.sub_frames, camera, exposure.effects, ++seed);
+    } else {
+      frame = renderer.render(middle, camera, s.effects, ++seed);
+    }
+    benchmark::DoNotOptimize(frame.data);
+  }
+  state.counters["t_s"] = fastest_t;
+  state.counters["sheet_mm_in_10ms"] = fastest * 1000;
+  state.counters["sub_frames"] = static_cast<double>(exposure.sub_frames.size());
+  state.counters["defocus_px"] = exposure.effects.defocus_radius_px;
+  state.counters["motion_px"] = exposure.effects.motion_blur_px.norm();
+}
 // What a new renderer costs before its first frame: the face textures and one camera's ray table.
 void BM_Startup(benchmark::State& state) {
   const Setup& s = setup();
@@ -109,6 +153,7 @@ BENCHMARK(BM_FlatHand)->DenseRange(0, 4)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_CylinderTwoHands)->DenseRange(0, 4)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PickupHand)->DenseRange(0, 4)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FlatMotionBlur)->Arg(0)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PickupExposure)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Startup)->Arg(1)->Unit(benchmark::kMillisecond);
 
 }  // namespace

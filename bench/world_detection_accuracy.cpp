@@ -2,7 +2,7 @@
 // camera of the default rig, rendered by sim::MeshRenderer, scored against
 // sim::compute_ground_truth.
 //
-//   build/bench/world_detection_accuracy [--seeds N] [--misses]   (markdown table on stdout)
+//   build/bench/world_detection_accuracy [--seeds N] [--misses] [--exposure]   (markdown table)
 //
 // Expected markers are those the truth calls readable (fully visible, gaps >= 2 px, bend <= 30
 // degrees: sim::GroundTruthOptions); the fully visible but unreadable ones found anyway are
@@ -16,6 +16,7 @@
 #include <cstdio>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -25,6 +26,7 @@
 #include "papertrack/sim/ground_truth.hpp"
 #include "papertrack/sim/mesh_render.hpp"
 #include "papertrack/sim/scenario.hpp"
+#include "papertrack/sim/synthetic_camera.hpp"
 #include "papertrack/vision/image_io.hpp"
 #include "papertrack/vision/local_threshold.hpp"
 #include "papertrack/vision/marker_detector.hpp"
@@ -35,12 +37,14 @@ namespace {
 using namespace papertrack;
 
 constexpr const char* kUsage =
-    "Usage: world_detection_accuracy [--seeds N] [--misses]\n"
+    "Usage: world_detection_accuracy [--seeds N] [--misses] [--exposure]\n"
     "The detector on every scenario (timed ones at start, middle, end) and every camera of the\n"
     "default rig; a markdown table per scenario on stdout (docs/accuracy.md).\n"
     "  --seeds N   seeds 1..N of each scenario (default 2)\n"
     "  --misses    also list each missed marker: truth height, view angles, bend, and the\n"
-    "              detector check that rejected it\n";
+    "              detector check that rejected it\n"
+    "  --exposure  render each frame as the camera's exposure centred on its time, with its\n"
+    "              depth of field (the default optics: 10 ms, f/2, focused on the table)\n";
 
 constexpr double kPi = 3.14159265358979323846;
 
@@ -99,7 +103,7 @@ void print_row(const std::string& name, const Score& s) {
 
 int main(int argc, char** argv) {
   return cli::run_main("world_detection_accuracy", [&] {
-    const cli::Args args(argc, argv, {"--seeds"}, {"--misses"});
+    const cli::Args args(argc, argv, {"--seeds"}, {"--misses", "--exposure"});
     if (args.help()) {
       std::cout << kUsage;
       return 0;
@@ -108,6 +112,7 @@ int main(int argc, char** argv) {
       throw cli::UsageError("unexpected argument '" + args.positional().front() + "'");
     const int seeds = args.integer("--seeds", 2, 1, 100);
     const bool misses = args.has("--misses");
+    const bool exposure = args.has("--exposure");
     const auto layout = markers::SheetLayout::make({});
     const geometry::CameraRig rig = geometry::make_default_rig();
     sim::MeshRenderer renderer(layout);
@@ -129,10 +134,19 @@ int main(int argc, char** argv) {
         for (const double t :
              d > 0 ? std::vector<double>{0.0, 0.5 * d, d} : std::vector<double>{0.0}) {
           const sim::WorldState world = scenario->at(t);
+          const sim::WorldFeed feed = [&](double at) -> std::optional<sim::WorldState> {
+            return scenario->at(at);
+          };
           const sim::FrameTruth truth = sim::compute_ground_truth(world, layout, rig.cameras());
           for (std::size_t c = 0; c < rig.size(); ++c) {
-            const cv::Mat image =
-                renderer.render(world, rig[c], effects, static_cast<std::uint32_t>(seed * 100 + c));
+            const auto frame_seed = static_cast<std::uint32_t>(seed * 100 + c);
+            cv::Mat image;
+            if (exposure) {
+              const sim::Exposure e = sim::plan_exposure(&feed, t, world, rig[c], effects);
+              image = renderer.render_exposure(e.sub_frames, rig[c], e.effects, frame_seed);
+            } else {
+              image = renderer.render(world, rig[c], effects, frame_seed);
+            }
             const auto found = detector.detect(vision::view_of(image));
             const sim::CameraTruth& cam = truth.cameras[c];
             ++s.views;

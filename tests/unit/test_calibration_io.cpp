@@ -76,6 +76,38 @@ TEST(CalibrationIo, FrameRateIsOptional) {
   EXPECT_EQ(camera_from_yaml(text).frame_rate_hz(), 0.0);
 }
 
+// Issue 15: exposure and lens are optional; an old file gets CameraOptics' defaults and writes
+// back without them, a stated set round-trips exactly, a bad value names its field.
+TEST(CalibrationIo, OpticsAreOptional) {
+  const std::string old_text = camera_to_yaml(sample_camera());
+  EXPECT_EQ(old_text.find("exposure_s"), std::string::npos);
+  const PinholeCamera old_file = camera_from_yaml(old_text);
+  EXPECT_FALSE(old_file.optics_stated());
+  EXPECT_EQ(old_file.optics().exposure_s, 0.010);
+  EXPECT_EQ(old_file.optics().f_number, 2.0);
+  EXPECT_EQ(camera_to_yaml(old_file), old_text);
+
+  PinholeCamera camera = sample_camera();
+  camera.set_optics({0.004, 2.8, 4.8, 0.9});
+  const PinholeCamera back = camera_from_yaml(camera_to_yaml(camera));
+  EXPECT_TRUE(back.optics_stated());
+  EXPECT_EQ(back.optics().exposure_s, 0.004);
+  EXPECT_EQ(back.optics().f_number, 2.8);
+  EXPECT_EQ(back.optics().pixel_pitch_um, 4.8);
+  EXPECT_EQ(back.optics().focus_distance_m, 0.9);
+
+  // One field alone is enough; the others keep their defaults.
+  const std::string one = old_text + "exposure_s: 0.02\n";
+  EXPECT_EQ(camera_from_yaml(one).optics().exposure_s, 0.02);
+  EXPECT_EQ(camera_from_yaml(one).optics().f_number, 2.0);
+  try {
+    camera_from_yaml(old_text + "f_number: 0\n", "cam3.yaml");
+    FAIL() << "f_number 0 was accepted";
+  } catch (const CalibrationError& e) {
+    EXPECT_EQ(std::string(e.what()), "cam3.yaml: f_number: must be > 0, got 0");
+  }
+}
+
 // A file written by OpenCV's own FileStorage, the way its calibration sample writes
 // camera_matrix and distortion_coefficients, with the pose added.
 std::string opencv_written(const cv::Mat& distortion, bool rodrigues) {

@@ -219,13 +219,19 @@ TEST(PinholeCamera, BackProjectedRayPassesThroughThePoint) {
   }
 }
 
-TEST(PinholeCamera, ImageBoundsFollowThePixelCentreConvention) {
+// A distortion-free lens of focal length f_px with the principal point at the image centre.
+CameraIntrinsics ideal_intrinsics(double f_px, int width_px, int height_px) {
   CameraIntrinsics k;
-  k.fx = k.fy = 1000;
-  k.cx = 319.5;
-  k.cy = 239.5;
-  k.width_px = 640;
-  k.height_px = 480;
+  k.fx = k.fy = f_px;
+  k.cx = 0.5 * (width_px - 1);
+  k.cy = 0.5 * (height_px - 1);
+  k.width_px = width_px;
+  k.height_px = height_px;
+  return k;
+}
+
+TEST(PinholeCamera, ImageBoundsFollowThePixelCentreConvention) {
+  const CameraIntrinsics k = ideal_intrinsics(1000, 640, 480);
   const PinholeCamera camera("cam", k, Pose3::Identity());
   EXPECT_TRUE(camera.is_in_image({-0.5, -0.5}));
   EXPECT_TRUE(camera.is_in_image({639.5, 479.5}));
@@ -350,6 +356,26 @@ TEST(LookAt, AimsTheOpticalAxisAndKeepsTheImageUpright) {
   EXPECT_THROW(look_at(position, position, Eigen::Vector3d::UnitZ()), std::invalid_argument);
   EXPECT_THROW(look_at(position, position - Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitZ()),
                std::invalid_argument);
+}
+
+// Issue 15: the thin-lens defocus disc. Focused on the table by default (where the optical axis
+// meets z = 0), sharp there, growing with the distance from it on either side.
+TEST(PinholeCamera, DefocusDiscOfTheThinLens) {
+  const PinholeCamera down("cam0", ideal_intrinsics(1400, 1280, 960),
+                           look_at({0, 0, 0.85}, {0, 0, 0}, Eigen::Vector3d::UnitY()));
+  EXPECT_NEAR(down.focus_distance_m(), 0.85, 1e-12);
+  EXPECT_NEAR(down.defocus_radius_px(0.85), 0.0, 1e-12);
+  // f = 1400 x 3.75 um = 5.25 mm, aperture f/2 = 2.625 mm; a point 20 cm nearer:
+  // c = A f |1/s - 1/d| / (1 - f/s), radius c / 2 / pitch.
+  const double f = 5.25e-3, a = f / 2, s = 0.85, d = 0.65;
+  const double expected = 0.5 * a * f * std::abs(1 / s - 1 / d) / (1 - f / s) / 3.75e-6;
+  EXPECT_NEAR(down.defocus_radius_px(d), expected, 1e-9);
+  EXPECT_GT(down.defocus_radius_px(0.55), down.defocus_radius_px(0.65));
+  EXPECT_GT(down.defocus_radius_px(1.2), 0.0);
+  PinholeCamera stopped_down = down;
+  stopped_down.set_optics({0.01, 8.0, 3.75, 0.0});  // f/8: a quarter of the disc
+  EXPECT_NEAR(stopped_down.defocus_radius_px(d), expected / 4, 1e-9);
+  EXPECT_THROW(stopped_down.set_optics({-1, 2, 3.75, 0}), std::invalid_argument);
 }
 
 }  // namespace

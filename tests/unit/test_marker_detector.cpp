@@ -2,6 +2,8 @@
 // that hold no marker at all.
 #include <gtest/gtest.h>
 
+#include <cstdio>
+#include <numbers>
 #include <opencv2/imgproc.hpp>
 #include <random>
 #include <set>
@@ -154,6 +156,54 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(EffectsCase{"blur", 1.0, 0, 1, 45}, EffectsCase{"noise", 0, 8, 1, 45},
                       EffectsCase{"light", 0, 0, 2, 45}, EffectsCase{"all", 1.0, 8, 2, 60}),
     [](const ::testing::TestParamInfo<EffectsCase>& p) { return std::string(p.param.name); });
+
+// Issue 15: 6 px of linear motion blur (the sheet lifted at tens of cm/s in a 10 ms exposure)
+// in eight directions, 60 px markers, front and back: markers whose dots the blur merged with
+// each other or with the bars are read by the second pass; none is ever read as another marker
+// (a wrong id, or a right one at another marker's place); dot centres are not moved along the
+// blur. Before the second pass and the empty-place check: 49 % found, 35 false ids in 16 frames.
+TEST(MarkerDetector, SixPixelsOfMotionBlurInAnyDirection) {
+  int expected = 0, found = 0, dots = 0;
+  double along_sum = 0;
+  for (int k = 0; k < 8; ++k) {
+    const double direction = k * std::numbers::pi / 4 + 0.3;
+    const Face face = k % 2 ? Face::kBack : Face::kFront;
+    Scene scene;
+    scene.view.face = face;
+    scene.view.in_plane_deg = 33;
+    scene.view.tilt_deg = 25;
+    scene.view.tilt_axis_deg = 60;
+    scene.min_marker_px = 60;
+    scene.effects.blur_sigma_px = 0.6;
+    scene.effects.motion_blur_px = {6 * std::cos(direction), 6 * std::sin(direction)};
+    scene.effects.noise_sigma_grey = 2;
+    scene.effects.noise_seed = 20u + static_cast<std::uint32_t>(k);
+    const Frame frame = render(scene);
+    vision::MarkerDetector detector;
+    const auto markers = detector.detect(view_of(frame.image));
+    const testing::DetectionScore s = score(markers, frame.truth, face, 1.5);
+    EXPECT_EQ(s.wrong_ids, 0) << "direction " << k << ": " << s;
+    EXPECT_EQ(s.wrong_face, 0) << "direction " << k << ": " << s;
+    EXPECT_LT(s.center_max_px, 2.0) << "direction " << k << ": " << s;  // not another's place
+    expected += s.expected;
+    found += s.found_expected;
+    for (const auto& m : markers)
+      for (const auto& t : frame.truth)
+        if (t.id == m.id)
+          for (const auto& d : m.dots())
+            for (const auto& td : t.dots)
+              if (td.bar == d.bar && td.index == d.index) {
+                along_sum += (d.center_px.x - td.center_px.x) * std::cos(direction) +
+                             (d.center_px.y - td.center_px.y) * std::sin(direction);
+                ++dots;
+              }
+  }
+  std::printf("6 px motion blur, 8 directions: %d of %d found, dot mean along %+.4f px\n", found,
+              expected, dots ? along_sum / dots : 0.0);
+  EXPECT_GE(found, 0.9 * expected);
+  ASSERT_GT(dots, 0);
+  EXPECT_LT(std::abs(along_sum / dots), 0.05);
+}
 
 TEST(MarkerDetector, OcclusionLosesOnlyTheOccludedMarkers) {
   Scene scene;

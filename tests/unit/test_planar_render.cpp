@@ -4,11 +4,13 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
+#include <stdexcept>
 
 #include "papertrack/markers/sheet_layout.hpp"
 #include "papertrack/sim/coverage_raster.hpp"
@@ -508,6 +510,45 @@ TEST(ImageEffects, BlurSpreadsAStepBySigma) {
   EXPECT_NEAR(s0, 150.0, 1e-2);
   EXPECT_NEAR(s1 / s0, 127.5, 1e-3);
   EXPECT_NEAR(std::sqrt(s2 / s0 - (s1 / s0) * (s1 / s0)), 2.5, 0.05);
+}
+
+// Issue 15: the camera's point-spread function. Sums to 1, centred (a blurred dot's centroid
+// does not move), the motion's variance L^2 / 12 along it plus the Gaussian's, the disc's pixel
+// coverage its area; shot noise adds variance gain x grey.
+TEST(ImageEffects, PointSpreadKernelOfMotionDefocusAndOptics) {
+  auto moments = [](const cv::Mat& k, double ux, double uy) {
+    const int r = k.rows / 2;
+    double sum = 0, along = 0, along2 = 0, across2 = 0;
+    for (int y = 0; y < k.rows; ++y)
+      for (int x = 0; x < k.cols; ++x) {
+        const double w = k.at<float>(y, x), a = (x - r) * ux + (y - r) * uy;
+        const double c = -(x - r) * uy + (y - r) * ux;
+        sum += w, along += w * a, along2 += w * a * a, across2 += w * c * c;
+      }
+    return std::array<double, 4>{sum, along, along2, across2};
+  };
+  const double ux = std::cos(0.7), uy = std::sin(0.7);
+  const cv::Mat motion = sim::point_spread_kernel(0.6, {6 * ux, 6 * uy}, 0.0);
+  const auto m = moments(motion, ux, uy);
+  EXPECT_NEAR(m[0], 1.0, 1e-5);
+  EXPECT_NEAR(m[1], 0.0, 1e-5);
+  EXPECT_NEAR(m[2], 36.0 / 12 + 0.36, 0.02);  // box of 6 px (sampled at 1/8 px) + Gaussian
+  EXPECT_NEAR(m[3], 0.36, 0.02);
+  // A disc of radius 2: variance r^2 / 4 in every direction, plus a pixel's 1/12 (each cell holds
+  // the disc's coverage of a whole pixel).
+  const auto d = moments(sim::point_spread_kernel(0.0, {0, 0}, 2.0), 1, 0);
+  EXPECT_NEAR(d[0], 1.0, 1e-5);
+  EXPECT_NEAR(d[1], 0.0, 1e-5);
+  EXPECT_NEAR(d[2], 1.0 + 1.0 / 12, 0.05);
+  EXPECT_NEAR(d[3], 1.0 + 1.0 / 12, 0.05);
+  EXPECT_THROW(sim::point_spread_kernel(-1, {0, 0}, 0), std::invalid_argument);
+  // Shot noise: variance 0.1 x 200 = 20 on a flat grey of 200.
+  cv::Mat flat(200, 200, CV_32FC1, cv::Scalar(200));
+  sim::add_gaussian_noise(flat, 0.0, 5, 0.1);
+  cv::Scalar mean, stddev;
+  cv::meanStdDev(flat, mean, stddev);
+  EXPECT_NEAR(stddev[0] * stddev[0], 20.0, 1.0);
+  EXPECT_NEAR(mean[0], 200.0, 0.05);
 }
 
 TEST(ImageEffects, OccludersCoverTheirAreaAndNothingElse) {

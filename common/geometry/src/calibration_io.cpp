@@ -4,6 +4,8 @@
 #include <fstream>
 #include <opencv2/core.hpp>
 #include <sstream>
+#include <string>
+#include <tuple>
 
 #include "yaml_storage.hpp"
 
@@ -234,8 +236,26 @@ PinholeCamera camera_from_yaml(std::string_view text, std::string_view source_vi
   world_T_camera.linear() = rotation;
   world_T_camera.translation() = in.vector3("world_t_camera_m");
 
+  // Exposure and lens (optional, docs/rig.md): a file without them gets CameraOptics' defaults.
+  CameraOptics optics;
+  bool optics_stated = false;
+  for (const auto& [field, value, positive] :
+       {std::tuple{"exposure_s", &optics.exposure_s, false},
+        std::tuple{"f_number", &optics.f_number, true},
+        std::tuple{"pixel_pitch_um", &optics.pixel_pitch_um, true},
+        std::tuple{"focus_distance_m", &optics.focus_distance_m, false}}) {
+    if (!in.present(field)) continue;
+    optics_stated = true;
+    *value = in.real(field);
+    if (positive ? !(*value > 0) : !(*value >= 0))
+      in.fail(field, std::string("must be ") + (positive ? "> 0" : ">= 0") + ", got " +
+                         format_double(*value));
+  }
+
   try {
-    return PinholeCamera(id, k, world_T_camera, frame_rate_hz);
+    PinholeCamera camera(id, k, world_T_camera, frame_rate_hz);
+    if (optics_stated) camera.set_optics(optics);
+    return camera;
   } catch (const std::invalid_argument& e) {
     throw CalibrationError(source + ": " + e.what());
   }
@@ -266,6 +286,11 @@ std::string camera_to_yaml(const PinholeCamera& camera, RotationFormat rotation_
   coefficients << d.k1, d.k2, d.p1, d.p2, d.k3;
   out << "distortion_coefficients" << to_mat(coefficients);
   if (camera.frame_rate_hz() > 0) out << "frame_rate_hz" << camera.frame_rate_hz();
+  if (camera.optics_stated()) {
+    const CameraOptics& o = camera.optics();
+    out << "exposure_s" << o.exposure_s << "f_number" << o.f_number << "pixel_pitch_um"
+        << o.pixel_pitch_um << "focus_distance_m" << o.focus_distance_m;
+  }
   const Eigen::Matrix3d rotation = camera.world_T_camera().linear();
   if (rotation_format == RotationFormat::kMatrix) {
     out << "world_R_camera" << to_mat(rotation);

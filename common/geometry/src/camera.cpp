@@ -217,3 +217,39 @@ Pose3 look_at(const Eigen::Vector3d& position_world, const Eigen::Vector3d& targ
 }
 
 }  // namespace papertrack::geometry
+
+namespace papertrack::geometry {
+
+void PinholeCamera::set_optics(const CameraOptics& o) {
+  if (!(o.exposure_s >= 0) || !std::isfinite(o.exposure_s))
+    throw std::invalid_argument("exposure_s must be a finite number >= 0");
+  if (!(o.f_number > 0) || !std::isfinite(o.f_number))
+    throw std::invalid_argument("f_number must be a finite number > 0");
+  if (!(o.pixel_pitch_um > 0) || !std::isfinite(o.pixel_pitch_um))
+    throw std::invalid_argument("pixel_pitch_um must be a finite number > 0");
+  if (!(o.focus_distance_m >= 0) || !std::isfinite(o.focus_distance_m))
+    throw std::invalid_argument("focus_distance_m must be a finite number >= 0");
+  optics_ = o;
+  optics_stated_ = true;
+}
+
+double PinholeCamera::focus_distance_m() const {
+  if (optics_.focus_distance_m > 0) return optics_.focus_distance_m;
+  const double axis_z = optical_axis_world().z();
+  if (!(axis_z < -1e-9)) return std::numeric_limits<double>::infinity();
+  return std::max(0.0, position_world().z()) / -axis_z;
+}
+
+double PinholeCamera::defocus_radius_px(double depth_m) const {
+  const double f_m = intrinsics_.fx * optics_.pixel_pitch_um * 1e-6;
+  const double s = focus_distance_m();
+  if (!(depth_m > f_m) || !(s > f_m)) return 0.0;
+  // Blur circle on the sensor: c = A |d - s| / d * f / (s - f), A = f / N; in pixels / pitch.
+  const double aperture_m = f_m / optics_.f_number;
+  const double inv_s = std::isinf(s) ? 0.0 : 1.0 / s;
+  const double c_m = aperture_m * f_m * std::abs(inv_s - 1.0 / depth_m) /
+                     (std::isinf(s) ? 1.0 : (1.0 - f_m * inv_s));
+  return 0.5 * c_m / (optics_.pixel_pitch_um * 1e-6);
+}
+
+}  // namespace papertrack::geometry

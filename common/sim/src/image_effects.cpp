@@ -83,7 +83,7 @@ int point_spread_radius_px(double sigma_px, Point2 motion_px, double defocus_rad
     if (!(v >= 0) || !std::isfinite(v))
       throw std::invalid_argument("point_spread_kernel: blur sizes must be finite and >= 0");
   const int radius = static_cast<int>(std::ceil(4 * sigma_px + motion / 2 + defocus_radius_px)) + 1;
-  if (radius > 127) throw std::invalid_argument("point_spread_kernel: kernel over 255 px");
+  if (radius > 511) throw std::invalid_argument("point_spread_kernel: kernel over 1023 px");
   return radius;
 }
 

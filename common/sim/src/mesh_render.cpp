@@ -82,6 +82,31 @@ cv::Mat MeshRenderer::render_f32(const WorldState& world, const geometry::Pinhol
   return render_impl<float>(world, camera, effects, seed);
 }
 
+cv::Mat MeshRenderer::render_exposure(std::span<const WorldState> sub_frames,
+                                      const geometry::PinholeCamera& camera,
+                                      const FrameEffects& effects, std::uint32_t seed) {
+  if (sub_frames.empty())
+    throw std::invalid_argument("MeshRenderer: an exposure needs at least one sub-frame");
+  if (sub_frames.size() == 1) return render(sub_frames.front(), camera, effects, seed);
+  FrameEffects quiet = effects;
+  quiet.noise_sigma_grey = 0;
+  quiet.shot_noise_gain = 0;
+  cv::Mat sum = render_f32(sub_frames.front(), camera, quiet, seed);
+  for (std::size_t i = 1; i < sub_frames.size(); ++i)
+    sum += render_f32(sub_frames[i], camera, quiet, seed);
+  sum *= 1.0 / static_cast<double>(sub_frames.size());
+  // The sensor integrates the light of the whole exposure: its noise comes once.
+  cv::Mat out(sum.size(), CV_8UC1);
+  const std::uint32_t key = detail::noise_key(seed);
+  const float read2 = static_cast<float>(effects.noise_sigma_grey * effects.noise_sigma_grey);
+  const float shot = static_cast<float>(effects.shot_noise_gain);
+  for (int y = 0; y < sum.rows; ++y)
+    detail::add_noise_row(sum.ptr<float>(y), sum.cols, key,
+                          static_cast<std::uint32_t>(y) * static_cast<std::uint32_t>(sum.cols),
+                          read2, shot, out.ptr<std::uint8_t>(y));
+  return out;
+}
+
 template <class Out>
 cv::Mat MeshRenderer::render_impl(const WorldState& world, const geometry::PinholeCamera& camera,
                                   const FrameEffects& effects, std::uint32_t seed) {
@@ -121,10 +146,11 @@ cv::Mat MeshRenderer::render_impl(const WorldState& world, const geometry::Pinho
   // (table). Outside the scene box the frame is the table.
   const double sigma = effects.blur_sigma_px;
   const double motion = effects.motion_blur_px.norm();
+  const double defocus = effects.defocus_radius_px >= 0.1 ? effects.defocus_radius_px : 0.0;
   int blur_radius = 0;
-  if (motion > 1e-3)
+  if (motion > 1e-3 || defocus > 0)
     blur_radius = point_spread_radius_px(
-        sigma, {effects.motion_blur_px.x(), effects.motion_blur_px.y()}, 0.0);
+        sigma, {effects.motion_blur_px.x(), effects.motion_blur_px.y()}, defocus);
   else if (sigma > 0)
     blur_radius = ((cvRound(sigma * 8 + 1) | 1) - 1) / 2;  // OpenCV's own size for CV_32F
   const auto grown = [&](const cv::Rect& r, int by) {

@@ -40,6 +40,8 @@ void check_effects(const FrameEffects& e) {
     throw std::invalid_argument("MeshRenderer: blur_sigma_px must be in [0, 50]");
   if (!e.motion_blur_px.allFinite() || e.motion_blur_px.norm() > 200)
     throw std::invalid_argument("MeshRenderer: motion_blur_px must be finite and at most 200 px");
+  if (!(e.defocus_radius_px >= 0) || e.defocus_radius_px > 50)
+    throw std::invalid_argument("MeshRenderer: defocus_radius_px must be in [0, 50]");
   if (!(e.noise_sigma_grey >= 0) || !std::isfinite(e.noise_sigma_grey) ||
       !(e.shot_noise_gain >= 0) || !std::isfinite(e.shot_noise_gain))
     throw std::invalid_argument("MeshRenderer: noise levels must be finite and >= 0");

@@ -15,14 +15,16 @@ void illumination_gains(const IlluminationGradient& g, cv::Size size, std::vecto
   row.assign(gains.row.begin(), gains.row.end());
 }
 
-// Optics and motion over the scene box; the buffer around it holds the table the kernel reads.
+// Optics, defocus and motion over the scene box; the buffer around it holds the table the kernel
+// reads.
 cv::Mat blur(Frame& f, const FrameEffects& effects, const cv::Rect& scene, int radius) {
   const double sigma = effects.blur_sigma_px;
   cv::Mat out;
-  if (effects.motion_blur_px.norm() > 1e-3) {
-    // The exposure's mean over the motion (centred), each position spread by the optics.
-    const cv::Mat kernel =
-        point_spread_kernel(sigma, {effects.motion_blur_px.x(), effects.motion_blur_px.y()}, 0.0);
+  const double defocus = effects.defocus_radius_px >= 0.1 ? effects.defocus_radius_px : 0.0;
+  if (effects.motion_blur_px.norm() > 1e-3 || defocus > 0) {
+    // The exposure's mean over the motion (centred) of the defocus disc, spread by the optics.
+    const cv::Mat kernel = point_spread_kernel(
+        sigma, {effects.motion_blur_px.x(), effects.motion_blur_px.y()}, defocus);
     CV_Assert(kernel.rows == 2 * radius + 1);
     cv::filter2D(f.s.frame(scene), out, CV_32F, kernel, cv::Point(-1, -1), 0, cv::BORDER_REPLICATE);
   } else if (sigma > 0) {

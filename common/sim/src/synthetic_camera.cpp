@@ -1,5 +1,6 @@
 #include "papertrack/sim/synthetic_camera.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
@@ -70,6 +71,7 @@ SyntheticCameraSource::SyntheticCameraSource(std::shared_ptr<const Scenario> sce
           scenario ? scenario->name() : std::string(), std::move(layout), std::move(camera),
           std::move(options), std::move(renderer)) {
   if (!scenario) throw camera::FrameSourceError("synthetic: no scenario");
+  timed_feed_ = true;
 }
 
 SyntheticCameraSource::SyntheticCameraSource(WorldFeed feed, std::string feed_name,
@@ -88,6 +90,59 @@ SyntheticCameraSource::SyntheticCameraSource(WorldFeed feed, std::string feed_na
   if (!feed_) throw camera::FrameSourceError("synthetic: no world feed");
 }
 
+Exposure plan_exposure(const WorldFeed* feed, double t_s, const WorldState& middle,
+                       const geometry::PinholeCamera& camera, const FrameEffects& base) {
+  Exposure e;
+  e.effects = base;
+  const geometry::CameraOptics& optics = camera.optics();
+  // Focus: the sheet's mean depth along the optical axis.
+  const Eigen::Matrix3d r = camera.camera_T_world().linear();
+  const Eigen::Vector3d t = camera.camera_T_world().translation();
+  double depth_sum = 0;
+  int depth_count = 0;
+  for (const Eigen::Vector3d& p : middle.sheet.nodes_m) {
+    const double z = (r * p + t).z();
+    if (z > 0) depth_sum += z, ++depth_count;
+  }
+  if (depth_count > 0)
+    e.effects.defocus_radius_px =
+        std::max(base.defocus_radius_px, camera.defocus_radius_px(depth_sum / depth_count));
+  // Motion: image displacement of the sheet's nodes over the exposure.
+  const double half = 0.5 * optics.exposure_s;
+  std::optional<WorldState> first, last;
+  if (half > 0 && feed) first = (*feed)(t_s - half), last = (*feed)(t_s + half);
+  Eigen::Vector2d mean_motion = Eigen::Vector2d::Zero();
+  std::vector<Eigen::Vector2d> motions;
+  if (first && last && first->sheet.nodes_m.size() == middle.sheet.nodes_m.size() &&
+      last->sheet.nodes_m.size() == middle.sheet.nodes_m.size()) {
+    for (std::size_t i = 0; i < middle.sheet.nodes_m.size(); i += 3) {
+      const auto a = camera.project(first->sheet.nodes_m[i]);
+      const auto b = camera.project(last->sheet.nodes_m[i]);
+      if (a && b) motions.push_back(*b - *a), mean_motion += motions.back();
+    }
+    if (!motions.empty()) mean_motion /= static_cast<double>(motions.size());
+  }
+  double spread = 0;  // how far the motion is from one image-space vector for the whole sheet
+  for (const Eigen::Vector2d& m : motions)
+    spread = std::max(spread, (m - mean_motion).norm());
+  // A motion that is nearly one vector is the renderer's motion kernel, one render; otherwise
+  // sub-frames of at most 1 px of deviation each, smeared along their share of the mean.
+  constexpr double kMaxSubFrameSpreadPx = 1.0;
+  constexpr int kMaxSubFrames = 8;
+  const int count = spread < kMaxSubFrameSpreadPx
+                        ? 1
+                        : std::clamp(static_cast<int>(std::ceil(spread / kMaxSubFrameSpreadPx)), 2,
+                                     kMaxSubFrames);
+  if (mean_motion.norm() > 0.05)
+    e.effects.motion_blur_px = base.motion_blur_px + mean_motion / count;
+  for (int q = 0; q < count; ++q) {
+    const double at = t_s + optics.exposure_s * ((q + 0.5) / count - 0.5);
+    std::optional<WorldState> w = count == 1 ? std::optional<WorldState>(middle) : (*feed)(at);
+    e.sub_frames.push_back(w ? std::move(*w) : middle);
+  }
+  return e;
+}
+
 std::optional<camera::Frame> SyntheticCameraSource::next() {
   if (options_.frame_count > 0 && next_frame_ >= options_.frame_count) return std::nullopt;
   const std::int64_t k = next_frame_;
@@ -96,8 +151,15 @@ std::optional<camera::Frame> SyntheticCameraSource::next() {
   if (!world) return std::nullopt;
   camera::Frame frame;
   try {
-    frame.grey = renderer_.render(*world, camera_, options_.effects,
-                                  synthetic_frame_seed(options_.seed, camera_.id(), k));
+    const std::uint32_t seed = synthetic_frame_seed(options_.seed, camera_.id(), k);
+    if (options_.exposure) {
+      const Exposure exposure =
+          plan_exposure(timed_feed_ ? &feed_ : nullptr, static_cast<double>(k) / rate_hz_, *world,
+                        camera_, options_.effects);
+      frame.grey = renderer_.render_exposure(exposure.sub_frames, camera_, exposure.effects, seed);
+    } else {
+      frame.grey = renderer_.render(*world, camera_, options_.effects, seed);
+    }
     if (options_.with_truth)
       last_truth_ = compute_ground_truth(*world, layout_, {camera_}, options_.truth);
   } catch (const std::invalid_argument& e) {
@@ -105,8 +167,10 @@ std::optional<camera::Frame> SyntheticCameraSource::next() {
                                    ": " + e.what());
   }
   frame.frame_number = k;
-  // The frame exists once rendered, as a device's buffer is stamped when it is read out.
-  frame.capture_time_s = camera::steady_clock_s();
+  // The frame exists once rendered, as a device's buffer is read out; its capture time is the
+  // middle of the exposure that ended then, the instant the world was rendered at.
+  frame.capture_time_s =
+      camera::steady_clock_s() - (options_.exposure ? 0.5 * camera_.optics().exposure_s : 0.0);
   frame.stream_time_s = world->time_s;
   frame.camera_id = camera_.id();
   last_world_ = std::move(world);

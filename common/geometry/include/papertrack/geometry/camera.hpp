@@ -65,6 +65,16 @@ struct Ray3 {
 /// One calibrated camera: a name, its intrinsics and its pose in the world.
 ///
 /// Immutable value type; cheap to copy.
+/// The exposure and depth of field of a camera: optional fields of a calibration file
+/// (docs/rig.md). The defaults are a typical machine-vision camera for this rig: 10 ms exposure,
+/// an f/2 lens on a sensor of 3.75 um pixels (1/3", 1280 x 960), focused on the table.
+struct CameraOptics {
+  double exposure_s = 0.010;      // >= 0; 0: an instant (no motion blur)
+  double f_number = 2.0;          // > 0
+  double pixel_pitch_um = 3.75;   // > 0: with fx, the focal length in mm
+  double focus_distance_m = 0.0;  // >= 0; 0: where the optical axis meets the table (z = 0)
+};
+
 class PinholeCamera {
  public:
   /// Throws std::invalid_argument if `id` is empty, a parameter is not finite, fx or fy <= 0,
@@ -79,6 +89,17 @@ class PinholeCamera {
   const Pose3& camera_T_world() const { return camera_T_world_; }
   /// Nominal frame rate; 0 when the calibration does not say.
   double frame_rate_hz() const { return frame_rate_hz_; }
+  /// Exposure and lens; the defaults when the calibration does not say (optics_stated()).
+  const CameraOptics& optics() const { return optics_; }
+  bool optics_stated() const { return optics_stated_; }
+  /// Throws std::invalid_argument for a value out of CameraOptics' ranges.
+  void set_optics(const CameraOptics& optics);
+  /// Distance along the optical axis at which the lens is focused: focus_distance_m, or where
+  /// the axis meets the table plane z = 0 (infinity when it does not).
+  double focus_distance_m() const;
+  /// Radius, in pixels, of the disc into which the lens spreads a point at camera depth depth_m
+  /// (thin lens: aperture f / N, focal length fx x pixel pitch).
+  double defocus_radius_px(double depth_m) const;
   int width_px() const { return intrinsics_.width_px; }
   int height_px() const { return intrinsics_.height_px; }
   /// Centre of projection in world coordinates.
@@ -120,6 +141,8 @@ class PinholeCamera {
   Pose3 world_T_camera_;
   Pose3 camera_T_world_;
   double frame_rate_hz_ = 0.0;
+  CameraOptics optics_;
+  bool optics_stated_ = false;
   double max_monotonic_radius_ = 0.0;
 };
 

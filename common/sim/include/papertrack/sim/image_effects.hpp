@@ -24,7 +24,7 @@ void gaussian_blur(cv::Mat& image, double sigma_px);
 /// coverage per pixel; a point for radius 0) averaged over a straight motion `motion_px` centred
 /// on the kernel (the exposure's middle is the image the detector must find), then a Gaussian of
 /// sigma_px. Normalised to sum 1; square, odd size, CV_32FC1. Throws std::invalid_argument for a
-/// negative or non-finite argument or a kernel over 255 px.
+/// negative or non-finite argument or a kernel over 1023 px.
 cv::Mat point_spread_kernel(double sigma_px, Point2 motion_px, double defocus_radius_px);
 /// The half size of point_spread_kernel(): ceil(4 sigma + motion / 2 + defocus radius) + 1.
 int point_spread_radius_px(double sigma_px, Point2 motion_px, double defocus_radius_px);

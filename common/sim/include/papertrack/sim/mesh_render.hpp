@@ -30,6 +30,7 @@
 #include <cstdint>
 #include <memory>
 #include <opencv2/core.hpp>
+#include <span>
 #include <vector>
 
 #include "papertrack/geometry/camera.hpp"
@@ -73,6 +74,9 @@ struct FrameEffects {
   /// Image motion during the exposure, pixels: the frame is averaged along this vector (centred),
   /// as if everything moved uniformly. Zero for none.
   Eigen::Vector2d motion_blur_px = Eigen::Vector2d::Zero();
+  /// Defocus: the frame spread by a disc of this radius (pixels; none when below 0.1), one for
+  /// the whole frame (geometry::PinholeCamera::defocus_radius_px of the sheet's depth).
+  double defocus_radius_px = 0.0;
   /// Sensor noise, added last: a zero-mean, near-Gaussian deviate per pixel (a sum of 8 uniform
   /// deviates from a counter-based hash of seed and pixel), with variance noise_sigma_grey^2 +
   /// shot_noise_gain * grey (read noise and photon noise).
@@ -109,6 +113,13 @@ class MeshRenderer {
   /// The same frame before rounding: CV_32FC1 grey levels.
   cv::Mat render_f32(const WorldState& world, const geometry::PinholeCamera& camera,
                      const FrameEffects& effects, std::uint32_t seed);
+  /// One exposure of a moving world (CV_8UC1): the mean of the sub-frames' scenes (the world at
+  /// instants spread over the exposure), each rendered with `effects` but without noise, then the
+  /// sensor's noise once. One sub-frame is render(). Throws like render() and
+  /// std::invalid_argument for no sub-frame.
+  cv::Mat render_exposure(std::span<const WorldState> sub_frames,
+                          const geometry::PinholeCamera& camera, const FrameEffects& effects,
+                          std::uint32_t seed);
 
   const RenderOptions& options() const { return options_; }
   const markers::SheetSpec& sheet() const;

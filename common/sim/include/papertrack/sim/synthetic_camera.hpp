@@ -9,6 +9,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "papertrack/camera/frame_source.hpp"
 #include "papertrack/camera/pacing.hpp"
@@ -30,6 +31,23 @@ using WorldFeed = std::function<std::optional<WorldState>(double t_s)>;
 /// falling off by 1.5x across the frame (the renderer benchmark's conditions).
 FrameEffects typical_camera_effects();
 
+/// One exposure of a camera: the world at instants spread over it and the effects to render
+/// them with (render_exposure()).
+struct Exposure {
+  std::vector<WorldState> sub_frames;
+  FrameEffects effects;
+};
+/// Plans the exposure of `camera` centred on t_s (the capture time: its middle), whose world is
+/// `middle`. Motion: the sheet's nodes are projected at t_s -+ exposure_s / 2 (from `feed`, a
+/// world known over time such as a scenario; none: a live feed that only knows the present, whose
+/// frames then show the instant). A motion that is nearly one image vector over the sheet (all
+/// nodes within 1 px of the mean) is the renderer's motion kernel in one render; a sheet that
+/// bends or turns fast is split into sub-frames (at most 8, each within 1 px of the mean motion's
+/// share), each smeared along its share of the mean motion. Focus: the frame is spread by
+/// the camera's defocus disc at the sheet's mean depth (PinholeCamera::defocus_radius_px).
+Exposure plan_exposure(const WorldFeed* feed, double t_s, const WorldState& middle,
+                       const geometry::PinholeCamera& camera, const FrameEffects& base);
+
 struct SyntheticCameraOptions {
   /// Noise seed; frame k uses synthetic_frame_seed(seed, camera id, k).
   std::uint32_t seed = 1;
@@ -44,6 +62,9 @@ struct SyntheticCameraOptions {
   /// Compute last_truth() for every frame (about 1-2 ms per frame on the 54 x 76 mesh).
   bool with_truth = true;
   GroundTruthOptions truth;
+  /// Integrate the camera's exposure and blur by its depth of field (camera.optics(),
+  /// plan_exposure()); false renders instants in perfect focus, as before issue 15.
+  bool exposure = true;
   /// The renderer's build options, when the source builds its own renderer.
   RenderOptions render;
 };
@@ -91,6 +112,7 @@ class SyntheticCameraSource final : public camera::FrameSource {
 
  private:
   WorldFeed feed_;
+  bool timed_feed_ = false;  // a scenario: the world at any time, for the exposure's sub-frames
   std::string feed_name_;
   markers::SheetLayout layout_;
   geometry::PinholeCamera camera_;
