@@ -455,6 +455,57 @@ TEST_P(SyntheticTruth, ProjectsWhereTheDetectorFindsTheDots) {
 // cam0 looks straight down; cam1 is tilted by 20 degrees.
 INSTANTIATE_TEST_SUITE_P(DefaultRig, SyntheticTruth, ::testing::Values("cam0", "cam1"));
 
+// Issue 15: a scenario's frame is the camera's exposure centred on its time. A still sheet is
+// one render in focus (the table's distance); a moving one is smeared along its image motion
+// and the frame differs from the instant; a live feed, which only knows the present, is asked
+// once per frame; the capture stamp is the exposure's middle.
+TEST(SyntheticCamera, ExposureIntegratesAMovingSheet) {
+  const auto* cam = world().rig.find("cam0");
+  ASSERT_NE(cam, nullptr);
+  const sim::FrameEffects effects = sim::typical_camera_effects();
+  const std::shared_ptr<const sim::Scenario> slide = sim::make_scenario("slide", 1);
+  const sim::WorldFeed feed = [&](double t) -> std::optional<sim::WorldState> {
+    return slide->at(t);
+  };
+  const sim::WorldFeed still_feed = [&](double t) -> std::optional<sim::WorldState> {
+    return world().flat->at(t);
+  };
+  const sim::Exposure still =
+      sim::plan_exposure(&still_feed, 0.5, world().flat->at(0.5), *cam, effects);
+  EXPECT_EQ(still.sub_frames.size(), 1u);
+  EXPECT_EQ(still.effects.motion_blur_px.norm(), 0.0);
+  EXPECT_LT(still.effects.defocus_radius_px, 0.1);  // focused on the table
+  // The slide moves the sheet across the table: its fastest moment.
+  double t = 0, motion = 0;
+  for (double at = 0.1; at < slide->duration_s(); at += 0.1) {
+    const sim::Exposure e = sim::plan_exposure(&feed, at, slide->at(at), *cam, effects);
+    const double m = e.effects.motion_blur_px.norm() * static_cast<double>(e.sub_frames.size());
+    if (m > motion) t = at, motion = m;
+  }
+  ASSERT_GT(motion, 0.5) << "the slide never moves";
+  const sim::Exposure moving = sim::plan_exposure(&feed, t, slide->at(t), *cam, effects);
+  const sim::Exposure live = sim::plan_exposure(nullptr, t, slide->at(t), *cam, effects);
+  EXPECT_EQ(live.sub_frames.size(), 1u);
+  EXPECT_EQ(live.effects.motion_blur_px.norm(), 0.0);
+  sim::MeshRenderer renderer = world().renderer;
+  const cv::Mat instant = renderer.render(slide->at(t), *cam, effects, 3);
+  const cv::Mat exposed = renderer.render_exposure(moving.sub_frames, *cam, moving.effects, 3);
+  cv::Mat diff;
+  cv::absdiff(instant, exposed, diff);
+  // The same noise (same seed), so what differs is the smear along the printed edges.
+  EXPECT_GT(cv::countNonZero(diff > 4), 500) << "motion " << motion << " px";
+  // The source stamps the exposure's middle: half of 10 ms before the read-out.
+  sim::SyntheticCameraOptions options;
+  options.frame_count = 1;
+  sim::SyntheticCameraSource source(slide, world().layout, *cam, options, world().renderer);
+  const double before = camera::steady_clock_s();
+  const auto frame = source.next();
+  const double after = camera::steady_clock_s();
+  ASSERT_TRUE(frame);
+  EXPECT_LE(frame->capture_time_s, after - 0.005 + 1e-6);
+  EXPECT_GE(frame->capture_time_s, before - 0.005 - 1e-6);
+}
+
 TEST(SyntheticCamera, FilmsALiveFeedUntilItEnds) {
   const auto* cam = world().rig.find("cam2");
   ASSERT_NE(cam, nullptr);
