@@ -490,7 +490,7 @@ void MarkerDetector::Impl::retry_box(const GreyImageView& image, const PixelBox&
   };
   const int ink = percentile(total / 20), paper = percentile(total - total / 20 - 1);
   if (paper - ink < 2 * options.min_contrast) return;
-  const int keep = std::max(4, (paper - ink) / 4);
+  const int keep = std::max(2, (paper - ink) / 10);
   bool any = false;
   for (const double fraction : kSecondPassLevels) {
     if (any) break;
