@@ -3,4 +3,4 @@
 find_package(nlohmann_json REQUIRED)
 papertrack_library(process
   SOURCES src/child_process.cpp src/launch_plan.cpp src/supervisor.cpp src/stop_signal.cpp
-  PRIVATE_DEPS nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS nlohmann_json::nlohmann_json papertrack::text)

@@ -9,9 +9,14 @@
 #include <string>
 #include <tuple>
 
+#include "papertrack/text/one_line.hpp"
 #include "yaml_storage.hpp"
 
 namespace papertrack::geometry {
+
+CalibrationError::CalibrationError(const std::string& what)
+    : std::runtime_error(text::one_line(what)) {}
+
 namespace {
 
 constexpr double kRotationTolerance = 1e-6;

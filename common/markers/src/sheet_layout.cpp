@@ -8,6 +8,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "papertrack/text/one_line.hpp"
+
 namespace papertrack::markers {
 namespace {
 
@@ -212,7 +214,7 @@ SheetLayout SheetLayout::from_json(std::string_view text) {
         spec.rows > 1 ? layout.markers_[spec.cols].origin_mm.y - m0.origin_mm.y : spec.height_mm};
     return layout;
   } catch (const json::exception& e) {
-    throw std::runtime_error(std::string("layout.json: ") + e.what());
+    throw std::runtime_error(text::one_line(std::string("layout.json: ") + e.what()));
   }
 }
 

@@ -5,7 +5,12 @@
 #include <set>
 #include <sstream>
 
+#include "papertrack/text/one_line.hpp"
+
 namespace papertrack::process {
+
+LaunchError::LaunchError(const std::string& what) : std::runtime_error(text::one_line(what)) {}
+
 namespace {
 
 using nlohmann::json;

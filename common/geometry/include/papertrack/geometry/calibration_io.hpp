@@ -35,7 +35,8 @@ namespace papertrack::geometry {
 /// and the field: "<source>: <field>: <problem>".
 class CalibrationError : public std::runtime_error {
  public:
-  using std::runtime_error::runtime_error;
+  /// The message with control characters from the input escaped (text::one_line): one line.
+  explicit CalibrationError(const std::string& what);
 };
 
 /// How a pose's rotation is written.

@@ -22,7 +22,8 @@ namespace papertrack::process {
 
 /// A launch file that cannot be used: "FILE: reason".
 struct LaunchError : std::runtime_error {
-  using std::runtime_error::runtime_error;
+  /// The message with control characters from the input escaped (text::one_line): one line.
+  explicit LaunchError(const std::string& what);
 };
 
 enum class RestartPolicy { kNever, kOnFailure, kAlways };
