@@ -11,10 +11,12 @@ foreach(name ${idl_names})
   list(APPEND idl_files ${CMAKE_CURRENT_SOURCE_DIR}/${name}.idl)
   list(APPEND generated_sources ${CMAKE_CURRENT_BINARY_DIR}/${name}.c)
 endforeach()
-# Final extensibility, stated (idlc warns that its default may change): plain XCDR1, the
-# cheapest encoding; every process of one deployment is built from the same IDL.
+# Appendable by default (docs/topics.md, "Types that grow"): a type may gain members at its end
+# and a process built from the older IDL (on another PC) still reads it, and the reverse. Each
+# struct states its extensibility in the IDL; pure values that cannot grow (Vec3, Pose, ...) are
+# @final. The default only covers what does not say (the enums).
 idlc_generate(TARGET papertrack_idl_generated FILES ${idl_files}
-              INCLUDES ${CMAKE_CURRENT_SOURCE_DIR} DEFAULT_EXTENSIBILITY final)
+              INCLUDES ${CMAKE_CURRENT_SOURCE_DIR} DEFAULT_EXTENSIBILITY appendable)
 
 # One static library of the generated code (idlc_generate's own target is an INTERFACE library
 # whose sources would be compiled again into every consumer).
