@@ -18,6 +18,7 @@
 
 #include "papertrack/dds/convert_paper3d.hpp"
 #include "papertrack/dds/convert_world_state.hpp"
+#include "papertrack/dds/incarnation.hpp"
 #include "papertrack/dds/topic.hpp"
 #include "papertrack/dds/topics.hpp"
 #include "papertrack/evaluation/model_error.hpp"
@@ -96,6 +97,7 @@ class Pipeline : public ::testing::Test {
     models::PaperState state;
     dds::SampleInfo info;
     std::int64_t data_time_ns = 0;
+    dds::Incarnation incarnation;
   };
   /// The next tracked (initialised, not stale) Paper3D that arrives before `deadline`; with
   /// `from_writer_other_than`, only one from another writer.
@@ -105,7 +107,8 @@ class Pipeline : public ::testing::Test {
       std::optional<Update> got;
       paper3d_->take_all([&](const dds::Paper3DMsg& m, const dds::SampleInfo& info) {
         if (m.initialised && !m.stale && info.publication != from_writer_other_than)
-          got = Update{dds::to_paper_state(m), info, m.data_time_ns};
+          got = Update{dds::to_paper_state(m), info, m.data_time_ns,
+                       dds::incarnation_of(m.incarnation)};
       });
       if (got) return got;
       paper3d_->wait_for_data(50ms);
@@ -277,6 +280,15 @@ TEST_F(Pipeline, RestartedModellerResumesTrackingWithinOneSecond) {
               std::chrono::duration<double, std::milli>(resumed).count());
   EXPECT_LT(resumed, 1500ms);
   EXPECT_NE(after->info.publication, before->info.publication);
+  // The reader sees that its source changed (issue 13): a new incarnation of the same host, made
+  // after the old one, and update_number counting again from the start.
+  EXPECT_NE(before->incarnation.random_id, 0u);
+  EXPECT_NE(after->incarnation.random_id, 0u);
+  EXPECT_NE(after->incarnation.random_id, before->incarnation.random_id);
+  EXPECT_EQ(after->incarnation.host, before->incarnation.host);
+  EXPECT_EQ(after->incarnation.host, dds::process_incarnation().host);  // all on this machine
+  EXPECT_GT(after->incarnation.started_ns, before->incarnation.started_ns);
+  EXPECT_LT(after->state.updates, before->state.updates);
 }
 
 }  // namespace

@@ -74,6 +74,9 @@ void new_reader_reads_an_old_writer() {
   EXPECT_EQ(m.frames._buffer[0].frame_number, 42u);
   EXPECT_DOUBLE_EQ(m.residual_rms_m, 0.00125);
   EXPECT_DOUBLE_EQ(m.update_duration_s, 0.0);
+  // A member the old type lacks comes as zero: "not sent".
+  EXPECT_EQ(m.incarnation.random_id, 0u);
+  EXPECT_EQ(dds::text(m.incarnation.host), "");
   // ... and so does the next one: not a single lucky sample.
   const auto next = reader.take_one(5000ms);
   ASSERT_TRUE(next);
@@ -88,7 +91,8 @@ void old_reader_reads_a_new_writer() {
   dds::Writer<dds::Paper3DMsg> writer(participant, topic);
   auto peer = start_peer("read", kDomain, dir, {"--count", "3", "--duration", "20"});
 
-  // A 3 x 2 grid, as the library writes it (with every member of today's type filled in).
+  // A 3 x 2 grid, as the library writes it (with every member of today's type filled in, the
+  // incarnation the old type lacks included).
   models::PaperState state;
   state.kind = models::ModelKind::kPhysics;
   state.initialised = true;

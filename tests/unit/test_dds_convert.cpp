@@ -12,8 +12,10 @@
 #include "papertrack/dds/convert_paper3d.hpp"
 #include "papertrack/dds/convert_robot.hpp"
 #include "papertrack/dds/convert_world_state.hpp"
+#include "papertrack/dds/incarnation.hpp"
 #include "papertrack/dds/message_json.hpp"
 #include "papertrack/dds/paper2d.hpp"
+#include "papertrack/models/surface_grid.hpp"
 
 namespace papertrack::dds {
 namespace {
@@ -334,6 +336,26 @@ TEST(DdsConvert, JsonOfMessages) {
   EXPECT_EQ(task["active_path"], nlohmann::json::array({"a", "b"}));
   EXPECT_EQ(task["leaf_state"], "b");
   EXPECT_EQ(task["outcome"], "failed");
+}
+
+TEST(DdsConvert, StateMessagesNameThisProcesssIncarnation) {
+  const Incarnation& self = process_incarnation();
+  EXPECT_NE(self.random_id, 0u);
+  EXPECT_FALSE(self.host.empty());
+  EXPECT_GT(self.started_ns, 0);
+  EXPECT_EQ(&process_incarnation(), &self);  // made once per process
+  models::PaperState state;
+  state.surface = models::make_paper_grid(markers::SheetSpec{}, 3, 3);
+  const auto paper3d = to_paper3d(state);
+  EXPECT_EQ(incarnation_of(paper3d->incarnation), self);
+  EXPECT_EQ(incarnation_of(to_robot_state_msg("arm", robot::RobotState{})->incarnation), self);
+  robot::TaskState task;
+  task.active_path = {"root"};
+  task.leaf_state = "root";
+  EXPECT_EQ(incarnation_of(to_task_state_msg("t", task)->incarnation), self);
+  // The JSON carries the 64-bit id as a string (exact in any JSON reader).
+  EXPECT_EQ(to_json(*paper3d)["incarnation"]["random_id"], std::to_string(self.random_id));
+  EXPECT_EQ(to_json(*paper3d)["incarnation"]["host"], self.host);
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 #include <fstream>
 
 #include "papertrack/dds/error.hpp"
+#include "papertrack/dds/incarnation.hpp"
 
 namespace papertrack::dds {
 namespace {
@@ -121,8 +122,7 @@ Participant::Participant(std::shared_ptr<Domain> domain, const std::string& serv
   // Who we are, for the monitor: Cyclone 0.10 sends neither its __Hostname/__Pid/__ProcessName
   // nor user properties to other processes, but USER_DATA travels with discovery, so the names
   // go there as "key=value" lines (discovery.cpp reads them back).
-  char host[256] = {};
-  ::gethostname(host, sizeof host - 1);
+  const std::string& host = process_incarnation().host;
   std::string process;
   if (std::ifstream comm("/proc/self/comm"); comm) std::getline(comm, process);
   Qos q;

@@ -46,6 +46,12 @@ json j(const papertrack_msg_QuatPose& p) {
   return {{"quaternion_wxyz", std::vector<double>(p.quaternion_wxyz, p.quaternion_wxyz + 4)},
           {"translation_m", std::vector<double>(p.translation_m, p.translation_m + 3)}};
 }
+// The id as a string: 64 bits do not survive a JSON reader that parses numbers as doubles.
+json j(const papertrack_msg_Incarnation& i) {
+  return {{"random_id", std::to_string(i.random_id)},
+          {"host", std::string(text(i.host))},
+          {"started_ns", i.started_ns}};
+}
 const char* outcome(papertrack_msg_TaskOutcome o) {
   switch (o) {
     case papertrack_msg_TASK_SUCCEEDED:
@@ -150,7 +156,8 @@ nlohmann::json to_json(const Paper3DMsg& m) {
           {"nodes_m", tuples(m.nodes_m, 3)},
           {"normals", tuples(m.normals, 3)},
           {"residual_rms_m", m.residual_rms_m},
-          {"update_duration_s", m.update_duration_s}};
+          {"update_duration_s", m.update_duration_s},
+          {"incarnation", j(m.incarnation)}};
 }
 
 nlohmann::json to_json(const WorldStateMsg& m) {
@@ -191,7 +198,8 @@ nlohmann::json to_json(const RobotStateMsg& m) {
   return {{"robot_id", str(text(m.robot_id))},
           {"time_ns", m.time_ns},
           {"last_command_sequence", m.last_command_sequence},
-          {"hands", array_of(m.hands, hand)}};
+          {"hands", array_of(m.hands, hand)},
+          {"incarnation", j(m.incarnation)}};
 }
 
 nlohmann::json to_json(const TaskStateMsg& m) {
@@ -208,7 +216,8 @@ nlohmann::json to_json(const TaskStateMsg& m) {
           {"transitions", m.transitions},
           {"retries", m.retries},
           {"outcome", outcome(m.outcome)},
-          {"failure_cause", str(text(m.failure_cause))}};
+          {"failure_cause", str(text(m.failure_cause))},
+          {"incarnation", j(m.incarnation)}};
 }
 
 std::string key_of(const CameraInfoMsg& m) {

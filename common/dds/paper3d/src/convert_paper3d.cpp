@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "papertrack/dds/convert_values.hpp"
+#include "papertrack/dds/incarnation.hpp"
 
 namespace papertrack::dds {
 
@@ -43,6 +44,7 @@ Eigen::Vector3d get3f(std::span<const float> in, std::size_t i) {
 
 Owned<Paper3DMsg> to_paper3d(const models::PaperState& s, std::span<const FrameRef> frames) {
   Owned<Paper3DMsg> m;
+  stamp_incarnation(m->incarnation);
   m->model = to_msg(s.kind);
   m->update_number = s.updates;
   m->data_time_ns = to_ns(s.data_time_s);

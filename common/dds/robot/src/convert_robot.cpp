@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "papertrack/dds/convert_values.hpp"
+#include "papertrack/dds/incarnation.hpp"
 
 namespace papertrack::dds {
 namespace {
@@ -164,6 +165,7 @@ robot::HandState to_hand_state(const papertrack_msg_HandState& h) {
 
 Owned<RobotStateMsg> to_robot_state_msg(std::string_view robot_id, const robot::RobotState& state) {
   Owned<RobotStateMsg> m;
+  stamp_incarnation(m->incarnation);
   assign(m->robot_id, robot_id);
   m->time_ns = to_ns(state.time_s);
   m->last_command_sequence = state.last_command_sequence;
@@ -219,6 +221,7 @@ robot::TaskOutcome from_msg(papertrack_msg_TaskOutcome outcome) {
 
 Owned<TaskStateMsg> to_task_state_msg(std::string_view task_id, const robot::TaskState& state) {
   Owned<TaskStateMsg> m;
+  stamp_incarnation(m->incarnation);
   assign(m->task_id, task_id);
   m->time_ns = to_ns(state.time_s);
   auto path = resize(m->active_path, state.active_path.size(), kMaxTaskDepth);
