@@ -54,3 +54,13 @@ add_executable(pickup_eval pickup_eval.cpp)
 target_compile_options(pickup_eval PRIVATE ${PAPERTRACK_WARNINGS})
 target_link_libraries(pickup_eval PRIVATE papertrack_all papertrack::trials opencv_imgcodecs
                       nlohmann_json::nlohmann_json)
+
+# The hot standby's failover over real processes (docs/benchmarks.md, "Hot standby"): the system
+# and the subscriber of tests/support/standby_system.hpp, shared with tests/integration/test_standby.
+add_executable(standby_failover standby_failover.cpp)
+target_compile_options(standby_failover PRIVATE ${PAPERTRACK_WARNINGS})
+target_link_libraries(standby_failover PRIVATE papertrack_all)
+target_include_directories(standby_failover PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_compile_definitions(standby_failover PRIVATE
+  PAPERTRACK_BINARY_DIR="${PROJECT_BINARY_DIR}" PAPERTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(standby_failover papertrack-sim papertrack-capture papertrack-modeller)

@@ -1,7 +1,10 @@
 // papertrack-modeller: the "Paper 3D" memory of the system (docs/services/modeller.md).
 // Subscribes every camera's detections (Paper2D) and calibration (CameraInfo), runs the tracker
 // (estimation + paper model), and publishes the model as Paper3D (reliable, transient-local,
-// keep-last 1: a reader that joins later gets the latest at once).
+// keep-last 1: a reader that joins later gets the latest at once; exclusive ownership: of several
+// modellers, readers take the strongest live one's, so a second modeller with a lower
+// --ownership-strength is a hot standby that tracks all along and takes over within Paper3D's
+// lease when the first dies, stops or is cut off; docs/dds.md "Hot standby").
 //
 // One model update per wake-up of the loop, for every frame that arrived since the last: one per
 // delivery when the modeller keeps up (the paper's loop), and when frames of several cameras
@@ -30,6 +33,7 @@
 #include "papertrack/dds/convert_camera_info.hpp"
 #include "papertrack/dds/convert_observations.hpp"
 #include "papertrack/dds/convert_paper3d.hpp"
+#include "papertrack/dds/incarnation.hpp"
 #include "papertrack/dds/paper2d.hpp"
 #include "papertrack/dds/shutdown.hpp"
 #include "papertrack/dds/topic.hpp"
@@ -46,7 +50,7 @@ using namespace papertrack;
 constexpr const char* kUsage =
     "Usage: papertrack-modeller [--model softmax|physics|isometric] [--rig DIR] [--layout FILE]\n"
     "                           [--domain N] [--config FILE] [--partition P] [--max-age S]\n"
-    "                           [--duration S] [--status-period S]\n"
+    "                           [--duration S] [--status-period S] [--ownership-strength N]\n"
     "Fuses every camera's Paper2D into the paper model and publishes it as Paper3D.\n"
     "  --model KIND       the paper model (default physics)\n"
     "  --rig DIR          use this rig's cameras (default: the cameras of the CameraInfo topic)\n"
@@ -58,7 +62,10 @@ constexpr const char* kUsage =
     "  --max-age S        a camera's latest detections take part while at most S seconds older\n"
     "                     than the newest (default 0.1)\n"
     "  --duration S       stop after S seconds (default: run until stopped)\n"
-    "  --status-period S  a status line on stdout every S seconds (default 5; 0: none)\n";
+    "  --status-period S  a status line on stdout every S seconds (default 5; 0: none)\n"
+    "  --ownership-strength N\n"
+    "                     Paper3D's ownership strength (default 100): of several modellers\n"
+    "                     readers take the strongest live one's; a lower one is a hot standby\n";
 
 /// The DDS side of tracking::Modeller: calibrations converted (a bad one dropped and counted),
 /// Paper2D checked against the layout and the known cameras, then converted once to
@@ -117,6 +124,10 @@ std::vector<dds::FrameRef> frame_refs(const std::vector<tracking::FrameId>& fram
   return refs;
 }
 
+/// Paper3D's ownership strength of a modeller started without --ownership-strength; the demo's and
+/// the launch plan's standby run with a lower one.
+constexpr int kPrimaryStrength = 100;
+
 /// Everything the command line says, parsed once.
 struct ModellerOptions {
   std::string model_name = "physics";
@@ -126,6 +137,7 @@ struct ModellerOptions {
   std::optional<std::string> layout_file;  // none: the A4 5 x 6 sheet
   double duration_s = 0.0;                 // 0: until stopped
   double status_period_s = 5.0;            // 0: no status lines
+  int ownership_strength = kPrimaryStrength;
 };
 
 ModellerOptions parse_options(const cli::Args& args) {
@@ -143,12 +155,13 @@ ModellerOptions parse_options(const cli::Args& args) {
   o.tracker.max_data_age_s = args.number("--max-age", o.tracker.max_data_age_s, 0.001, 10.0);
   o.rig_folder = args.value("--rig");
   o.layout_file = args.value("--layout");
+  o.ownership_strength = args.integer("--ownership-strength", o.ownership_strength, 0, 1000000);
   return o;
 }
 
 /// The modeller's DDS side: Paper2D and CameraInfo in, Paper3D out.
 struct Endpoints {
-  explicit Endpoints(const service::DdsFlags& flags)
+  Endpoints(const service::DdsFlags& flags, int ownership_strength)
       : participant(dds::Participant::create(flags.domain_config(), "papertrack-modeller")),
         publisher(participant, flags.partitions),
         subscriber(participant, flags.partitions),
@@ -157,7 +170,8 @@ struct Endpoints {
         paper3d_topic(participant),
         paper2d(subscriber, paper2d_topic),
         info(subscriber, info_topic),
-        paper3d(publisher, paper3d_topic) {}
+        paper3d(publisher, paper3d_topic,
+                dds::TopicTraits<dds::Paper3DMsg>::qos().ownership_strength(ownership_strength)) {}
 
   dds::Participant participant;
   dds::Publisher publisher;
@@ -223,10 +237,15 @@ int run(const ModellerOptions& o) {
   tracking::Modeller modeller(layout, o.tracker, dds::kMaxCameras);
   if (o.rig_folder) modeller.use_rig(service::load_rig(o.rig_folder));
   Paper2DIntake intake(modeller, layout);
-  Endpoints endpoints(o.dds);
-  std::printf("papertrack-modeller: %s model, %s, DDS domain %d (%s)\n", o.model_name.c_str(),
-              o.rig_folder ? ("rig " + *o.rig_folder).c_str() : "cameras from CameraInfo",
-              o.dds.domain_id, o.dds.domain_config().description.c_str());
+  Endpoints endpoints(o.dds, o.ownership_strength);
+  const dds::Incarnation& incarnation = dds::process_incarnation();
+  std::printf(
+      "papertrack-modeller: %s model, %s, DDS domain %d (%s), ownership strength %d, incarnation "
+      "%016llx on %s\n",
+      o.model_name.c_str(),
+      o.rig_folder ? ("rig " + *o.rig_folder).c_str() : "cameras from CameraInfo", o.dds.domain_id,
+      o.dds.domain_config().description.c_str(), o.ownership_strength,
+      static_cast<unsigned long long>(incarnation.random_id), incarnation.host.c_str());
   std::fflush(stdout);
 
   dds::WaitsetLoop loop(endpoints.participant);
@@ -262,7 +281,7 @@ int main(int argc, char** argv) {
   return cli::run_main("papertrack-modeller", [&] {
     const cli::Args args(argc, argv,
                          {"--model", "--rig", "--layout", "--domain", "--config", "--partition",
-                          "--max-age", "--duration", "--status-period"});
+                          "--max-age", "--duration", "--status-period", "--ownership-strength"});
     if (args.help()) {
       std::cout << kUsage;
       return 0;

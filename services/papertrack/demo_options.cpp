@@ -48,6 +48,7 @@ DemoOptions parse_demo_options(const cli::Args& args) {
   }
   o.preload = args.integer("--preload", 0, 0, 1000);
   o.quiet = args.has("--quiet");
+  o.standby = args.has("--standby");
   o.dds = service::dds_flags(args);
   if (const auto result = args.value("--result")) {
     if (result->empty()) throw cli::UsageError("--result needs a file name");

@@ -16,7 +16,7 @@ inline const std::set<std::string, std::less<>> kDemoFlags = {
     "--out",     "--duration", "--scenario", "--seed",   "--model",
     "--rate",    "--hide",     "--domain",   "--config", "--partition",
     "--max-age", "--preload",  "--task",     "--result", "--stop-after-state"};
-inline const std::set<std::string, std::less<>> kDemoSwitches = {"--hands", "--quiet"};
+inline const std::set<std::string, std::less<>> kDemoSwitches = {"--hands", "--quiet", "--standby"};
 
 /// What the demo runs: the tracking demo on a scripted world, or the closed pick-up loop.
 enum class DemoTask { kTracking, kPickup };
@@ -35,6 +35,9 @@ struct DemoOptions {
   /// Cameras that replay their first N frames (tracking only): the model is then not judged.
   int preload = 0;
   bool quiet = false;
+  /// A second modeller, the hot standby (ownership strength kStandbyStrength): it tracks all
+  /// along and its Paper3D takes over when the first one dies (docs/dds.md, "Hot standby").
+  bool standby = false;
   service::DdsFlags dds;
   // The pick-up only:
   std::optional<std::filesystem::path> result_file;  // the run's result as JSON
@@ -43,6 +46,10 @@ struct DemoOptions {
   /// succeeds when the state was reached.
   std::optional<std::string> stop_after_state;
 };
+
+/// Paper3D's ownership strength of the demo's standby modeller (the primary runs with the
+/// modeller's default, 100).
+inline constexpr const char* kStandbyStrength = "50";
 
 /// The pick-up's default wall-clock limit: the world runs at 0.3-0.5x real time on a loaded
 /// 2-core machine, and a pick-up takes about 40 s of world time.

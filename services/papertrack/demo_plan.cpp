@@ -35,6 +35,11 @@ std::vector<process::ServiceSpec> demo_services(const DemoOptions& options,
     modeller_args.insert(modeller_args.end(), {"--max-age", *options.max_age_s});
   services.push_back({"modeller", "local", "papertrack-modeller", with_dds(modeller_args),
                       process::RestartPolicy::kOnFailure});
+  if (options.standby) {
+    modeller_args.insert(modeller_args.end(), {"--ownership-strength", kStandbyStrength});
+    services.push_back({"modeller-standby", "local", "papertrack-modeller", with_dds(modeller_args),
+                        process::RestartPolicy::kOnFailure});
+  }
   if (pickup)
     services.push_back({"task", "local", "papertrack-task",
                         with_dds({"--robot", kPickupRobotId, "--clock", "robot", "--exit-when-done",

@@ -8,6 +8,8 @@
 // namespaces behind; the next VirtualHosts removes those of processes that no longer run (names
 // carry the creator's pid).
 
+#include <fcntl.h>
+#include <sched.h>
 #include <signal.h>
 #include <sys/types.h>
 #include <unistd.h>
@@ -18,8 +20,6 @@
 #include <stdexcept>
 #include <string>
 #include <vector>
-
-#include "support/run_program.hpp"
 
 namespace papertrack::testing {
 
@@ -65,6 +65,32 @@ class VirtualHosts {
   /// Cuts host k off the others (its link to the bridge goes down), and restores it.
   void cut(int k) { run("ip -n " + hub_ + " link set " + name(k) + "b down"); }
   void restore(int k) { run("ip -n " + hub_ + " link set " + name(k) + "b up"); }
+
+  /// Moves the calling thread into host k's network namespace until the guard is destroyed:
+  /// threads it starts meanwhile (a DDS participant's) live there too, so the test process
+  /// itself can be a subscriber on that host. Throws std::runtime_error when it cannot.
+  class Entered {
+   public:
+    Entered(const VirtualHosts& hosts, int k)
+        : own_(::open("/proc/self/ns/net", O_RDONLY | O_CLOEXEC)) {
+      const int target = ::open(("/var/run/netns/" + hosts.name(k)).c_str(), O_RDONLY | O_CLOEXEC);
+      const bool ok = own_ >= 0 && target >= 0 && ::setns(target, CLONE_NEWNET) == 0;
+      if (target >= 0) ::close(target);
+      if (!ok) {
+        if (own_ >= 0) ::close(own_);
+        throw std::runtime_error("cannot enter the network namespace of " + hosts.name(k));
+      }
+    }
+    ~Entered() {
+      ::setns(own_, CLONE_NEWNET);
+      ::close(own_);
+    }
+    Entered(const Entered&) = delete;
+    Entered& operator=(const Entered&) = delete;
+
+   private:
+    int own_;
+  };
 
   /// True when this machine lets the test make namespaces (root, iproute2).
   static bool available() {

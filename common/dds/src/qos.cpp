@@ -66,6 +66,19 @@ Qos& Qos::user_data(const std::string& bytes) {
   return *this;
 }
 
+Qos& Qos::exclusive_ownership() {
+  dds_qset_ownership(qos_, DDS_OWNERSHIP_EXCLUSIVE);
+  return *this;
+}
+Qos& Qos::ownership_strength(int strength) {
+  dds_qset_ownership_strength(qos_, strength);
+  return *this;
+}
+Qos& Qos::automatic_liveliness(std::chrono::milliseconds lease) {
+  dds_qset_liveliness(qos_, DDS_LIVELINESS_AUTOMATIC, DDS_MSECS(lease.count()));
+  return *this;
+}
+
 bool Qos::is_reliable() const {
   dds_reliability_kind_t kind;
   return dds_qget_reliability(qos_, &kind, nullptr) && kind == DDS_RELIABILITY_RELIABLE;
@@ -73,6 +86,14 @@ bool Qos::is_reliable() const {
 bool Qos::is_transient_local() const {
   dds_durability_kind_t kind;
   return dds_qget_durability(qos_, &kind) && kind == DDS_DURABILITY_TRANSIENT_LOCAL;
+}
+bool Qos::is_exclusive() const {
+  dds_ownership_kind_t kind;
+  return dds_qget_ownership(qos_, &kind) && kind == DDS_OWNERSHIP_EXCLUSIVE;
+}
+int Qos::strength() const {
+  int32_t value = 0;
+  return dds_qget_ownership_strength(qos_, &value) ? value : 0;
 }
 int Qos::history_depth() const {
   dds_history_kind_t kind;
@@ -86,6 +107,12 @@ namespace qos {
 Qos memory_state() {
   Qos q;
   q.reliable().transient_local().keep_last(1);
+  return q;
+}
+
+Qos paper3d() {
+  Qos q = memory_state();
+  q.exclusive_ownership().automatic_liveliness(kPaper3DLease);
   return q;
 }
 

@@ -7,7 +7,7 @@ std::vector<TopicDescription> standard_topics() {
   return {
       {"CameraInfo", type(papertrack_msg_CameraInfo_desc), "memory_state"},
       {"Paper2D", type(papertrack_msg_Paper2D_desc), "stream"},
-      {"Paper3D", type(papertrack_msg_Paper3D_desc), "memory_state"},
+      {"Paper3D", type(papertrack_msg_Paper3D_desc), "paper3d"},
       {"WorldState", type(papertrack_msg_WorldState_desc), "stream"},
       {"RobotCommand", type(papertrack_msg_RobotCommand_desc), "robot_command"},
       {"RobotState", type(papertrack_msg_RobotState_desc), "robot_state"},

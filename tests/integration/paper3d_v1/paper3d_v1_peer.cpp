@@ -39,6 +39,8 @@ dds_qos_t* paper3d_qos() {
   dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_MSECS(100));
   dds_qset_durability(q, DDS_DURABILITY_TRANSIENT_LOCAL);
   dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
+  dds_qset_ownership(q, DDS_OWNERSHIP_EXCLUSIVE);
+  dds_qset_liveliness(q, DDS_LIVELINESS_AUTOMATIC, DDS_MSECS(50));
   return q;
 }
 

@@ -34,9 +34,20 @@ class Qos {
   Qos& entity_name(const std::string& name);
   /// USER_DATA: bytes sent with discovery to every other participant.
   Qos& user_data(const std::string& bytes);
+  /// Exclusive ownership (readers and writers alike: the kinds must match): of the writers of an
+  /// instance that are alive, a reader takes the samples of the strongest only.
+  Qos& exclusive_ownership();
+  /// A writer's ownership strength (higher wins; ties go to the lower GUID).
+  Qos& ownership_strength(int strength);
+  /// Automatic liveliness: Cyclone's own threads assert it (at 0.8 x the lease) and every sample
+  /// renews it; a reader declares the writer not alive when `lease` passes without either.
+  Qos& automatic_liveliness(std::chrono::milliseconds lease);
 
   bool is_reliable() const;
   bool is_transient_local() const;
+  bool is_exclusive() const;
+  /// The ownership strength (0 when not set).
+  int strength() const;
   /// History depth; 0 for keep-all.
   int history_depth() const;
 
@@ -52,6 +63,18 @@ namespace qos {
 /// keep-last 1. The writer keeps the latest sample of each instance and hands it to every reader
 /// that joins later, at once.
 Qos memory_state();
+
+/// Paper3D's lease: how long a reader waits without a sign of life from the owning modeller's
+/// writer before it takes the standby's samples (docs/dds.md, "Hot standby": why 50 ms).
+inline constexpr std::chrono::milliseconds kPaper3DLease{50};
+
+/// Paper3D, the "Paper 3D" memory with a hot standby: memory_state() (reliable, transient-local,
+/// keep-last 1) with exclusive ownership and automatic liveliness of kPaper3DLease. Several
+/// modellers write it, each with its own strength (`papertrack-modeller --ownership-strength`);
+/// readers get the strongest live one's samples only, and the next one's within a lease when it
+/// dies, stops or is cut off. Every reader and writer of Paper3D must use it (an ownership kind
+/// that differs does not match).
+Qos paper3d();
 
 /// Streams of fresh data (Paper2D, WorldState): reliable, volatile, keep-last 1 per
 /// instance. Reliable so that a lost fragment of a multi-fragment sample is repaired instead of

@@ -45,7 +45,7 @@ using TaskStateMsg = papertrack_msg_TaskState;
 
 PAPERTRACK_DDS_TOPIC(papertrack_msg_CameraInfo, "CameraInfo", qos::memory_state)
 PAPERTRACK_DDS_TOPIC(papertrack_msg_Paper2D, "Paper2D", qos::stream)
-PAPERTRACK_DDS_TOPIC(papertrack_msg_Paper3D, "Paper3D", qos::memory_state)
+PAPERTRACK_DDS_TOPIC(papertrack_msg_Paper3D, "Paper3D", qos::paper3d)
 PAPERTRACK_DDS_TOPIC(papertrack_msg_WorldState, "WorldState", qos::stream)
 PAPERTRACK_DDS_TOPIC(papertrack_msg_RobotCommand, "RobotCommand", qos::robot_command)
 PAPERTRACK_DDS_TOPIC(papertrack_msg_RobotState, "RobotState", qos::robot_state)
