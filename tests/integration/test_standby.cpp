@@ -40,7 +40,7 @@ testing::StandbySystemOptions options_for(int domain, bool hosts) {
 
 /// The standby took over from `primary` at once, and was tracking all along: the median surface
 /// error of its first samples is within the spread of the primary's in the 2 s before the fault
-/// (the sheet slides across the table: a standby that had stopped tracking would be off by
+/// (the sheet keeps bending and unbending: a standby that had stopped tracking would be off by
 /// centimetres).
 void expect_took_over(const testing::Failover& f, Fault fault, std::uint64_t primary) {
   std::printf("%s: silence %.1f ms, the standby's first sample %.1f ms after the fault\n",

@@ -1,13 +1,13 @@
 #pragma once
 // The system of the hot-standby measurements (issue 13), one definition for the CI test
 // (tests/integration/test_standby.cpp) and the harness (bench/standby_failover.cpp): a moving
-// sheet (papertrack-sim run, scenario "slide" looped), five synthetic captures, and two modellers
-// fed by every Paper2D: "modeller" (ownership strength 100, the primary) and "standby" (50); this
-// process is an independent subscriber of Paper3D (Paper3DWatch). On loopback, or across four
-// network namespaces (VirtualHosts: world and captures on host 0, the primary on host 1, the
-// standby on host 2, this subscriber on host 3, unicast DDS between them). The supervisor
-// restarts nothing: fault() kills, stops or cuts the primary and recover() undoes it. Needs
-// PAPERTRACK_BINARY_DIR (the build tree whose services/ it runs).
+// sheet (papertrack-sim run, scenario "bend_grow" looped: flat to a valley and back, the demo's),
+// five synthetic captures, and two modellers fed by every Paper2D: "modeller" (ownership strength
+// 100, the primary) and "standby" (50); this process is an independent subscriber of Paper3D
+// (Paper3DWatch). On loopback, or across four network namespaces (VirtualHosts: world and captures
+// on host 0, the primary on host 1, the standby on host 2, this subscriber on host 3, unicast DDS
+// between them). The supervisor restarts nothing: fault() kills, stops or cuts the primary and
+// recover() undoes it. Needs PAPERTRACK_BINARY_DIR (the build tree whose services/ it runs).
 
 #include <chrono>
 #include <csignal>
@@ -82,9 +82,9 @@ class StandbySystem {
       return spec;
     };
     std::vector<process::ServiceSpec> s;
-    s.push_back(
-        service("sim", 0, "sim",
-                {"run", "--scenario", "slide", "--loop", "--seed", "5", "--status-period", "0"}));
+    s.push_back(service(
+        "sim", 0, "sim",
+        {"run", "--scenario", "bend_grow", "--loop", "--seed", "5", "--status-period", "0"}));
     for (int c = 0; c < 5; ++c)
       s.push_back(service("capture-cam" + std::to_string(c), 0, "capture",
                           {"--camera", "cam" + std::to_string(c), "--source", "synthetic", "--rate",
