@@ -2,8 +2,9 @@
 // the system of tests/support/standby_system.hpp (a moving sheet, five captures, a primary and a
 // standby modeller), this program an independent subscriber of Paper3D. Each fault (SIGKILL,
 // SIGSTOP, the primary host's link cut) is done --count times; per fault the longest silence of
-// Paper3D the subscriber saw and the surface error of the standby's first five samples, against
-// the primary's usual error just before. Then a quiet spell counts owner changes without a fault
+// Paper3D the subscriber saw in the 1.5 s from the last sample before it, the switch (that last
+// sample to the standby's first) and the surface error of the standby's first five samples,
+// against the primary's just before. Then a quiet spell counts owner changes without a fault
 // (a busy primary dropped by mistake). Prints a table.
 //   standby_failover [--faults kill,stop,cut] [--count N] [--model M] [--rate HZ] [--domain D]
 //                    [--hosts] [--quiet S] [--out DIR]
@@ -12,6 +13,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -26,7 +28,7 @@ namespace {
 
 struct Row {
   Fault fault;
-  std::vector<double> silence_ms, takeover_ms, first_rms_mm, before_mm;
+  std::vector<double> silence_ms, switch_ms, takeover_ms, first_rms_mm, before_mm;
   int missed = 0;  // no standby sample came
 };
 
@@ -34,12 +36,21 @@ void print(const Row& r) {
   auto stat = [](const std::vector<double>& v, double p) {
     return v.empty() ? -1.0 : stats::percentile(v, p);
   };
-  std::printf("| %s | %zu | %.0f | %.0f | %.0f | %.0f | %.1f / %.1f | %.1f / %.1f | %d |\n",
-              testing::fault_name(r.fault), r.silence_ms.size(), stat(r.silence_ms, 0.5),
-              stat(r.silence_ms, 0.0), stat(r.silence_ms, 1.0), stat(r.takeover_ms, 0.5),
-              stat(r.first_rms_mm, 0.5), stat(r.first_rms_mm, 0.9), stat(r.before_mm, 0.5),
-              stat(r.before_mm, 0.9), r.missed);
+  std::printf(
+      "| %s | %zu | %.0f | %.0f | %.0f | %.0f / %.0f | %.0f | %.1f / %.1f | %.1f / %.1f | %d |\n",
+      testing::fault_name(r.fault), r.silence_ms.size(), stat(r.silence_ms, 0.5),
+      stat(r.silence_ms, 0.0), stat(r.silence_ms, 1.0), stat(r.switch_ms, 0.5),
+      stat(r.switch_ms, 1.0), stat(r.takeover_ms, 0.5), stat(r.first_rms_mm, 0.5),
+      stat(r.first_rms_mm, 0.9), stat(r.before_mm, 0.5), stat(r.before_mm, 0.9), r.missed);
   std::fflush(stdout);
+}
+
+// The machine's load average over the last minute (the figures depend on it: 2 shared cores).
+std::string load_average() {
+  std::ifstream in("/proc/loadavg");
+  std::string one;
+  in >> one;
+  return one;
 }
 
 }  // namespace
@@ -77,9 +88,9 @@ int main(int argc, char** argv) {
     using namespace std::chrono_literals;
     std::uint64_t primary = system.watch().wait_for_steady_owner(0, 30, 60s);
     if (primary == 0) throw std::runtime_error("no steady Paper3D; logs in " + o.log_dir.string());
-    std::printf("# %s model, %s Hz cameras, %s; the primary is %016llx\n", o.model.c_str(),
-                o.rate_hz.c_str(), o.hosts ? "four namespace hosts" : "loopback",
-                static_cast<unsigned long long>(primary));
+    std::printf("# %s model, %s Hz cameras, %s; the primary is %016llx; load average %s\n",
+                o.model.c_str(), o.rate_hz.c_str(), o.hosts ? "four namespace hosts" : "loopback",
+                static_cast<unsigned long long>(primary), load_average().c_str());
 
     // A quiet spell first: owner changes without a fault.
     if (quiet_s > 0) {
@@ -94,16 +105,17 @@ int main(int argc, char** argv) {
     }
 
     std::printf(
-        "| fault | n | silence median (ms) | min | max | standby's first sample after the "
-        "fault (ms, median) | standby's first 5: surface error (mm, median / p90) | primary's "
-        "2 s before (mm, median / p90) | missed "
-        "|\n|---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+        "| fault | n | silence median (ms) | min | max | switch (ms, median / max) | standby's "
+        "first sample after the fault (ms, median) | standby's first 5: surface error (mm, "
+        "median / p90) | primary's 2 s before (mm, median / p90) | missed "
+        "|\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
     for (Fault fault : faults) {
-      Row row{fault, {}, {}, {}, {}, 0};
+      Row row{fault, {}, {}, {}, {}, {}, 0};
       for (int i = 0; i < count; ++i) {
         const auto f = system.fault(fault);
         if (f.to == 0) ++row.missed;
         row.silence_ms.push_back(f.silence_ms);
+        row.switch_ms.push_back(f.switch_gap_ms);
         row.takeover_ms.push_back(f.to_after_fault_ms);
         row.first_rms_mm.insert(row.first_rms_mm.end(), f.first_rms_mm.begin(),
                                 f.first_rms_mm.end());
@@ -114,6 +126,7 @@ int main(int argc, char** argv) {
       }
       print(row);
     }
+    std::printf("# load average at the end %s\n", load_average().c_str());
     return 0;
   });
 }

@@ -23,7 +23,7 @@ configure_file(${configs_inc}.tmp ${configs_inc} COPYONLY)
 
 papertrack_library(dds
   SOURCES src/qos.cpp src/domain.cpp src/topics.cpp src/waitset.cpp src/shutdown.cpp
-          src/incarnation.cpp
+          src/incarnation.cpp src/liveliness.cpp
           src/message_json.cpp src/discovery.cpp
   DEPS papertrack::idl papertrack::process nlohmann_json::nlohmann_json CycloneDDS::ddsc)
 target_include_directories(papertrack_dds PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)

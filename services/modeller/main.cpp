@@ -34,6 +34,7 @@
 #include "papertrack/dds/convert_observations.hpp"
 #include "papertrack/dds/convert_paper3d.hpp"
 #include "papertrack/dds/incarnation.hpp"
+#include "papertrack/dds/liveliness.hpp"
 #include "papertrack/dds/paper2d.hpp"
 #include "papertrack/dds/shutdown.hpp"
 #include "papertrack/dds/topic.hpp"
@@ -171,7 +172,10 @@ struct Endpoints {
         paper2d(subscriber, paper2d_topic),
         info(subscriber, info_topic),
         paper3d(publisher, paper3d_topic,
-                dds::TopicTraits<dds::Paper3DMsg>::qos().ownership_strength(ownership_strength)) {}
+                dds::TopicTraits<dds::Paper3DMsg>::qos()
+                    .ownership_strength(ownership_strength)
+                    .manual_liveliness(dds::qos::kPaper3DLease)),
+        liveliness(participant, dds::qos::kPaper3DAssertPeriod) {}
 
   dds::Participant participant;
   dds::Publisher publisher;
@@ -182,6 +186,9 @@ struct Endpoints {
   dds::Reader<dds::Paper2DMsg> paper2d;
   dds::Reader<dds::CameraInfoMsg> info;
   dds::Writer<dds::Paper3DMsg> paper3d;
+  // Paper3D's writer is alive while this thread runs (readers switch to the standby when it stops
+  // for a lease: the process killed, stopped or cut off), however long an update takes.
+  dds::LivelinessAsserter liveliness;
 };
 
 /// Updates published, in all and since the last status line.

@@ -43,13 +43,18 @@ testing::StandbySystemOptions options_for(int domain, bool hosts) {
 /// (the sheet keeps bending and unbending: a standby that had stopped tracking would be off by
 /// centimetres).
 void expect_took_over(const testing::Failover& f, Fault fault, std::uint64_t primary) {
-  std::printf("%s: silence %.1f ms, the standby's first sample %.1f ms after the fault\n",
-              testing::fault_name(fault), f.silence_ms, f.to_after_fault_ms);
+  std::printf(
+      "%s: switch %.1f ms, longest silence %.1f ms, the standby's first sample %.1f ms "
+      "after the fault\n",
+      testing::fault_name(fault), f.switch_gap_ms, f.silence_ms, f.to_after_fault_ms);
   EXPECT_EQ(f.from, primary);
   EXPECT_NE(f.to, 0u) << "no Paper3D from the standby";
   EXPECT_NE(f.to, primary);
-  // Target 100 ms (median of ten, docs/benchmarks.md); a loaded CI machine gets room.
-  EXPECT_LT(f.silence_ms, 300.0) << testing::fault_name(fault);
+  // Target 100 ms (median of ten, docs/benchmarks.md); a loaded CI machine gets room. The switch
+  // itself (the primary's last sample to the standby's first) is the lease and a little; the
+  // longest silence in the 1.5 s also counts any stall of the standby under load.
+  EXPECT_LT(f.switch_gap_ms, 300.0) << testing::fault_name(fault);
+  EXPECT_LT(f.silence_ms, 600.0) << testing::fault_name(fault);
   ASSERT_FALSE(f.first_rms_mm.empty());
   ASSERT_FALSE(f.before_rms_mm.empty());
   const double first_mm = stats::median(f.first_rms_mm);
@@ -72,7 +77,10 @@ TEST(Standby, StoppedOrKilledPrimaryTheStandbyTakesOverAtOnce) {
   expect_took_over(stopped, Fault::kStop, primary);
   EXPECT_EQ(system.recover(Fault::kStop, stopped), primary);
 
-  // Killed: the standby takes over, and a late joiner gets its newest sample at once.
+  // Killed: the standby takes over, and a late joiner gets its newest sample at once. (Each fault
+  // starts from a steady primary: on a starved machine a false switch can hand the topic to the
+  // standby for a moment, docs/dds.md "Hot standby".)
+  ASSERT_EQ(system.watch().wait_for_steady_owner(0, 10, 5s), primary);
   const auto killed = system.fault(Fault::kKill);
   expect_took_over(killed, Fault::kKill, primary);
   {
@@ -91,6 +99,7 @@ TEST(Standby, StoppedOrKilledPrimaryTheStandbyTakesOverAtOnce) {
   EXPECT_NE(restarted, 0u) << "the restarted primary did not take over again";
   EXPECT_NE(restarted, primary);
   EXPECT_NE(restarted, killed.to);
+  ASSERT_EQ(system.watch().wait_for_steady_owner(0, 10, 5s), restarted);
   const auto again = system.fault(Fault::kKill);
   expect_took_over(again, Fault::kKill, restarted);
   EXPECT_EQ(again.to, killed.to);

@@ -45,6 +45,7 @@ struct Failover {
   std::uint64_t to = 0;     // the first other incarnation after it (0: none came)
   std::string to_host;
   double to_after_fault_ms = 0.0;     // fault to the first sample of `to`
+  double switch_gap_ms = 0.0;         // the sample before `to`'s first one to that one
   std::vector<double> first_rms_mm;   // surface error of `to`'s first samples
   std::vector<double> before_rms_mm;  // surface error of `from`'s samples in the 2 s before
 };
@@ -146,12 +147,13 @@ class Paper3DWatch {
     std::int64_t longest = 0;
     for (std::size_t k = start + 1; k < all.size() && all[k].arrival_ns <= until_ns; ++k) {
       longest = std::max(longest, all[k].arrival_ns - previous);
-      previous = all[k].arrival_ns;
       if (all[k].incarnation != f.from && f.to == 0) {
         f.to = all[k].incarnation;
         f.to_host = all[k].host;
         f.to_after_fault_ms = static_cast<double>(all[k].arrival_ns - fault_ns) * 1e-6;
+        f.switch_gap_ms = static_cast<double>(all[k].arrival_ns - previous) * 1e-6;
       }
+      previous = all[k].arrival_ns;
       if (f.to != 0 && all[k].incarnation == f.to && !std::isnan(all[k].surface_rms_mm) &&
           static_cast<int>(f.first_rms_mm.size()) < first_samples)
         f.first_rms_mm.push_back(all[k].surface_rms_mm);

@@ -78,6 +78,10 @@ Qos& Qos::automatic_liveliness(std::chrono::milliseconds lease) {
   dds_qset_liveliness(qos_, DDS_LIVELINESS_AUTOMATIC, DDS_MSECS(lease.count()));
   return *this;
 }
+Qos& Qos::manual_liveliness(std::chrono::milliseconds lease) {
+  dds_qset_liveliness(qos_, DDS_LIVELINESS_MANUAL_BY_PARTICIPANT, DDS_MSECS(lease.count()));
+  return *this;
+}
 
 bool Qos::is_reliable() const {
   dds_reliability_kind_t kind;

@@ -40,8 +40,12 @@ class Qos {
   /// A writer's ownership strength (higher wins; ties go to the lower GUID).
   Qos& ownership_strength(int strength);
   /// Automatic liveliness: Cyclone's own threads assert it (at 0.8 x the lease) and every sample
-  /// renews it; a reader declares the writer not alive when `lease` passes without either.
+  /// renews it; a reader declares the writer not alive when `lease` passes without either. On a
+  /// reader: the longest lease it accepts (a writer of any kind with a lease up to it matches).
   Qos& automatic_liveliness(std::chrono::milliseconds lease);
+  /// Manual-by-participant liveliness (writers): alive while the participant asserts it
+  /// (dds::LivelinessAsserter, papertrack/dds/liveliness.hpp) or the writer writes, within `lease`.
+  Qos& manual_liveliness(std::chrono::milliseconds lease);
 
   bool is_reliable() const;
   bool is_transient_local() const;
@@ -67,6 +71,11 @@ Qos memory_state();
 /// Paper3D's lease: how long a reader waits without a sign of life from the owning modeller's
 /// writer before it takes the standby's samples (docs/dds.md, "Hot standby": why 50 ms).
 inline constexpr std::chrono::milliseconds kPaper3DLease{50};
+/// How often a modeller asserts its liveliness (its writer: manual_liveliness(kPaper3DLease)),
+/// from a thread of its own: five signs of life per lease, so that a starved thread or a lost
+/// message does not make a live primary look dead (Cyclone's automatic kind gives one per 0.8
+/// lease).
+inline constexpr std::chrono::milliseconds kPaper3DAssertPeriod{10};
 
 /// Paper3D, the "Paper 3D" memory with a hot standby: memory_state() (reliable, transient-local,
 /// keep-last 1) with exclusive ownership and automatic liveliness of kPaper3DLease. Several
