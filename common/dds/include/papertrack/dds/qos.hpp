@@ -78,7 +78,8 @@ inline constexpr std::chrono::milliseconds kPaper3DLease{50};
 inline constexpr std::chrono::milliseconds kPaper3DAssertPeriod{10};
 
 /// Paper3D, the "Paper 3D" memory with a hot standby: memory_state() (reliable, transient-local,
-/// keep-last 1) with exclusive ownership and automatic liveliness of kPaper3DLease. Several
+/// keep-last 1) with exclusive ownership and liveliness within kPaper3DLease (automatic here: what
+/// a reader asks for; the modeller's writer is manual and asserted, see above). Several
 /// modellers write it, each with its own strength (`papertrack-modeller --ownership-strength`);
 /// readers get the strongest live one's samples only, and the next one's within a lease when it
 /// dies, stops or is cut off. Every reader and writer of Paper3D must use it (an ownership kind
