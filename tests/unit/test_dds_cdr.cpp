@@ -100,14 +100,50 @@ TEST(DdsCdr, RefusesEveryTruncationAndABadHeader) {
   EXPECT_FALSE(from_cdr<Paper2DMsg>(bad).has_value());
 }
 
-// The marker sequence's length field: right before the first marker's id (0x1234, little-endian).
-std::size_t length_offset(const std::vector<std::uint8_t>& bytes, std::uint32_t length) {
-  for (std::size_t i = 0; i + 6 <= bytes.size(); ++i) {
+// Where the marker sequence's length field lies: before the first marker's id (0x1234,
+// little-endian), right before it (XCDR1) or before the element's DHEADER (delimited XCDR2, the
+// encoding of appendable types). `id_at` gets the first id's offset.
+std::size_t length_offset(const std::vector<std::uint8_t>& bytes, std::uint32_t length,
+                          std::size_t* id_at = nullptr) {
+  for (std::size_t i = 0; i + 10 <= bytes.size(); ++i) {
     std::uint32_t v;
     std::memcpy(&v, bytes.data() + i, 4);
-    if (v == length && bytes[i + 4] == 0x34 && bytes[i + 5] == 0x12) return i;
+    if (v != length) continue;
+    for (std::size_t gap : {4u, 8u}) {
+      if (bytes[i + gap] == 0x34 && bytes[i + gap + 1] == 0x12) {
+        if (id_at) *id_at = i + gap;
+        return i;
+      }
+    }
   }
   return bytes.size();
+}
+
+// The sequence of `markers` markers with one more appended (a copy of the last), its length and,
+// in delimited XCDR2, the sample's and the sequence's DHEADERs grown to match: well formed but for
+// the bound, when `markers` is the bound.
+std::vector<std::uint8_t> with_one_more_marker(std::size_t markers) {
+  const std::vector<std::uint8_t> full = to_cdr(*sample_paper2d(markers)),
+                                  less = to_cdr(*sample_paper2d(markers - 1));
+  const std::size_t stride = (full.size() - full[3]) - (less.size() - less[3]);
+  std::vector<std::uint8_t> out(full.begin(), full.end() - full[3]);  // without its padding
+  out.insert(out.end(), out.end() - static_cast<long>(stride), out.end());
+  out[3] = 0;
+  const std::size_t at = length_offset(out, static_cast<std::uint32_t>(markers));
+  EXPECT_LT(at, out.size());
+  if (at >= out.size()) return out;
+  auto grow = [&](std::size_t offset, std::size_t by) {
+    std::uint32_t v;
+    std::memcpy(&v, out.data() + offset, 4);
+    v += static_cast<std::uint32_t>(by);
+    std::memcpy(out.data() + offset, &v, 4);
+  };
+  grow(at, 1);
+  if (out[1] == 0x09) {  // D_CDR2_LE: DHEADER of the sample, then of the sequence before its length
+    grow(4, stride);
+    grow(at - 4, stride);
+  }
+  return out;
 }
 
 TEST(DdsCdr, RefusesLengthsPastTheDataOrTheBound) {
@@ -131,37 +167,40 @@ TEST(DdsCdr, RefusesLengthsPastTheDataOrTheBound) {
   seq._buffer = buffer;
   seq._length = seq._maximum = kMaxMarkers + 1;
   EXPECT_THROW(to_cdr(*big), std::length_error);  // a writer refuses it
-  // And the bytes of one made by hand: those of the bound's worth of markers, one more appended.
-  const std::vector<std::uint8_t> full = to_cdr(*sample_paper2d(kMaxMarkers)),
-                                  less = to_cdr(*sample_paper2d(kMaxMarkers - 1));
-  const std::size_t stride = full.size() - less.size();
-  std::vector<std::uint8_t> over(full.begin(), full.end() - full[3]);  // without its padding
-  over.insert(over.end(), over.end() - static_cast<long>(stride), over.end());
-  over[3] = 0;
-  const std::size_t length_at = length_offset(over, kMaxMarkers);
-  ASSERT_LT(length_at, over.size());
-  const std::uint32_t length = kMaxMarkers + 1;
-  std::memcpy(over.data() + length_at, &length, 4);
-  EXPECT_FALSE(from_cdr<Paper2DMsg>(over).has_value());
+  // And the bytes of one made by hand; the same construction one below the bound is read.
+  EXPECT_FALSE(from_cdr<Paper2DMsg>(with_one_more_marker(kMaxMarkers)).has_value());
+  const auto within = from_cdr<Paper2DMsg>(with_one_more_marker(kMaxMarkers - 1));
+  ASSERT_TRUE(within.has_value());
+  EXPECT_EQ(elements((*within)->markers).size(), kMaxMarkers);
 }
 
 // A bounded string longer than its bound (the key, camera_id, is the first field: its length
 // then its characters with a terminating NUL).
 TEST(DdsCdr, RefusesAStringPastItsBound) {
   const std::vector<std::uint8_t> bytes = to_cdr(*sample_paper2d(1));
+  // The key's length, 5 ("cam3" and its NUL), after the sample's DHEADER in delimited XCDR2.
+  const std::size_t at = bytes[1] == 0x09 ? 8 : 4;
   std::uint32_t length;
-  std::memcpy(&length, bytes.data() + 4, 4);
-  ASSERT_EQ(length, 5u);                           // "cam3" and its NUL
+  std::memcpy(&length, bytes.data() + at, 4);
+  ASSERT_EQ(length, 5u);
   for (std::uint32_t longer : {64u, 65u, 200u}) {  // 64: 63 characters, the bound, and its NUL
-    std::vector<std::uint8_t> bad(bytes.begin(), bytes.begin() + 4);
+    std::vector<std::uint8_t> bad(bytes.begin(), bytes.begin() + static_cast<long>(at));
+    const std::size_t string_at = bad.size();
     bad.insert(bad.end(), {0, 0, 0, 0});
-    std::memcpy(bad.data() + 4, &longer, 4);
+    std::memcpy(bad.data() + string_at, &longer, 4);
     bad.insert(bad.end(), longer - 1, 'a');
     bad.push_back(0);
     while (bad.size() % 4 != 0)
       bad.push_back(0);
-    // The rest of the sample, realigned: skip the original string (4 + 5 bytes, padded to 12).
-    bad.insert(bad.end(), bytes.begin() + 16, bytes.end());
+    // The rest of the sample after the original string (4 + 5 bytes, padded to 12).
+    const std::size_t grown = bad.size() - string_at - 12;
+    bad.insert(bad.end(), bytes.begin() + static_cast<long>(at + 12), bytes.end());
+    if (at == 8) {  // the sample's DHEADER counts the longer string
+      std::uint32_t dheader;
+      std::memcpy(&dheader, bad.data() + 4, 4);
+      dheader += static_cast<std::uint32_t>(grown);
+      std::memcpy(bad.data() + 4, &dheader, 4);
+    }
     EXPECT_EQ(from_cdr<Paper2DMsg>(bad).has_value(), longer == 64) << longer;
   }
 }
@@ -181,6 +220,9 @@ TEST(DdsCdr, NormalisationStaysWithinTheSlack) {
           constexpr std::size_t kGuard = 32;
           std::vector<char> data(n + kGuard, static_cast<char>(0xA5));
           std::memcpy(data.data(), sample->data() + 4, std::min(n, sample->size() - 4));
+          if (sample == &zeros && n >= 4)  // a big-endian DHEADER that claims the rest
+            for (int b = 0; b < 4; ++b)
+              data[static_cast<std::size_t>(b)] = static_cast<char>((n - 4) >> (8 * (3 - b)));
           std::uint32_t offset = 0;
           const std::uint32_t* end = dds_stream_normalize_data(
               data.data(), &offset, static_cast<std::uint32_t>(n), true, xcdr_version, type->m_ops);
@@ -203,11 +245,11 @@ TEST(DdsCdr, NormalisationStaysWithinTheSlack) {
 
 TEST(DdsCdr, RefusesAnUnknownEnumerator) {
   std::vector<std::uint8_t> bytes = to_cdr(*sample_paper2d(1));
-  const std::size_t at = length_offset(bytes, 1);
-  ASSERT_LT(at, bytes.size());
+  std::size_t id_at = 0;
+  ASSERT_LT(length_offset(bytes, 1, &id_at), bytes.size());
   // Marker2D: id (2 bytes), padding to 4, face (4 bytes).
   const std::uint32_t face = 77;
-  std::memcpy(bytes.data() + at + 8, &face, 4);
+  std::memcpy(bytes.data() + id_at + 4, &face, 4);
   EXPECT_FALSE(from_cdr<Paper2DMsg>(bytes).has_value());
 }
 
