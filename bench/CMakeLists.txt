@@ -54,3 +54,9 @@ add_executable(pickup_eval pickup_eval.cpp)
 target_compile_options(pickup_eval PRIVATE ${PAPERTRACK_WARNINGS})
 target_link_libraries(pickup_eval PRIVATE papertrack_all papertrack::trials opencv_imgcodecs
                       nlohmann_json::nlohmann_json)
+
+# The paper models on random still sheets, first frame and settled (docs/accuracy.md, "Random
+# scenes").
+add_executable(random_model_accuracy random_model_accuracy.cpp)
+target_compile_options(random_model_accuracy PRIVATE ${PAPERTRACK_WARNINGS})
+target_link_libraries(random_model_accuracy PRIVATE papertrack_all papertrack::tracking)

@@ -9,7 +9,9 @@
 
 #include "papertrack/models/isometric_model.hpp"
 #include "papertrack/models/surface_grid.hpp"
+#include "papertrack/sim/ground_truth.hpp"
 #include "papertrack/sim/scenario.hpp"
+#include "papertrack/sim/sheet_shapes.hpp"
 #include "support/dot_rays.hpp"
 
 namespace papertrack::models {
@@ -94,6 +96,56 @@ TEST(IsometricModel, BentSheetsWithinTwoMillimetres) {
       EXPECT_LE(surface_rms_error_m(s.surface, f.scene.state), 2.0e-3) << scenario << seed;
       EXPECT_LE(testing::max_edge_strain(s.surface), 0.01) << scenario << seed;
     }
+  }
+}
+
+// A still sheet bent to a 10 cm radius (a trough across its short side, edges raised, either
+// face up): the first frame must be right at once, also on the rim beyond the outermost markers,
+// where no dot is (issue 14, item 2: it was 20-35 mm off there and settled only after frames).
+testing::TruthScene trough_scene(markers::Face face, double radius_mm) {
+  const markers::SheetSpec& spec = standard_layout().spec();
+  const double w = spec.width_mm, h = spec.height_mm;
+  sim::GeneratorBend bend;
+  bend.origin_mm = {0.5 * w, 0.5 * h};
+  const double up = face == markers::Face::kFront ? 1.0 : -1.0;
+  bend.profile = sim::BendProfile({{-w - h, w + h, up / radius_mm}});
+  testing::TruthScene scene;
+  scene.state.sheet =
+      sim::bent_mesh(w, h, 43, 60, sim::table_placement(w, h, 0.02, -0.03, 0.3, face), bend);
+  sim::rest_on_table(scene.state.sheet);
+  scene.truth =
+      sim::compute_ground_truth(scene.state, standard_layout(), testing::default_cameras());
+  return scene;
+}
+
+// Largest node error (m) beyond the outermost marker centres (the rim), and inside them.
+std::pair<double, double> rim_and_interior_error_m(const SurfaceGrid& grid,
+                                                   const sim::WorldState& truth) {
+  double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;
+  for (const markers::PlacedMarker& m : standard_layout().markers()) {
+    x0 = std::min(x0, m.center_mm.x), x1 = std::max(x1, m.center_mm.x);
+    y0 = std::min(y0, m.center_mm.y), y1 = std::max(y1, m.center_mm.y);
+  }
+  double rim = 0.0, interior = 0.0;
+  for (std::size_t i = 0; i < grid.nodes_m.size(); ++i) {
+    const Eigen::Vector2d p = grid.paper_mm[i];
+    const double e = (grid.nodes_m[i] - truth.sheet.point_m(p.x(), p.y())).norm();
+    const bool outside = p.x() < x0 || p.x() > x1 || p.y() < y0 || p.y() > y1;
+    (outside ? rim : interior) = std::max(outside ? rim : interior, e);
+  }
+  return {rim, interior};
+}
+
+TEST(IsometricModel, FirstFrameOfAStronglyCurvedSheetIsRightAtTheRim) {
+  for (const markers::Face face : {markers::Face::kFront, markers::Face::kBack}) {
+    IsometricModel model(standard_layout());
+    const ModelFrame f = model_frame(trough_scene(face, 100.0), 0.2, 3);
+    const PaperState& s = model.update(f.input());
+    const auto [rim, interior] = rim_and_interior_error_m(s.surface, f.scene.state);
+    std::printf("face %d: first frame rim max %.2f mm, interior max %.2f mm\n",
+                static_cast<int>(face), rim * 1e3, interior * 1e3);
+    EXPECT_LE(interior, 2.0e-3);
+    EXPECT_LE(rim, 3.0e-3);
   }
 }
 

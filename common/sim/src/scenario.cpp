@@ -72,25 +72,6 @@ Edge edge_towards(double dx, double dy) {
   return dy > 0 ? kBottom : kTop;
 }
 
-struct TablePose {
-  double x_m = 0, y_m = 0, yaw_rad = 0;
-};
-
-// A random yaw and a centre for which the flat sheet lies inside the workspace. Bent sheets cover
-// less of the table than flat ones (|c_across(s)| <= |s|), so they fit too.
-TablePose random_table_pose(detail::WorldRandom& rng, double w_mm, double h_mm,
-                            const geometry::Workspace& ws) {
-  TablePose p;
-  p.yaw_rad = rng.uniform(0.0, 2 * std::numbers::pi);
-  const double c = std::abs(std::cos(p.yaw_rad)), s = std::abs(std::sin(p.yaw_rad));
-  const double hx = 0.5e-3 * (w_mm * c + h_mm * s), hy = 0.5e-3 * (w_mm * s + h_mm * c);
-  const double x_lo = ws.x_min_m + hx, x_hi = ws.x_max_m - hx;
-  const double y_lo = ws.y_min_m + hy, y_hi = ws.y_max_m - hy;
-  p.x_m = x_lo < x_hi ? rng.uniform(x_lo, x_hi) : 0.5 * (ws.x_min_m + ws.x_max_m);
-  p.y_m = y_lo < y_hi ? rng.uniform(y_lo, y_hi) : 0.5 * (ws.y_min_m + ws.y_max_m);
-  return p;
-}
-
 // A scenario as two functions of (clamped) time: the sheet, and the anchors of its own hands.
 class FunctionScenario final : public Scenario {
  public:
@@ -176,7 +157,7 @@ std::vector<HandOnSheet> one_edge_hand(Setup& s) {
 }
 
 std::unique_ptr<Scenario> flat_on_table(Setup& s, markers::Face face) {
-  const TablePose pose = random_table_pose(s.rng, s.w, s.h, s.options.workspace);
+  const detail::TablePose pose = detail::random_table_pose(s.rng, s.w, s.h, s.options.workspace);
   const SheetPlacement placement =
       table_placement(s.w, s.h, pose.x_m, pose.y_m, pose.yaw_rad, face);
   const SheetMesh mesh = flat_mesh(s.w, s.h, s.cols, s.rows, placement);
@@ -197,7 +178,7 @@ double axis_angle(bool along_y) {
 }
 
 std::unique_ptr<Scenario> build_cylinder(Setup& s) {
-  const TablePose pose = random_table_pose(s.rng, s.w, s.h, s.options.workspace);
+  const detail::TablePose pose = detail::random_table_pose(s.rng, s.w, s.h, s.options.workspace);
   const bool along_y = s.rng.coin();
   const double radius_mm = s.rng.uniform(150.0, 300.0);
   const bool valley = s.rng.coin();  // front face concave (edges up) or convex (an arch)
@@ -219,7 +200,7 @@ std::unique_ptr<Scenario> build_cylinder(Setup& s) {
 }
 
 std::unique_ptr<Scenario> build_corner_curl(Setup& s) {
-  const TablePose pose = random_table_pose(s.rng, s.w, s.h, s.options.workspace);
+  const detail::TablePose pose = detail::random_table_pose(s.rng, s.w, s.h, s.options.workspace);
   const int corner = s.rng.index(4);
   const Eigen::Vector2d corners[4] = {{0, 0}, {s.w, 0}, {s.w, s.h}, {0, s.h}};
   const Eigen::Vector2d c = corners[corner];
@@ -248,7 +229,7 @@ std::unique_ptr<Scenario> build_corner_curl(Setup& s) {
 }
 
 std::unique_ptr<Scenario> build_s_bend(Setup& s) {
-  const TablePose pose = random_table_pose(s.rng, s.w, s.h, s.options.workspace);
+  const detail::TablePose pose = detail::random_table_pose(s.rng, s.w, s.h, s.options.workspace);
   const bool along_y = s.rng.coin();
   const bool from_far_edge = s.rng.coin();
   const double turn = s.rng.uniform(0.5, 0.9);  // heading at the inflection, rad
@@ -276,7 +257,7 @@ std::unique_ptr<Scenario> build_s_bend(Setup& s) {
 }
 
 std::unique_ptr<Scenario> build_crease(Setup& s) {
-  const TablePose pose = random_table_pose(s.rng, s.w, s.h, s.options.workspace);
+  const detail::TablePose pose = detail::random_table_pose(s.rng, s.w, s.h, s.options.workspace);
   const bool towards_bottom = s.rng.coin();
   const double angle = (towards_bottom ? std::numbers::pi / 2 : -std::numbers::pi / 2) +
                        radians(s.rng.uniform(-20.0, 20.0));
@@ -310,7 +291,7 @@ GeneratorBend lifted_bend(double w, double h, bool grip_at_top, double flat_mm, 
 }
 
 std::unique_ptr<Scenario> build_hanging(Setup& s) {
-  const TablePose pose = random_table_pose(s.rng, s.w, s.h, s.options.workspace);
+  const detail::TablePose pose = detail::random_table_pose(s.rng, s.w, s.h, s.options.workspace);
   const bool grip_at_top = s.rng.coin();
   const double radius_mm = s.rng.uniform(30.0, 50.0);
   const double rise = radians(s.rng.uniform(55.0, 75.0));
@@ -333,7 +314,7 @@ std::unique_ptr<Scenario> build_hanging(Setup& s) {
 }
 
 std::unique_ptr<Scenario> build_bend_grow(Setup& s) {
-  const TablePose pose = random_table_pose(s.rng, s.w, s.h, s.options.workspace);
+  const detail::TablePose pose = detail::random_table_pose(s.rng, s.w, s.h, s.options.workspace);
   const bool along_y = s.rng.coin();
   const double final_radius_mm = s.rng.uniform(120.0, 200.0);
   const double duration = 4.0;
@@ -356,7 +337,7 @@ std::unique_ptr<Scenario> build_bend_grow(Setup& s) {
 }
 
 std::unique_ptr<Scenario> build_pickup(Setup& s) {
-  const TablePose pose = random_table_pose(s.rng, s.w, s.h, s.options.workspace);
+  const detail::TablePose pose = detail::random_table_pose(s.rng, s.w, s.h, s.options.workspace);
   const bool grip_at_top = s.rng.coin();
   const double radius_mm = s.rng.uniform(35.0, 50.0);
   const double final_rise = radians(s.rng.uniform(70.0, 80.0));
