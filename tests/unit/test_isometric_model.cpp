@@ -102,11 +102,12 @@ TEST(IsometricModel, BentSheetsWithinTwoMillimetres) {
 // A still sheet bent to a 10 cm radius (a trough across its short side, edges raised, either
 // face up): the first frame must be right at once, also on the rim beyond the outermost markers,
 // where no dot is (issue 14, item 2: it was 20-35 mm off there and settled only after frames).
-testing::TruthScene trough_scene(markers::Face face, double radius_mm) {
+testing::TruthScene trough_scene(markers::Face face, double radius_mm, double across_rad) {
   const markers::SheetSpec& spec = standard_layout().spec();
   const double w = spec.width_mm, h = spec.height_mm;
   sim::GeneratorBend bend;
   bend.origin_mm = {0.5 * w, 0.5 * h};
+  bend.across_angle_rad = across_rad;
   const double up = face == markers::Face::kFront ? 1.0 : -1.0;
   bend.profile = sim::BendProfile({{-w - h, w + h, up / radius_mm}});
   testing::TruthScene scene;
@@ -136,17 +137,33 @@ std::pair<double, double> rim_and_interior_error_m(const SurfaceGrid& grid,
   return {rim, interior};
 }
 
+// The frame with only the views of cameras 0 .. n-1: what the tracker fuses after the n-th
+// camera of a frame set has delivered (papertrack-reconstruct, a restarted modeller).
+ModelFrame first_cameras(const ModelFrame& all, std::size_t n) {
+  ModelFrame f = all;
+  std::erase_if(f.observations,
+                [&](const estimation::MarkerObservation& o) { return o.camera_index >= n; });
+  const auto poses = estimation::PoseEstimator(testing::default_cameras()).estimate(f.observations);
+  f.poses.assign(poses.begin(), poses.end());
+  f.rays = testing::dot_rays(f.observations);
+  return f;
+}
+
 TEST(IsometricModel, FirstFrameOfAStronglyCurvedSheetIsRightAtTheRim) {
-  for (const markers::Face face : {markers::Face::kFront, markers::Face::kBack}) {
-    IsometricModel model(standard_layout());
-    const ModelFrame f = model_frame(trough_scene(face, 100.0), 0.2, 3);
-    const PaperState& s = model.update(f.input());
-    const auto [rim, interior] = rim_and_interior_error_m(s.surface, f.scene.state);
-    std::printf("face %d: first frame rim max %.2f mm, interior max %.2f mm\n",
-                static_cast<int>(face), rim * 1e3, interior * 1e3);
-    EXPECT_LE(interior, 2.0e-3);
-    EXPECT_LE(rim, 3.0e-3);
-  }
+  // Troughs of radius 12 cm along the long side (the rim was 36-41 mm off) and 10 cm across the
+  // short one, either face up.
+  for (const auto& [radius_mm, across_rad] : {std::pair{120.0, 0.5 * M_PI}, std::pair{100.0, 0.0}})
+    for (const markers::Face face : {markers::Face::kFront, markers::Face::kBack}) {
+      const ModelFrame all = model_frame(trough_scene(face, radius_mm, across_rad), 0.2, 3);
+      // One camera after the other, as one frame set is delivered: the cold start comes from the
+      // first camera alone.
+      IsometricModel model(standard_layout());
+      for (std::size_t n = 1; n <= testing::default_cameras().size(); ++n)
+        model.update(first_cameras(all, n).input());
+      const auto [rim, interior] = rim_and_interior_error_m(model.state().surface, all.scene.state);
+      EXPECT_LE(interior, 2.0e-3) << radius_mm << " mm, face " << static_cast<int>(face);
+      EXPECT_LE(rim, 3.0e-3) << radius_mm << " mm, face " << static_cast<int>(face);
+    }
 }
 
 TEST(IsometricModel, HalfTheMarkersHiddenWithinThreeMillimetres) {
@@ -214,38 +231,65 @@ std::vector<int> raised_markers(const testing::TruthScene& scene, double height_
   return ids;
 }
 
-TEST(IsometricModel, ReseedsARegionFirstGuessedWhileHidden) {
+TEST(IsometricModel, RecoversARegionFirstGuessedWhileHidden) {
   // The pipeline's hanging sheet: the first camera to deliver sees only the part on the table, so
   // the cold start guesses the raised part flat on the table (tens of mm off); then every camera
   // sees it. The rays of the raised part are then hundreds of pixels off, where the Huber loss
-  // gives them almost no weight against the memory of the guess: without re-seeding the model
-  // crept ~1 mm per update and was still 50 mm off after 40 updates (bench/model_accuracy).
+  // gives them almost no weight against a memory of the guess: the model crept ~1 mm per update
+  // and was still 50 mm off after 40 updates (bench/model_accuracy). Nodes no camera had seen keep
+  // no memory and are solved to convergence when cameras first see them.
   for (std::uint32_t seed : {1u, 2u}) {
     const testing::TruthScene scene = truth_scene("hanging", seed);
     const std::vector<int> raised = raised_markers(scene, 0.01);
     ASSERT_GE(raised.size(), 6u) << seed;
     const ModelFrame on_table = model_frame(scene, 0.2, seed, raised);
     const ModelFrame whole = model_frame(scene, 0.2, seed + 10);
+    IsometricModel model(standard_layout());
+    const double guessed = surface_rms_error_m(model.update(on_table.input()).surface, scene.state);
+    EXPECT_GT(guessed, 20e-3) << seed;  // the cold start cannot know the raised part
+    const double error = surface_rms_error_m(model.update(whole.input()).surface, scene.state);
+    EXPECT_LE(error, 1.5e-3) << seed;  // at once
+    EXPECT_LE(testing::max_edge_strain(model.state().surface), 0.01) << seed;
+  }
+}
+
+TEST(IsometricModel, ReseedsARegionThatMovedFarFromItsMemory) {
+  // Every node seen by several cameras on a flat sheet, then the sheet peeled up from one edge
+  // between two updates (a fast deformation): the memory holds the wrong shape where the rays,
+  // far off, have little weight under the Huber loss. Re-seeding starts that region afresh, so
+  // the first update after the jump is right; without it the model creeps over several updates.
+  for (std::uint32_t seed : {1u, 2u}) {
+    const auto pickup = sim::make_scenario("pickup", seed);
+    const ModelFrame flat = model_frame(testing::truth_scene(*pickup, 0.0), 0.2, seed);
+    ModelFrame peeled = model_frame(testing::truth_scene(*pickup, 2.0), 0.2, seed + 10);
+    // Only the (camera, marker) views of the flat frame: no node is seen by a new camera, so the
+    // growth of support (RecoversARegionFirstGuessedWhileHidden) does not apply; re-seeding must.
+    std::erase_if(peeled.observations, [&](const estimation::MarkerObservation& o) {
+      return std::none_of(flat.observations.begin(), flat.observations.end(), [&](const auto& f) {
+        return f.camera_index == o.camera_index && f.marker_id == o.marker_id;
+      });
+    });
+    const auto poses =
+        estimation::PoseEstimator(testing::default_cameras()).estimate(peeled.observations);
+    peeled.poses.assign(poses.begin(), poses.end());
+    peeled.rays = testing::dot_rays(peeled.observations);
     IsometricOptions no_reseed;
     no_reseed.reseed_px = 1e9;
     no_reseed.reseed_distance_m = 1e9;
     IsometricModel model(standard_layout());
     IsometricModel stuck(standard_layout(), no_reseed);
-    const double guessed = surface_rms_error_m(model.update(on_table.input()).surface, scene.state);
-    stuck.update(on_table.input());
-    EXPECT_GT(guessed, 20e-3) << seed;  // the cold start cannot know the raised part
-    double error = 0.0, stuck_error = 0.0;
-    for (int k = 0; k < 5; ++k) {
-      error = surface_rms_error_m(model.update(whole.input()).surface, scene.state);
-      if (k == 0) {
-        EXPECT_GE(model.last_solve().markers_reseeded, 3) << seed;
-      }
-      stuck_error = surface_rms_error_m(stuck.update(whole.input()).surface, scene.state);
-    }
-    EXPECT_EQ(model.last_solve().markers_reseeded, 0) << seed;  // converged: memory again
+    model.update(flat.input());
+    stuck.update(flat.input());
+    const double error =
+        surface_rms_error_m(model.update(peeled.input()).surface, peeled.scene.state);
+    EXPECT_GE(model.last_solve().markers_reseeded, 1) << seed;
+    const double stuck_error =
+        surface_rms_error_m(stuck.update(peeled.input()).surface, peeled.scene.state);
     EXPECT_LE(error, 1.5e-3) << seed;
+    EXPECT_GT(stuck_error, 3.0 * error) << seed;
+    model.update(peeled.input());
+    EXPECT_EQ(model.last_solve().markers_reseeded, 0) << seed;  // converged: memory again
     EXPECT_LE(testing::max_edge_strain(model.state().surface), 0.01) << seed;
-    EXPECT_GT(stuck_error, 5.0 * error) << seed;
   }
 }
 

@@ -2,8 +2,10 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <bit>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <stdexcept>
 
 #include "isometric_problem.hpp"
@@ -49,6 +51,9 @@ void validate(const IsometricOptions& o) {
   check(o.warm_iterations >= 1 && o.cold_iterations >= 1, "iterations must be >= 1");
   check(std::isfinite(o.step_tolerance_m) && o.step_tolerance_m >= 0,
         "step_tolerance_m must be >= 0");
+  check(o.cold_settle_passes >= 0, "cold_settle_passes must be >= 0");
+  check(std::isfinite(o.cold_settle_tolerance_m) && o.cold_settle_tolerance_m >= 0,
+        "cold_settle_tolerance_m must be >= 0");
 }
 
 // The rigid motion that best maps points a onto b (Kabsch); translation only for fewer than three
@@ -122,8 +127,13 @@ struct IsometricModel::Impl {
   std::vector<double> memory;    // per node: shape memory of the bending term
   std::vector<bool> surprising;  // per pose: far from the previous shape
   // Per node: a dot ray has constrained it (through its cell) since the node last started afresh.
-  // Nodes never observed keep only a weak memory: their shape is the regularisers' guess.
-  std::vector<char> observed;
+  // Nodes never observed keep only a weak memory: their shape is the regularisers' guess. Kept as
+  // the set of cameras (bit camera_index % 64) whose rays did: a node only one camera has seen is
+  // poorly determined along that camera's rays (a cold start from the first camera to deliver
+  // put a curved sheet's rim 20-35 mm off, and full memory then held it there), so its memory is
+  // as weak as an unobserved node's until a second camera has seen it.
+  std::vector<std::uint64_t> observed;
+  std::vector<std::uint64_t> ray_cameras;  // per ray used: its camera's bit
   Pose3 motion_applied = Pose3::Identity();
   std::vector<Eigen::Vector3d> ray_points;  // the previous shape's point of each ray
   std::vector<double> marker_error_px2;
@@ -189,6 +199,7 @@ struct IsometricModel::Impl {
     problem.rays.clear();
     problem.points.clear();
     ray_ids.clear();
+    ray_cameras.clear();
     int rejected = 0;
     for (const DotRay& ray : input.rays) {
       const double norm = ray.direction.norm();
@@ -199,6 +210,7 @@ struct IsometricModel::Impl {
         continue;
       }
       ray_ids.push_back(ray.marker_id);
+      ray_cameras.push_back(std::uint64_t{1} << (ray.camera_index % 64));
       problem.rays.push_back(detail::make_ray_term(detail::stencil_at(problem.mesh, ray.paper_mm),
                                                    ray.origin_m, ray.direction / norm,
                                                    ray.focal_px));
@@ -315,7 +327,7 @@ struct IsometricModel::Impl {
     memory.resize(nodes.size());
     observed.resize(nodes.size(), 0);
     for (std::size_t i = 0; i < nodes.size(); ++i) {
-      const double kept = observed[i] ? 1.0 - fresh[i] : 0.0;
+      const double kept = std::popcount(observed[i]) >= 2 ? 1.0 - fresh[i] : 0.0;
       problem.prior_weight[i] = area_scale * (kept / options.prior_sigma_m +
                                               (1.0 - kept) / options.initial_prior_sigma_m);
       memory[i] = options.shape_memory * kept;
@@ -512,6 +524,61 @@ struct IsometricModel::Impl {
     return count > 0 ? std::sqrt(sum / count) : 0.0;
   }
 
+  // Which nodes this solve's data constrained (through their cells); nodes started afresh forget.
+  void mark_observed() {
+    for (std::size_t i = 0; i < nodes.size(); ++i) {
+      if (fresh[i] > 0.5) observed[i] = 0;
+    }
+    for (std::size_t j = 0; j < problem.rays.size(); ++j) {
+      const detail::RayTerm& t = problem.rays[j];
+      for (int k = 0; k < 4; ++k)
+        if (t.at.weight[k] > 0.25)
+          observed[static_cast<std::size_t>(t.at.node[k])] |= ray_cameras[j];
+    }
+    // Points (poses' dots, no rays) are 3D already: as good as two views.
+    for (const detail::PointTerm& t : problem.points) {
+      for (int k = 0; k < 4; ++k)
+        if (t.at.weight[k] > 0.25) observed[static_cast<std::size_t>(t.at.node[k])] |= 3u;
+    }
+  }
+
+  // True when this update's rays reach a node that no camera, or only one, had seen.
+  bool support_grows() const {
+    for (std::size_t j = 0; j < problem.rays.size(); ++j) {
+      const detail::RayTerm& t = problem.rays[j];
+      for (int k = 0; k < 4; ++k) {
+        if (!(t.at.weight[k] > 0.25)) continue;
+        const std::uint64_t seen_by = observed[static_cast<std::size_t>(t.at.node[k])];
+        if (std::popcount(seen_by) < 2 &&
+            std::popcount(seen_by | ray_cameras[j]) > std::popcount(seen_by))
+          return true;
+      }
+    }
+    return false;
+  }
+
+  // After a cold solve: the passes a still sheet filmed again would make (memory of the pass
+  // before, warm iterations) until the nodes stop moving; a failed pass is undone. Iterations.
+  int settle_cold_start() {
+    int iterations = 0;
+    fresh.assign(nodes.size(), 0.0);
+    for (int pass = 0; pass < options.cold_settle_passes; ++pass) {
+      warm_nodes = nodes;
+      set_memory();
+      const detail::SolveResult r = solve(options.warm_iterations);
+      if (!r.ok) {
+        nodes = warm_nodes;
+        break;
+      }
+      iterations += r.iterations;
+      double moved = 0.0;
+      for (std::size_t i = 0; i < nodes.size(); ++i)
+        moved = std::max(moved, (nodes[i] - warm_nodes[i]).norm());
+      if (moved <= options.cold_settle_tolerance_m) break;
+    }
+    return iterations;
+  }
+
   const PaperState& update(const ModelInput& input) {
     const Clock::time_point start = Clock::now();
     const int rejected = collect_data(input);
@@ -527,6 +594,7 @@ struct IsometricModel::Impl {
     const bool warm = have_solution;
     const Clock::time_point solve_start = Clock::now();
     detail::SolveResult result;
+    bool grows = false;
     int reseeded = 0;
     stats.reseeds_rejected = 0;
     if (!warm) {
@@ -537,7 +605,10 @@ struct IsometricModel::Impl {
       warm_shape();
       fresh.assign(nodes.size(), 0.0);
       set_memory();
-      result = solve(options.warm_iterations);
+      // Nodes this update sees from a second camera (or at all) for the first time were weakly
+      // held: solve them to convergence, as a cold start, rather than creep over many updates.
+      grows = support_grows();
+      result = solve(grows ? options.cold_iterations : options.warm_iterations);
       // Where the warm solution still disagrees with observed markers, the memory holds a wrong
       // shape: start those regions afresh, and keep that solution if it explains the data better.
       const int count = result.ok ? find_surprising() : 0;
@@ -565,22 +636,14 @@ struct IsometricModel::Impl {
       return state;
     }
     have_solution = true;
-    for (std::size_t i = 0; i < nodes.size(); ++i) {
-      if (fresh[i] > 0.5) observed[i] = 0;
-    }
-    for (const detail::RayTerm& t : problem.rays) {
-      for (int k = 0; k < 4; ++k)
-        if (t.at.weight[k] > 0.25) observed[static_cast<std::size_t>(t.at.node[k])] = 1;
-    }
-    for (const detail::PointTerm& t : problem.points) {
-      for (int k = 0; k < 4; ++k)
-        if (t.at.weight[k] > 0.25) observed[static_cast<std::size_t>(t.at.node[k])] = 1;
-    }
+    mark_observed();
+    if (!warm || grows) result.iterations += settle_cold_start();
     last_observed.assign(state.markers.size(), Eigen::Vector3d::Constant(NAN));
     for (const estimation::MarkerPose* pose : poses)
       last_observed[marker_slot(pose->marker_id)] = pose->center_m();
     stats.warm = warm;
     stats.markers_reseeded = reseeded;
+    stats.support_grew = grows;
     stats.motion_m = warm ? motion_applied.translation().norm() : 0.0;
     stats.motion_deg =
         warm ? Eigen::AngleAxisd(motion_applied.linear()).angle() * 180.0 / M_PI : 0.0;

@@ -78,6 +78,14 @@ struct IsometricOptions {
   int warm_iterations = 3;
   int cold_iterations = 15;
   double step_tolerance_m = 1e-6;
+  /// A cold start (and an update whose rays reach nodes no camera or only one camera had seen,
+  /// IsometricSolveStats::support_grew) is settled as a still sheet filmed again would be: after
+  /// the solve, up to
+  /// cold_settle_passes passes of warm_iterations with the memory of the pass before, until no
+  /// node moves more than cold_settle_tolerance_m (the rim beyond the outermost markers otherwise
+  /// stays near the first guess's planes on a strongly curved sheet: 20-35 mm, issue 14). 0: off.
+  int cold_settle_passes = 12;
+  double cold_settle_tolerance_m = 0.05e-3;
 };
 
 /// What the last solve did (for tests, benchmarks and docs).
@@ -87,6 +95,9 @@ struct IsometricSolveStats {
   /// was solved afresh, and kept; or not kept, because the fresh solve explained the data worse.
   int markers_reseeded = 0;
   int reseeds_rejected = 0;
+  /// This update's rays reached nodes no camera or only one had seen: solved as a cold start
+  /// (cold_iterations, then the settling passes) instead of warm_iterations.
+  bool support_grew = false;
   /// The rigid motion the previous shape was moved by before the solve (warm updates).
   double motion_m = 0.0;
   double motion_deg = 0.0;  // observed markers far from the previous shape (reseed_distance_m)
