@@ -143,7 +143,8 @@ ModelFrame first_cameras(const ModelFrame& all, std::size_t n) {
   ModelFrame f = all;
   std::erase_if(f.observations,
                 [&](const estimation::MarkerObservation& o) { return o.camera_index >= n; });
-  const auto poses = estimation::PoseEstimator(testing::default_cameras()).estimate(f.observations);
+  estimation::PoseEstimator estimator(testing::default_cameras());  // owns the poses
+  const auto poses = estimator.estimate(f.observations);
   f.poses.assign(poses.begin(), poses.end());
   f.rays = testing::dot_rays(f.observations);
   return f;
@@ -269,8 +270,8 @@ TEST(IsometricModel, ReseedsARegionThatMovedFarFromItsMemory) {
         return f.camera_index == o.camera_index && f.marker_id == o.marker_id;
       });
     });
-    const auto poses =
-        estimation::PoseEstimator(testing::default_cameras()).estimate(peeled.observations);
+    estimation::PoseEstimator estimator(testing::default_cameras());  // owns the poses
+    const auto poses = estimator.estimate(peeled.observations);
     peeled.poses.assign(poses.begin(), poses.end());
     peeled.rays = testing::dot_rays(peeled.observations);
     IsometricOptions no_reseed;

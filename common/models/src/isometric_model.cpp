@@ -118,7 +118,8 @@ struct IsometricModel::Impl {
 
   // Per-update scratch.
   std::vector<const estimation::MarkerPose*> poses;
-  std::vector<int> ray_ids;  // marker ids of the rays used
+  std::vector<estimation::MarkerPose> fused_poses;  // the input's, single-view depths fused
+  std::vector<int> ray_ids;                         // marker ids of the rays used
   // The observed centres of the last good update, by marker id (NaN: not observed).
   std::vector<Eigen::Vector3d> last_observed;
   std::vector<Eigen::Vector3d> before, model_centres, observed_centres;
@@ -557,6 +558,32 @@ struct IsometricModel::Impl {
     return false;
   }
 
+  // When support grows: the nodes fewer than two cameras had seen started again from the blend
+  // of this update's marker poses (the shape the markers now show) and solved cold; kept when it
+  // explains the rays at least about as well (a far-off region cannot be pulled in by rays under
+  // the Huber loss: on a 12 cm trough the first camera's guess stayed 9 mm RMS off). Iterations.
+  int restart_weakly_held() {
+    warm_nodes = nodes;
+    const double grown_cost = detail::data_cost(problem, nodes);
+    blend_of_poses(nullptr);
+    bool any = false;
+    for (std::size_t i = 0; i < nodes.size(); ++i) {
+      fresh[i] = std::popcount(observed[i]) < 2 ? 1.0 : 0.0;
+      if (fresh[i] > 0) nodes[i] = blend[i], any = true;
+    }
+    int iterations = 0;
+    if (any) {
+      set_memory();
+      const detail::SolveResult again = solve(options.cold_iterations);
+      iterations = again.iterations;
+      constexpr double kTolerance = 1.05;  // rays fit as well; the rim beyond them is the shape's
+      if (!(again.ok && detail::data_cost(problem, nodes) <= kTolerance * grown_cost))
+        nodes = warm_nodes;
+    }
+    fresh.assign(nodes.size(), 0.0);
+    return iterations;
+  }
+
   // After a cold solve: the passes a still sheet filmed again would make (memory of the pass
   // before, warm iterations) until the nodes stop moving; a failed pass is undone. Iterations.
   int settle_cold_start() {
@@ -579,8 +606,10 @@ struct IsometricModel::Impl {
     return iterations;
   }
 
-  const PaperState& update(const ModelInput& input) {
+  const PaperState& update(const ModelInput& raw) {
     const Clock::time_point start = Clock::now();
+    const ModelInput input =
+        with_single_view_depths(raw, layout, fused_poses, options.single_view_depth);
     const int rejected = collect_data(input);
     const bool usable = (!problem.rays.empty() || !problem.points.empty()) &&
                         (have_solution || !poses.empty()) && std::isfinite(input.time_s);
@@ -609,6 +638,7 @@ struct IsometricModel::Impl {
       // held: solve them to convergence, as a cold start, rather than creep over many updates.
       grows = support_grows();
       result = solve(grows ? options.cold_iterations : options.warm_iterations);
+      if (grows && result.ok) result.iterations += restart_weakly_held();
       // Where the warm solution still disagrees with observed markers, the memory holds a wrong
       // shape: start those regions afresh, and keep that solution if it explains the data better.
       const int count = result.ok ? find_surprising() : 0;

@@ -77,12 +77,15 @@ struct PhysicsModel::Impl {
   std::vector<ControlPoint> controls;
   std::vector<Eigen::Vector3d> node_velocity;
   std::vector<int> node_pulls;
+  std::vector<estimation::MarkerPose> fused_poses;
 
   Impl(const markers::SheetLayout& l, const PhysicsOptions& o)
       : layout(l),
         options(o),
+        // The input it gets has its single-view depths fused already.
         initial_fit(l, SoftMaxOptions{.sigma_mm = o.init_sigma_mm,
-                                      .quads_per_marker = o.quads_per_marker}) {
+                                      .quads_per_marker = o.quads_per_marker,
+                                      .single_view_depth = {.enabled = false}}) {
     centres_mm = marker_centres_mm(layout);
     for (const auto& s : initial_marker_states(layout))
       placed.push_back(layout.find(s.id));
@@ -344,8 +347,10 @@ void PhysicsModel::reset() {
   impl_->build();
 }
 
-const PaperState& PhysicsModel::update(const ModelInput& input) {
+const PaperState& PhysicsModel::update(const ModelInput& raw) {
   Impl& m = *impl_;
+  const ModelInput input =
+      with_single_view_depths(raw, m.layout, m.fused_poses, m.options.single_view_depth);
   const auto start = std::chrono::steady_clock::now();
   const auto finish = [&]() -> const PaperState& {
     m.state.update_duration_s =

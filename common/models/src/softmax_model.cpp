@@ -80,7 +80,9 @@ SoftMaxModel::Patch SoftMaxModel::fit_patch(const estimation::MarkerPose& pose,
   return patch;
 }
 
-const PaperState& SoftMaxModel::update(const ModelInput& input) {
+const PaperState& SoftMaxModel::update(const ModelInput& raw) {
+  const ModelInput input =
+      with_single_view_depths(raw, layout_, fused_poses_, options_.single_view_depth);
   const auto start = std::chrono::steady_clock::now();
   const auto finish = [&]() -> const PaperState& {
     state_.update_duration_s =

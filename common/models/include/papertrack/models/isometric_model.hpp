@@ -15,6 +15,7 @@
 
 #include "papertrack/markers/sheet_layout.hpp"
 #include "papertrack/models/paper_model.hpp"
+#include "papertrack/models/single_view_depth.hpp"
 
 namespace papertrack::models {
 
@@ -84,6 +85,9 @@ struct IsometricOptions {
   /// cold_settle_passes passes of warm_iterations with the memory of the pass before, until no
   /// node moves more than cold_settle_tolerance_m (the rim beyond the outermost markers otherwise
   /// stays near the first guess's planes on a strongly curved sheet: 20-35 mm, issue 14). 0: off.
+  /// Single-view poses (the first guess, the rigid motion of the memory, re-seeding) moved to the
+  /// depth their multi-view neighbours give (single_view_depth.hpp); the rays need no depth.
+  SingleViewDepthOptions single_view_depth = {};
   int cold_settle_passes = 12;
   double cold_settle_tolerance_m = 0.05e-3;
 };

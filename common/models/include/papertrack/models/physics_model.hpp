@@ -15,6 +15,7 @@
 
 #include "papertrack/markers/sheet_layout.hpp"
 #include "papertrack/models/paper_model.hpp"
+#include "papertrack/models/single_view_depth.hpp"
 
 namespace papertrack::models {
 
@@ -28,6 +29,8 @@ enum class ControlPoints {
 };
 
 struct PhysicsOptions {
+  /// Single-view poses moved to the depth their multi-view neighbours give (single_view_depth.hpp).
+  SingleViewDepthOptions single_view_depth = {};
   int quads_per_marker = 4;
   int substeps = 10;               // N of the paper
   double update_period_s = 0.025;  // simulated time per update (the paper's 40 Hz)
@@ -35,7 +38,7 @@ struct PhysicsOptions {
   /// Patches by default: they fix each seen marker's tilt too, which halves the error where the
   /// sheet hangs or curls (hanging 2.1 against 4.2 mm RMS, docs/models.md).
   ControlPoints control = ControlPoints::kMarkerPatches;
-  double mass_kg = 0.005;          // A4, 80 g/m^2
+  double mass_kg = 0.005;  // A4, 80 g/m^2
   /// Along world -z. Off by default: Bullet's position-based bending links are far softer than
   /// paper, so that at 9.81 the free border strips and the gaps between markers sag by 2-6 mm
   /// (docs/models.md has the measured table); without gravity hidden parts keep their shape.

@@ -9,6 +9,7 @@
 
 #include "papertrack/markers/sheet_layout.hpp"
 #include "papertrack/models/paper_model.hpp"
+#include "papertrack/models/single_view_depth.hpp"
 
 namespace papertrack::models {
 
@@ -18,6 +19,8 @@ struct SoftMaxOptions {
   double sigma_mm = 20.0;
   /// Node grid: this many quads per marker pitch (the grid every model shares).
   int quads_per_marker = 4;
+  /// Single-view poses moved to the depth their multi-view neighbours give (single_view_depth.hpp).
+  SingleViewDepthOptions single_view_depth = {};
 };
 
 class SoftMaxModel final : public PaperModel {
@@ -53,6 +56,7 @@ class SoftMaxModel final : public PaperModel {
   // Working memory of update(), kept to avoid allocations.
   std::vector<int> seen_;  // marker indices seen this update
   std::vector<Patch> patches_;
+  std::vector<estimation::MarkerPose> fused_poses_;
   PaperState state_;
 };
 
