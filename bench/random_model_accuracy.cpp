@@ -8,7 +8,7 @@
 // the same frame set fed `--frames` times (a still sheet filmed for that many frames).
 //
 //   build/bench/random_model_accuracy [--scenes N] [--first-seed S] [--models m,n] [--frames F]
-//                                     [--jobs J] [--markdown FILE] [--csv FILE]
+//                                     [--jobs J] [--markdown FILE] [--csv FILE] [--nodes-csv FILE]
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -28,6 +28,7 @@
 #include "papertrack/evaluation/model_error.hpp"
 #include "papertrack/geometry/default_rig.hpp"
 #include "papertrack/markers/sheet_layout.hpp"
+#include "papertrack/models/node_confidence.hpp"
 #include "papertrack/sim/hands.hpp"
 #include "papertrack/sim/hiding.hpp"
 #include "papertrack/sim/mesh_render.hpp"
@@ -51,7 +52,8 @@ constexpr const char* kUsage =
     "  --scenes N      random scenes (default 200), seeds S .. S+N-1 (--first-seed, default 1)\n"
     "  --frames F      times the frame set is fed (default 10): 'settled' is after the last\n"
     "  --jobs J        scenes measured in parallel (default 1)\n"
-    "  --csv FILE      one line per scene, condition and model\n";
+    "  --csv FILE      one line per scene, condition and model\n"
+    "  --nodes-csv FILE  one line per node: support, uncertainty and true error\n";
 
 constexpr double kCameraRateHz = 15.0;
 
@@ -65,13 +67,34 @@ struct MarkerSample {
   double settled_mm = 0.0;
 };
 
+// One node's confidence against its true error.
+struct NodeSample {
+  models::NodeSupport support = models::NodeSupport::kExtrapolated;
+  float distance_mm = 0.0f;
+  float uncertainty_mm = 0.0f;
+  float error_mm = 0.0f;
+};
+
 struct Run {  // one scene, condition and model
   std::string description;
   double hidden_fraction = 0.0;
   evaluation::ModelError first, settled;
   std::vector<MarkerSample> markers;
   double settled_update_ms = 0.0;
+  std::vector<NodeSample> first_nodes, settled_nodes;
 };
+
+std::vector<NodeSample> node_samples(const models::PaperState& state, const sim::SheetMesh& truth,
+                                     const markers::SheetLayout& layout) {
+  const auto confidence = models::node_confidence(state, layout);
+  const auto errors = evaluation::node_errors_mm(state, truth);
+  std::vector<NodeSample> out;
+  for (std::size_t i = 0; i < errors.size(); ++i)
+    out.push_back({confidence[i].support, static_cast<float>(confidence[i].data_distance_mm),
+                   static_cast<float>(confidence[i].uncertainty_mm),
+                   static_cast<float>(errors[i])});
+  return out;
+}
 
 struct SceneRuns {
   // [condition][model]
@@ -141,10 +164,12 @@ struct Bench {
           if (f == 0) {
             run.first = evaluation::model_error(state, world.sheet, layout);
             first_centres = centre_errors_mm(state, world.sheet, layout);
+            run.first_nodes = node_samples(state, world.sheet, layout);
           }
           if (f + 1 == frames) {
             run.settled = evaluation::model_error(state, world.sheet, layout);
             run.settled_update_ms = tracker.last_timing().model_s * 1e3;
+            run.settled_nodes = node_samples(state, world.sheet, layout);
             const auto settled_centres = centre_errors_mm(state, world.sheet, layout);
             for (std::size_t m = 0; m < state.markers.size(); ++m) {
               const auto it = cameras_of.find(state.markers[m].id);
@@ -257,6 +282,70 @@ int run(const cli::Args& args) {
       }
     }
   }
+  md << "\n### Node confidence (models::node_confidence) against the true error\n\n"
+        "Share of nodes whose true error is within their uncertainty, by support (their share of "
+        "all nodes); median uncertainty; scenes whose worst error outside the extrapolated nodes "
+        "exceeds 10 mm.\n\n"
+        "| condition | model | state | data: within (nodes) | interpolated | extrapolated | "
+        "median uncertainty mm (data / interp. / extrap.) | scenes > 10 mm outside extrapolated |\n"
+        "|---|---|---|---|---|---|---|---:|\n";
+  for (const Condition condition : {kVisible, kHands}) {
+    for (std::size_t m = 0; m < model_names.size(); ++m) {
+      for (const bool settled : {false, true}) {
+        long total = 0;
+        long count[3] = {0, 0, 0}, within[3] = {0, 0, 0};
+        std::vector<double> uncertainty[3];
+        int bad_scenes = 0;
+        for (const auto& r : results) {
+          const Run& run = r.runs[condition][m];
+          double worst_outside = 0.0;
+          for (const NodeSample& n : settled ? run.settled_nodes : run.first_nodes) {
+            const int k = static_cast<int>(n.support);
+            ++count[k];
+            ++total;
+            within[k] += n.error_mm <= n.uncertainty_mm ? 1 : 0;
+            uncertainty[k].push_back(n.uncertainty_mm);
+            if (n.support != models::NodeSupport::kExtrapolated)
+              worst_outside = std::max(worst_outside, static_cast<double>(n.error_mm));
+          }
+          bad_scenes += worst_outside > 10.0 ? 1 : 0;
+        }
+        const auto cell = [&](int k) {
+          char c[64];
+          std::snprintf(
+              c, sizeof c, "%.1f %% (%.0f %%)",
+              count[k] ? 100.0 * static_cast<double>(within[k]) / static_cast<double>(count[k])
+                       : 0.0,
+              total ? 100.0 * static_cast<double>(count[k]) / static_cast<double>(total) : 0.0);
+          return std::string(c);
+        };
+        std::snprintf(
+            line, sizeof line, "| %s | %s | %s | %s | %s | %s | %.1f / %.1f / %.1f | %d |\n",
+            kConditionNames[condition], model_names[m].c_str(), settled ? "settled" : "first",
+            cell(0).c_str(), cell(1).c_str(), cell(2).c_str(), stats::median(uncertainty[0]),
+            stats::median(uncertainty[1]), stats::median(uncertainty[2]), bad_scenes);
+        md << line;
+      }
+    }
+  }
+  if (const auto file = args.value("--nodes-csv")) {
+    std::ofstream out(*file);
+    out << "scene,condition,model,settled,support,distance_mm,uncertainty_mm,error_mm\n";
+    for (int i = 0; i < scenes; ++i)
+      for (const Condition condition : {kVisible, kHands})
+        for (std::size_t m = 0; m < model_names.size(); ++m)
+          for (const bool settled : {false, true}) {
+            const Run& r = results[static_cast<std::size_t>(i)].runs[condition][m];
+            for (const NodeSample& n : settled ? r.settled_nodes : r.first_nodes) {
+              std::snprintf(line, sizeof line, "%d,%d,%s,%d,%d,%.1f,%.2f,%.3f\n", i, condition,
+                            model_names[m].c_str(), settled ? 1 : 0, static_cast<int>(n.support),
+                            static_cast<double>(n.distance_mm),
+                            static_cast<double>(n.uncertainty_mm), static_cast<double>(n.error_mm));
+              out << line;
+            }
+          }
+    if (!out) throw std::runtime_error("cannot write " + *file);
+  }
   if (const auto file = args.value("--markdown")) {
     std::ofstream out(*file);
     if (!(out << md.str())) throw std::runtime_error("cannot write " + *file);
@@ -288,9 +377,9 @@ int run(const cli::Args& args) {
 
 int main(int argc, char** argv) {
   return cli::run_main("random_model_accuracy", [&] {
-    const cli::Args args(
-        argc, argv,
-        {"--scenes", "--first-seed", "--models", "--frames", "--jobs", "--markdown", "--csv"});
+    const cli::Args args(argc, argv,
+                         {"--scenes", "--first-seed", "--models", "--frames", "--jobs",
+                          "--markdown", "--csv", "--nodes-csv"});
     return run(args);
   });
 }

@@ -8,7 +8,7 @@ find_package(Bullet REQUIRED)
 find_package(Ceres REQUIRED)
 papertrack_library(models
   SOURCES src/surface_grid.cpp src/surface_pose.cpp src/softmax_model.cpp src/physics_model.cpp
-          src/make_model.cpp src/single_view_depth.cpp
+          src/make_model.cpp src/single_view_depth.cpp src/node_confidence.cpp
           src/isometric_model.cpp src/isometric_problem.cpp src/isometric_gauss_newton.cpp
           src/isometric_ceres.cpp
   DEPS papertrack::estimation papertrack::markers papertrack::geometry Eigen3::Eigen

@@ -104,7 +104,7 @@ int run(int argc, char** argv) {
     }
     const models::PaperState& state = tracker.state();
     if (json_out) {
-      nlohmann::json f = reconstruct::state_to_json(state);
+      nlohmann::json f = reconstruct::state_to_json(state, layout);
       f["name"] = frames[k].name;
       f["cameras"] = cameras_used;
       out_frames.push_back(std::move(f));

@@ -1,5 +1,9 @@
 #include "state_json.hpp"
 
+#include <cmath>
+
+#include "papertrack/models/node_confidence.hpp"
+
 namespace papertrack::reconstruct {
 namespace {
 
@@ -16,7 +20,7 @@ json pose_json(const models::Pose3& pose) {
 
 }  // namespace
 
-json state_to_json(const models::PaperState& state) {
+json state_to_json(const models::PaperState& state, const markers::SheetLayout& layout) {
   json markers = json::array();
   for (const auto& m : state.markers) {
     const auto& c = m.world_T_marker.translation();
@@ -30,11 +34,18 @@ json state_to_json(const models::PaperState& state) {
     nodes.push_back({x.x(), x.y(), x.z()});
   for (const auto& p : state.surface.paper_mm)
     paper.push_back({p.x(), p.y()});
+  json support = json::array(), uncertainty = json::array();
+  for (const auto& c : models::node_confidence(state, layout)) {
+    support.push_back(std::string(models::to_string(c.support)));
+    uncertainty.push_back(std::isfinite(c.uncertainty_mm) ? json(c.uncertainty_mm) : json());
+  }
   return {{"markers", markers},
           {"surface",
            {{"grid", {state.surface.cols, state.surface.rows}},
             {"nodes_m", nodes},
-            {"paper_mm", paper}}},
+            {"paper_mm", paper},
+            {"support", support},
+            {"uncertainty_mm", uncertainty}}},
           {"frame", pose_json(state.world_T_sheet)},
           {"face_up", std::string(markers::to_string(state.face_up))},
           {"stale", state.stale},

@@ -9,8 +9,11 @@
 namespace papertrack::reconstruct {
 
 /// {"markers":[{"id","seen","pose":{"R":[9],"t_m":[3]},"center_m":[3]}],
-///  "surface":{"grid":[cols,rows],"nodes_m":[[x,y,z]...],"paper_mm":[[x,y]...]},
+///  "surface":{"grid":[cols,rows],"nodes_m":[[x,y,z]...],"paper_mm":[[x,y]...],
+///             "support":["data"|"interpolated"|"extrapolated"...],"uncertainty_mm":[...]},
 ///  "frame":{"R":[9],"t_m":[3]},"face_up":"front"|"back","stale":bool}
-nlohmann::json state_to_json(const models::PaperState& state);
+/// support and uncertainty_mm per node from models::node_confidence (null when infinite: no
+/// marker seen).
+nlohmann::json state_to_json(const models::PaperState& state, const markers::SheetLayout& layout);
 
 }  // namespace papertrack::reconstruct

@@ -59,6 +59,18 @@ TEST_F(ReconstructCli, EveryModelFollowsTheContractAndTheTruth) {
     EXPECT_EQ(f.at("surface").at("grid"), json({21, 25}));
     EXPECT_EQ(f["surface"].at("nodes_m").size(), 21u * 25u);
     EXPECT_EQ(f["surface"].at("paper_mm").size(), 21u * 25u);
+    // Per node: its support and uncertainty (models::node_confidence); every marker is seen, so
+    // the nodes are supported by data or between seen markers, and the uncertainties are finite.
+    ASSERT_EQ(f["surface"].at("support").size(), 21u * 25u);
+    ASSERT_EQ(f["surface"].at("uncertainty_mm").size(), 21u * 25u);
+    int data_nodes = 0;
+    for (std::size_t i = 0; i < 21u * 25u; ++i) {
+      const std::string support = f["surface"]["support"][i].get<std::string>();
+      EXPECT_TRUE(support == "data" || support == "interpolated" || support == "extrapolated");
+      data_nodes += support == "data" ? 1 : 0;
+      EXPECT_GT(f["surface"]["uncertainty_mm"][i].get<double>(), 0.0);
+    }
+    EXPECT_GT(data_nodes, 21 * 25 / 2) << model;
     EXPECT_EQ(f.at("frame").at("R").size(), 9u);
     ASSERT_EQ(f.at("markers").size(), 30u);
     // Every marker seen, its centre within 2 mm of the truth's (frame 2 of gt.json).

@@ -1,9 +1,11 @@
 // The grid every model shares (surface_grid.hpp, surface_pose.hpp) and the model factory.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "papertrack/models/make_model.hpp"
+#include "papertrack/models/node_confidence.hpp"
 #include "papertrack/models/surface_grid.hpp"
 #include "papertrack/models/surface_pose.hpp"
 #include "support/pose_truth.hpp"
@@ -114,6 +116,65 @@ TEST(MakeModel, EveryKindByName) {
   EXPECT_THROW(models::make_model(models::ModelKind::kSoftMax, layout, bad), std::invalid_argument);
   bad.physics.gain_dt = 1.5;
   EXPECT_THROW(models::make_model(models::ModelKind::kPhysics, layout, bad), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace papertrack
+
+namespace papertrack {
+namespace {
+
+// A flat state of the standard sheet with these markers seen.
+models::PaperState state_with_seen(const std::vector<int>& seen_ids) {
+  const auto& layout = testing::standard_layout();
+  models::PaperState s;
+  const Eigen::Vector2i size = models::grid_size_for(layout);
+  s.surface = models::make_paper_grid(layout.spec(), size.x(), size.y());
+  for (const auto& m : layout.markers()) {
+    models::MarkerState ms;
+    ms.id = m.id;
+    ms.seen = std::find(seen_ids.begin(), seen_ids.end(), m.id) != seen_ids.end();
+    s.markers.push_back(ms);
+  }
+  return s;
+}
+
+TEST(NodeConfidence, DataNearSeenMarkersInterpolatedBetweenExtrapolatedBeyond) {
+  const auto& layout = testing::standard_layout();
+  // The four corner markers of the 5 x 6 sheet seen: their cells are data, the middle of the
+  // sheet lies between them, and nothing lies beyond them but the margins.
+  std::vector<int> corners;
+  for (const auto& m : layout.markers())
+    if ((m.col == 0 || m.col == 4) && (m.row == 0 || m.row == 5)) corners.push_back(m.id);
+  ASSERT_EQ(corners.size(), 4u);
+  const auto state = state_with_seen(corners);
+  const auto c = models::node_confidence(state, layout);
+  ASSERT_EQ(c.size(), state.surface.paper_mm.size());
+  const auto at = [&](double x, double y) {
+    std::size_t best = 0;
+    for (std::size_t i = 0; i < c.size(); ++i)
+      if ((state.surface.paper_mm[i] - Eigen::Vector2d(x, y)).norm() <
+          (state.surface.paper_mm[best] - Eigen::Vector2d(x, y)).norm())
+        best = i;
+    return c[best];
+  };
+  const auto* corner = layout.find(corners.front());
+  const auto near = at(corner->center_mm.x, corner->center_mm.y);
+  EXPECT_EQ(near.support, models::NodeSupport::kData);
+  EXPECT_NEAR(near.uncertainty_mm, models::NodeConfidenceOptions{}.data_floor_mm, 0.2);
+  const auto middle = at(105.0, 148.5);
+  EXPECT_EQ(middle.support, models::NodeSupport::kInterpolated);
+  EXPECT_GT(middle.uncertainty_mm, near.uncertainty_mm);
+  EXPECT_EQ(at(0.0, 0.0).support, models::NodeSupport::kExtrapolated);
+  // One marker seen: everything but its cell is extrapolated, more uncertain the farther it is.
+  const auto one = models::node_confidence(state_with_seen({corners.front()}), layout);
+  EXPECT_EQ(one.back().support, models::NodeSupport::kExtrapolated);
+  EXPECT_GT(one.back().uncertainty_mm, 50.0);
+  // None seen: nothing to go by.
+  for (const auto& n : models::node_confidence(state_with_seen({}), layout)) {
+    EXPECT_EQ(n.support, models::NodeSupport::kExtrapolated);
+    EXPECT_TRUE(std::isinf(n.uncertainty_mm));
+  }
 }
 
 }  // namespace
