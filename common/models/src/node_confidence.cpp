@@ -59,11 +59,10 @@ std::string_view to_string(NodeSupport support) {
 std::vector<NodeConfidence> node_confidence(const PaperState& state,
                                             const markers::SheetLayout& layout,
                                             const NodeConfidenceOptions& o) {
-  std::vector<Eigen::Vector2d> seen;
+  std::vector<Eigen::Vector2d> seen, unseen;
   for (const MarkerState& m : state.markers) {
-    if (!m.seen) continue;
     if (const markers::PlacedMarker* p = layout.find(m.id))
-      seen.emplace_back(p->center_mm.x, p->center_mm.y);
+      (m.seen ? seen : unseen).emplace_back(p->center_mm.x, p->center_mm.y);
   }
   const std::vector<Eigen::Vector2d> hull = convex_hull(seen);
   std::vector<NodeConfidence> out(state.surface.paper_mm.size());
@@ -72,10 +71,16 @@ std::vector<NodeConfidence> node_confidence(const PaperState& state,
     double d2 = std::numeric_limits<double>::infinity();
     for (const Eigen::Vector2d& s : seen)
       d2 = std::min(d2, (q - s).squaredNorm());
+    // A node in the cell of a marker that was not seen (nearer to its centre than to any seen
+    // one's) is not supported by data, however near a seen one: that marker may be folded or
+    // turned away (the folded corners of the random scenes).
+    double unseen2 = std::numeric_limits<double>::infinity();
+    for (const Eigen::Vector2d& u : unseen)
+      unseen2 = std::min(unseen2, (q - u).squaredNorm());
     NodeConfidence& c = out[i];
     c.data_distance_mm = std::sqrt(d2);
     const double bend_mm = d2 / (2.0 * o.bend_radius_mm);
-    if (c.data_distance_mm <= o.data_radius_mm) {
+    if (c.data_distance_mm <= o.data_radius_mm && d2 <= unseen2) {
       c.support = NodeSupport::kData;
       c.uncertainty_mm = o.data_floor_mm + o.data_scale * bend_mm;
     } else if (inside(hull, q)) {

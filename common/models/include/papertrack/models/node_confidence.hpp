@@ -27,8 +27,9 @@ struct NodeConfidence {
 };
 
 struct NodeConfidenceOptions {
-  /// A node within this paper distance of a seen marker's centre is supported by data (about
-  /// half the standard sheet's marker pitch: the marker's own cell).
+  /// A node within this paper distance of a seen marker's centre, and no nearer to an unseen
+  /// marker's, is supported by data (about half the standard sheet's marker pitch: the marker's
+  /// own cell).
   double data_radius_mm = 25.0;
   /// uncertainty = floor + scale * d^2 / (2 bend_radius), per kind (calibrated, docs/accuracy.md).
   double bend_radius_mm = 80.0;
