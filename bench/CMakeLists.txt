@@ -67,3 +67,9 @@ target_include_directories(standby_failover PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_compile_definitions(standby_failover PRIVATE
   PAPERTRACK_BINARY_DIR="${PROJECT_BINARY_DIR}" PAPERTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(standby_failover papertrack-sim papertrack-capture papertrack-modeller)
+
+# The paper models on random still sheets, first frame and settled (docs/accuracy.md, "Random
+# scenes").
+add_executable(random_model_accuracy random_model_accuracy.cpp)
+target_compile_options(random_model_accuracy PRIVATE ${PAPERTRACK_WARNINGS})
+target_link_libraries(random_model_accuracy PRIVATE papertrack_all papertrack::tracking)
