@@ -29,7 +29,11 @@ class DetectCli : public ::testing::Test {
     view = sim::with_min_marker_height(camera, view, layout_, 60);
     h_ = sim::homography_for_view(camera, view, layout_.spec());
     cv::Mat f = sim::render_planar_f32(sim::pattern_of(layout_), view.face, h_);
-    sim::apply_effects(f, {{}, {}, 0.5, 2.0, 7});
+    sim::ImageEffects effects;
+    effects.blur_sigma_px = 0.5;
+    effects.noise_sigma_grey = 2.0;
+    effects.noise_seed = 7;
+    sim::apply_effects(f, effects);
     grey_ = sim::to_grey8(f);
     truth_ = sim::ground_truth(layout_, h_, camera.image_size);
     cv::imwrite(path("good.png"), grey_);
