@@ -159,6 +159,7 @@ TEST(LaunchPlan, BadPlansAreClearErrors) {
     }
   };
   expect_error("{", "not valid JSON");
+  expect_error("1e99999", "not valid JSON");  // a number overflow (found by fuzz_launch_plan)
   expect_error("[]", "expected a JSON object");
   expect_error(R"({"services": []})", "\"services\" must be a non-empty array");
   expect_error(R"({"services": [{"program": "x"}]})", "services[0]: \"name\" missing");

@@ -67,7 +67,7 @@ LaunchPlan launch_plan_from_json(std::string_view text, const std::filesystem::p
   json root;
   try {
     root = json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // parse_error, and out_of_range for a number overflow
     throw LaunchError(std::string("not valid JSON: ") + e.what());
   }
   if (!root.is_object()) throw LaunchError("expected a JSON object");

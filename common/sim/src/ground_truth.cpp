@@ -522,7 +522,7 @@ GroundTruthFile ground_truth_from_json(std::string_view text) {
   json j;
   try {
     j = json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // parse_error, and out_of_range for a number overflow
     throw std::runtime_error(std::string("gt.json: not JSON: ") + e.what());
   }
   const std::string top = "top level";
