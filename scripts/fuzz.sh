@@ -4,7 +4,8 @@
 # run it for as long as you like with:   bash scripts/fuzz.sh 3600 [harness...]
 # New inputs go to out/fuzz/<harness>/corpus (not the committed corpus: copy the ones worth
 # keeping, and every input that broke a contract, into tests/fuzz/corpus/<harness>).
-# A crash, a leak, a timeout or a broken contract stops the run with the input saved under
+# Harnesses run PAPERTRACK_JOBS (2) at a time. A crash, a leak, a timeout or a broken contract
+# fails the run (after the others finish) with the input saved under
 # out/fuzz/<harness>/ and a non-zero exit.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -21,23 +22,40 @@ if [ ${#harnesses[@]} -eq 0 ]; then
   for dir in tests/fuzz/corpus/*/; do harnesses+=("$(basename "$dir")"); done
 fi
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+
+# One harness: one libFuzzer process. -timeout: an input slower than 10 s is a hang;
+# -rss_limit_mb: 2 GB is a leak or a decoder bomb.
+fuzz_one() {
+  local name=$1 out=out/fuzz/$1
+  mkdir -p "$out/corpus"
+  build-fuzz/tests/fuzz/fuzz_"$name" -max_total_time="$seconds" -timeout=10 \
+    -rss_limit_mb=2048 -print_final_stats=1 -artifact_prefix="$out/" \
+    "$out/corpus" "tests/fuzz/corpus/$name" >"$out/log.txt" 2>&1
+}
+
+# $jobs harnesses at a time (each is one single-threaded process).
+pids=()
+for name in "${harnesses[@]}"; do
+  fuzz_one "$name" &
+  pids+=("$!")
+  while [ "$(jobs -rp | wc -l)" -ge "$jobs" ]; do sleep 0.2; done
+done
+failed=()
+for k in "${!pids[@]}"; do
+  wait "${pids[$k]}" || failed+=("${harnesses[$k]}")
+done
+
 printf '%-20s %10s %8s %8s %8s\n' harness executions exec/s cov features
 for name in "${harnesses[@]}"; do
-  out=out/fuzz/$name
-  mkdir -p "$out/corpus"
-  log=$out/log.txt
-  # One process; -timeout: an input slower than 10 s is a hang; -rss_limit_mb: 2 GB a leak or a
-  # decoder bomb.
-  if ! build-fuzz/tests/fuzz/fuzz_"$name" -max_total_time="$seconds" -timeout=10 \
-      -rss_limit_mb=2048 -print_final_stats=1 -artifact_prefix="$out/" \
-      "$out/corpus" "tests/fuzz/corpus/$name" >"$log" 2>&1; then
-    echo "fuzz: $name broke (input and log in $out/):"
-    grep -E 'ERROR|contract broken|SUMMARY|Test unit written' "$log" | head -5
-    exit 1
-  fi
+  log=out/fuzz/$name/log.txt
   runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log")
   rate=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$log")
   cov=$(grep -oE 'cov: [0-9]+' "$log" | tail -1 | cut -d' ' -f2)
   ft=$(grep -oE 'ft: [0-9]+' "$log" | tail -1 | cut -d' ' -f2)
   printf '%-20s %10s %8s %8s %8s\n' "$name" "$runs" "$rate" "$cov" "$ft"
 done
+for name in "${failed[@]}"; do
+  echo "fuzz: $name broke (input and log in out/fuzz/$name/):"
+  grep -E 'ERROR|contract broken|SUMMARY|Test unit written|what\(\)' "out/fuzz/$name/log.txt" | head -5
+done
+[ ${#failed[@]} -eq 0 ]
