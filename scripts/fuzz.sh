@@ -48,6 +48,7 @@ done
 printf '%-20s %10s %8s %8s %8s\n' harness executions exec/s cov features
 for name in "${harnesses[@]}"; do
   log=out/fuzz/$name/log.txt
+  [ -s "$log" ] || { printf '%-20s %10s\n' "$name" "(did not run)"; continue; }
   runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log")
   rate=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$log")
   cov=$(grep -oE 'cov: [0-9]+' "$log" | tail -1 | cut -d' ' -f2)
@@ -56,6 +57,6 @@ for name in "${harnesses[@]}"; do
 done
 for name in "${failed[@]}"; do
   echo "fuzz: $name broke (input and log in out/fuzz/$name/):"
-  grep -E 'ERROR|contract broken|SUMMARY|Test unit written|what\(\)' "out/fuzz/$name/log.txt" | head -5
+  grep -E 'ERROR|contract broken|SUMMARY|Test unit written|what\(\)|No such' "out/fuzz/$name/log.txt" | head -5 || true
 done
 [ ${#failed[@]} -eq 0 ]
