@@ -51,9 +51,9 @@ for name in "${harnesses[@]}"; do
   [ -s "$log" ] || { printf '%-20s %10s\n' "$name" "(did not run)"; continue; }
   runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log")
   rate=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$log")
-  cov=$(grep -oE 'cov: [0-9]+' "$log" | tail -1 | cut -d' ' -f2)
-  ft=$(grep -oE 'ft: [0-9]+' "$log" | tail -1 | cut -d' ' -f2)
-  printf '%-20s %10s %8s %8s %8s\n' "$name" "$runs" "$rate" "$cov" "$ft"
+  cov=$(grep -oE 'cov: [0-9]+' "$log" | tail -1 | cut -d' ' -f2 || true)
+  ft=$(grep -oE 'ft: [0-9]+' "$log" | tail -1 | cut -d' ' -f2 || true)
+  printf '%-20s %10s %8s %8s %8s\n' "$name" "${runs:--}" "${rate:--}" "${cov:--}" "${ft:--}"
 done
 for name in "${failed[@]}"; do
   echo "fuzz: $name broke (input and log in out/fuzz/$name/):"
