@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer harnesses of tests/fuzz (clang, ASan + UBSan) and runs each for a bounded
 # time over its committed corpus (docs/reliability.md). CI runs it with the default 20 s each;
-# run it for as long as you like with:   bash scripts/fuzz.sh 3600 [harness...]
+# run it for as long as you like with:   PAPERTRACK_FUZZ_SEED=0 bash scripts/fuzz.sh 3600 [harness...]
 # New inputs go to out/fuzz/<harness>/corpus (not the committed corpus: copy the ones worth
 # keeping, and every input that broke a contract, into tests/fuzz/corpus/<harness>).
 # Harnesses run PAPERTRACK_JOBS (2) at a time. A crash, a leak, a timeout or a broken contract
@@ -12,6 +12,10 @@ cd "$(dirname "$0")/.."
 seconds=${1:-20}
 shift || true
 jobs=${PAPERTRACK_JOBS:-2}
+# A fixed seed by default, so that the test command's short run is the same sequence of inputs on
+# every machine like this one (a slower one runs a prefix of it); PAPERTRACK_FUZZ_SEED=0 lets
+# libFuzzer pick one, for runs that search (docs/reliability.md).
+seed=${PAPERTRACK_FUZZ_SEED:-1}
 
 CC=clang CXX=clang++ cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DPAPERTRACK_FUZZ=ON -DPAPERTRACK_BUILD_BENCH=OFF >/dev/null
@@ -19,7 +23,15 @@ cmake --build build-fuzz -j"$jobs" --target papertrack_fuzzers
 
 harnesses=("$@")
 if [ ${#harnesses[@]} -eq 0 ]; then
-  for dir in tests/fuzz/corpus/*/; do harnesses+=("$(basename "$dir")"); done
+  # Every harness but those an open upstream crash stops at once (tests/fuzz/known_upstream).
+  for dir in tests/fuzz/corpus/*/; do
+    name=$(basename "$dir")
+    if grep -qx "$name" tests/fuzz/known_upstream/skip.txt; then
+      echo "fuzz: $name left out (tests/fuzz/known_upstream/README.md); name it to run it"
+      continue
+    fi
+    harnesses+=("$name")
+  done
 fi
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 
@@ -28,7 +40,7 @@ export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktra
 fuzz_one() {
   local name=$1 out=out/fuzz/$1
   mkdir -p "$out/corpus"
-  build-fuzz/tests/fuzz/fuzz_"$name" -max_total_time="$seconds" -timeout=10 \
+  build-fuzz/tests/fuzz/fuzz_"$name" -max_total_time="$seconds" -seed="$seed" -timeout=10 \
     -rss_limit_mb=2048 -print_final_stats=1 -artifact_prefix="$out/" \
     "$out/corpus" "tests/fuzz/corpus/$name" >"$out/log.txt" 2>&1
 }
