@@ -93,10 +93,12 @@ class FieldReader {
       if (!rows || !cols || *rows < 1 || *cols < 1 || *rows > kMaxSide || *cols > kMaxSide)
         fail(field, "malformed opencv-matrix (rows and cols must be integers in 1.." +
                         std::to_string(kMaxSide) + ")");
+      constexpr const char* kBadData =
+          "malformed opencv-matrix (data must hold rows x cols numbers)";
       const YAML::Node data = internal::field_of(n, "data").value_or(YAML::Node());
       if (!data.IsSequence() || data.size() != static_cast<std::size_t>(*rows * *cols))
-        fail(field, "malformed opencv-matrix (data must hold rows x cols numbers)");
-      numbers(data, *rows, *cols, "malformed opencv-matrix (data must hold rows x cols numbers)");
+        fail(field, kBadData);
+      numbers(data, *rows, *cols, kBadData);
     } else {
       fail(field, "expected an opencv-matrix or a sequence of numbers");
     }
@@ -271,12 +273,9 @@ PinholeCamera read_camera_fields(const FieldReader& in, const std::string& sourc
 
 PinholeCamera camera_from_yaml(std::string_view text, std::string_view source_view) {
   const std::string source(source_view);
-  const FieldReader in(internal::open_yaml_map(text, source, "calibration fields"), source);
-  try {
-    return read_camera_fields(in, source);
-  } catch (const YAML::Exception& e) {  // a node question the reader did not foresee
-    throw CalibrationError(source + ": " + e.msg);
-  }
+  return internal::read_yaml_map(text, source, "calibration fields", [&](const YAML::Node& root) {
+    return read_camera_fields(FieldReader(root, source), source);
+  });
 }
 
 PinholeCamera read_camera_file(const std::filesystem::path& path) {

@@ -50,13 +50,9 @@ void read_rig_fields(const YAML::Node& root, const std::string& source,
 void read_rig_file(const std::filesystem::path& path, std::optional<Workspace>& workspace,
                    std::string& world_frame) {
   const std::string source = path.string();
-  const YAML::Node root =
-      internal::open_yaml_map(internal::read_file_text(source), source, "rig fields");
-  try {
-    read_rig_fields(root, source, workspace, world_frame);
-  } catch (const YAML::Exception& e) {  // a node question the reader did not foresee
-    throw CalibrationError(source + ": " + e.msg);
-  }
+  internal::read_yaml_map(
+      internal::read_file_text(source), source, "rig fields",
+      [&](const YAML::Node& root) { read_rig_fields(root, source, workspace, world_frame); });
 }
 
 std::string rig_to_yaml(const CameraRig& rig) {

@@ -11,12 +11,27 @@
 #include <string>
 #include <string_view>
 
+#include "papertrack/geometry/calibration_io.hpp"
+
 namespace papertrack::geometry::internal {
 
 /// Parses `text` (YAML, with or without OpenCV's "%YAML:1.0" directive) whose root must be a map.
 /// Throws CalibrationError("<source>: ...") for an empty text, JSON or XML, a parse error (with its
 /// line number) or a root that is not a map; `what` names the expected content.
 YAML::Node open_yaml_map(std::string_view text, const std::string& source, std::string_view what);
+
+/// open_yaml_map, then read(root): with any yaml-cpp exception the reader did not foresee (a
+/// question asked of a node that cannot answer it) turned into CalibrationError("<source>: ...").
+template <class Read>
+auto read_yaml_map(std::string_view text, const std::string& source, std::string_view what,
+                   Read&& read) {
+  const YAML::Node root = open_yaml_map(text, source, what);
+  try {
+    return read(root);
+  } catch (const YAML::Exception& e) {
+    throw CalibrationError(source + ": " + e.msg);
+  }
+}
 
 /// The field of a map, or nothing when it is absent or empty (`field:` with no value).
 std::optional<YAML::Node> field_of(const YAML::Node& map, const char* field);
