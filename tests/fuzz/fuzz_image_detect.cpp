@@ -13,12 +13,9 @@
 using namespace papertrack;
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  // Decoders allocate what a header declares: bound the declared size as a deployment would.
-  static const bool limited = [] {
-    cv::setNumThreads(1);
-    return true;
-  }();
-  (void)limited;
+  // One thread: OpenCV's pool would run decoding and filtering beside libFuzzer's one thread.
+  static const bool single_threaded = (cv::setNumThreads(1), true);
+  (void)single_threaded;
   const vision::GreyImageResult grey =
       vision::decode_grey_image(std::vector<unsigned char>(data, data + size));
   if (!grey.ok()) {

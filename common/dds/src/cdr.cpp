@@ -67,9 +67,9 @@ bool decode_cdr(std::span<const std::uint8_t> bytes, const dds_topic_descriptor_
   // Normalisation works in place (byte swaps), on a copy aligned as the stream expects, with
   // slack: Cyclone 0.10.2 swaps a primitive that straddles the end before it finds the data too
   // short, writing up to kNormalizeSlack bytes past it (found by fuzz_paper3d_cdr).
-  std::vector<char> data(bytes.begin() + kHeader, bytes.end() - static_cast<long>(padding));
-  const auto size = static_cast<std::uint32_t>(data.size());
-  data.resize(size + kNormalizeSlack, 0);
+  const auto size = static_cast<std::uint32_t>(bytes.size() - kHeader - padding);
+  std::vector<char> data(size + kNormalizeSlack, 0);
+  std::memcpy(data.data(), bytes.data() + kHeader, size);
   const bool swap = encoding->little_endian != (std::endian::native == std::endian::little);
   std::uint32_t offset = 0;
   if (dds_stream_normalize_data(data.data(), &offset, size, swap, encoding->xcdr_version,
