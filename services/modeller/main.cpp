@@ -204,7 +204,7 @@ void publish_update(tracking::Modeller& modeller, dds::Writer<dds::Paper3DMsg>& 
                     UpdateCounts& counts, std::chrono::steady_clock::time_point started) {
   const models::PaperState* state = modeller.update();
   if (state == nullptr) return;
-  paper3d.write(*dds::to_paper3d(*state, frame_refs(modeller.frames())));
+  paper3d.write(*dds::to_paper3d(*state, frame_refs(modeller.frames()), modeller.confidence()));
   if (counts.published == 0)
     std::printf("papertrack-modeller: first Paper3D %.3f s after start (tracker built in %.3f s)\n",
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count(),

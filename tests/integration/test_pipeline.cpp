@@ -98,6 +98,7 @@ class Pipeline : public ::testing::Test {
     dds::SampleInfo info;
     std::int64_t data_time_ns = 0;
     dds::Incarnation incarnation;
+    std::vector<models::NodeConfidence> confidence;
   };
   /// The next tracked (initialised, not stale) Paper3D that arrives before `deadline`; with
   /// `from_writer_other_than`, only one from another writer.
@@ -108,7 +109,7 @@ class Pipeline : public ::testing::Test {
       paper3d_->take_all([&](const dds::Paper3DMsg& m, const dds::SampleInfo& info) {
         if (m.initialised && !m.stale && info.publication != from_writer_other_than)
           got = Update{dds::to_paper_state(m), info, m.data_time_ns,
-                       dds::incarnation_of(m.incarnation)};
+                       dds::incarnation_of(m.incarnation), dds::node_confidence_of(m)};
       });
       if (got) return got;
       paper3d_->wait_for_data(50ms);
@@ -171,11 +172,17 @@ TEST_F(Pipeline, Paper3DMatchesTheWorldsGroundTruth) {
   // Let the model settle, then judge several updates over a second.
   std::this_thread::sleep_for(1500ms);
   evaluation::ErrorAccumulator errors;
+  std::size_t nodes = 0, within = 0;  // the nodes' true error against their uncertainty
   const auto end = Clock::now() + 1s;
   while (Clock::now() < end) {
     const auto u = next_tracked(end + 500ms);
     ASSERT_TRUE(u) << "tracking stopped";
     errors.add(evaluation::model_error(u->state, sheet, layout));
+    const auto node_errors = evaluation::node_errors_mm(u->state, sheet);
+    ASSERT_EQ(u->confidence.size(), node_errors.size()) << "Paper3D without its node confidence";
+    for (std::size_t i = 0; i < node_errors.size(); ++i)
+      within += node_errors[i] <= u->confidence[i].uncertainty_mm ? 1 : 0;
+    nodes += node_errors.size();
     // End-to-end latency is bounded (loaded machine: generous).
     EXPECT_LT(u->info.arrival_ns - u->data_time_ns, 1'000'000'000);
   }
@@ -186,6 +193,8 @@ TEST_F(Pipeline, Paper3DMatchesTheWorldsGroundTruth) {
   EXPECT_LT(e.surface_max_mm, 8.0);
   EXPECT_LT(e.center_rms_mm, 3.0);
   EXPECT_GT(errors.frames, 5);
+  // The uncertainty Paper3D carries bounds the true error of >= 90 % of the nodes (docs/models.md).
+  EXPECT_GE(static_cast<double>(within), 0.9 * static_cast<double>(nodes));
 }
 
 TEST_F(Pipeline, EachFrameIsTakenInByOneUpdateAndNamed) {

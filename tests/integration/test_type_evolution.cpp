@@ -77,6 +77,8 @@ void new_reader_reads_an_old_writer() {
   // A member the old type lacks comes as zero: "not sent".
   EXPECT_EQ(m.incarnation.random_id, 0u);
   EXPECT_EQ(dds::text(m.incarnation.host), "");
+  EXPECT_EQ(m.node_support._length, 0u);  // issue 14's per-node confidence: not said
+  EXPECT_TRUE(dds::node_confidence_of(m).empty());
   // ... and so does the next one: not a single lucky sample.
   const auto next = reader.take_one(5000ms);
   ASSERT_TRUE(next);
@@ -91,8 +93,8 @@ void old_reader_reads_a_new_writer() {
   dds::Writer<dds::Paper3DMsg> writer(participant, topic);
   auto peer = start_peer("read", kDomain, dir, {"--count", "3", "--duration", "20"});
 
-  // A 3 x 2 grid, as the library writes it (with every member of today's type filled in, the
-  // incarnation the old type lacks included).
+  // A 3 x 2 grid, as the library writes it (with every member of today's type filled in: the
+  // incarnation and the node confidence the old type lacks included).
   models::PaperState state;
   state.kind = models::ModelKind::kPhysics;
   state.initialised = true;
@@ -102,11 +104,12 @@ void old_reader_reads_a_new_writer() {
     state.surface.nodes_m[k] = Eigen::Vector3d(0.01 * k, 0.02 * k, 0.003 * k);
   state.residual_rms_m = 0.0005;
   const std::vector<dds::FrameRef> frames{{"cam3", 9, 123}};
+  const std::vector<models::NodeConfidence> confidence(6, {models::NodeSupport::kData, 1.5, 0.0});
   const auto end = Clock::now() + 20s;
   std::uint64_t n = 0;
   while (peer.running() && Clock::now() < end) {
     state.updates = ++n;
-    writer.write(*dds::to_paper3d(state, frames));
+    writer.write(*dds::to_paper3d(state, frames, confidence));
     std::this_thread::sleep_for(50ms);
   }
   ASSERT_EQ(peer.wait_for(2000ms), 0)

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <set>
+#include <span>
 
 #include "papertrack/dds/convert_camera_info.hpp"
 #include "papertrack/dds/convert_detections.hpp"
@@ -183,6 +185,54 @@ TEST(DdsConvert, PaperStateRoundTrip) {
   // A grid whose node count is not cols x rows is refused.
   g.nodes_m.pop_back();
   EXPECT_THROW(to_paper3d(s), std::invalid_argument);
+}
+
+TEST(DdsConvert, Paper3DCarriesEachNodesConfidence) {
+  models::PaperState s;
+  s.surface = models::make_paper_grid(markers::SheetSpec{}, 22, 30);  // 10 mm apart
+  for (const auto& p : layout().markers())
+    s.markers.push_back({p.id, s.markers.size() < 3, Eigen::Isometry3d::Identity()});
+  const auto confidence = models::node_confidence(s, layout());
+  ASSERT_EQ(confidence.size(), 660u);
+  const auto msg = to_paper3d(s, {}, confidence);
+  EXPECT_FALSE(why_malformed(*msg).has_value()) << *why_malformed(*msg);
+  const auto back = node_confidence_of(*msg);
+  ASSERT_EQ(back.size(), confidence.size());
+  std::set<models::NodeSupport> kinds;
+  for (std::size_t i = 0; i < back.size(); ++i) {
+    EXPECT_EQ(back[i].support, confidence[i].support) << i;
+    EXPECT_FLOAT_EQ(static_cast<float>(back[i].uncertainty_mm),
+                    static_cast<float>(confidence[i].uncertainty_mm))
+        << i;  // single precision on the wire
+    kinds.insert(back[i].support);
+  }
+  EXPECT_GE(kinds.size(), 2u);  // three seen markers in a corner: not all nodes alike
+  // A writer that does not say: nothing, and nothing wrong with it.
+  const auto unsaid = to_paper3d(s);
+  EXPECT_TRUE(node_confidence_of(*unsaid).empty());
+  EXPECT_FALSE(why_malformed(*unsaid).has_value());
+  // Neither empty nor one per node: refused at both ends.
+  EXPECT_THROW(to_paper3d(s, {}, std::span(confidence).first(5)), std::invalid_argument);
+  const auto reason = [&](auto edit) {
+    auto bad = to_paper3d(s, {}, confidence);
+    edit(*bad);
+    return why_malformed(*bad).value_or("");
+  };
+  EXPECT_EQ(reason([](Paper3DMsg& m) { m.node_uncertainty_mm._length = 11; }),
+            "660 node supports and 11 uncertainties for 660 nodes");
+  EXPECT_EQ(reason([](Paper3DMsg& m) {
+              const std::int32_t bad = 7;  // stored as a hostile writer would, never loaded
+              std::memcpy(&elements(m.node_support)[3], &bad, sizeof bad);
+            }),
+            "unknown node support 7");
+  EXPECT_EQ(reason([](Paper3DMsg& m) { elements(m.node_uncertainty_mm)[0] = -1.0f; }),
+            "a node uncertainty is negative or NaN");
+  // No marker seen: every node's uncertainty is infinite, which is a valid thing to say.
+  for (auto& m : s.markers)
+    m.seen = false;
+  const auto blind = to_paper3d(s, {}, models::node_confidence(s, layout()));
+  EXPECT_FALSE(why_malformed(*blind).has_value());
+  EXPECT_TRUE(std::isinf(node_confidence_of(*blind).front().uncertainty_mm));
 }
 
 TEST(DdsConvert, MalformedPaper3DGivesNoGrid) {

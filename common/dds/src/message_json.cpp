@@ -1,6 +1,7 @@
 #include "papertrack/dds/message_json.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 #include "papertrack/dds/sample.hpp"
 
@@ -40,6 +41,17 @@ const char* model(papertrack_msg_ModelKind k) {
       return "isometric";
     default:
       return "softmax";
+  }
+}
+// As models::to_string(NodeSupport) names them (the reconstruct JSON's words).
+const char* support(papertrack_msg_NodeSupport s) {
+  switch (s) {
+    case papertrack_msg_NODE_DATA:
+      return "data";
+    case papertrack_msg_NODE_INTERPOLATED:
+      return "interpolated";
+    default:
+      return "extrapolated";
   }
 }
 json j(const papertrack_msg_QuatPose& p) {
@@ -157,7 +169,12 @@ nlohmann::json to_json(const Paper3DMsg& m) {
           {"normals", tuples(m.normals, 3)},
           {"residual_rms_m", m.residual_rms_m},
           {"update_duration_s", m.update_duration_s},
-          {"incarnation", j(m.incarnation)}};
+          {"incarnation", j(m.incarnation)},
+          {"node_support", array_of(m.node_support, support)},
+          // An infinite uncertainty (no marker seen) becomes null, as JSON has no infinity.
+          {"node_uncertainty_mm", array_of(m.node_uncertainty_mm, [](float u) {
+             return std::isfinite(u) ? json(u) : json(nullptr);
+           })}};
 }
 
 nlohmann::json to_json(const WorldStateMsg& m) {

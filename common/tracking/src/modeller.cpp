@@ -68,6 +68,7 @@ bool Modeller::on_frame(const FrameId& frame, std::size_t camera_index,
 const models::PaperState* Modeller::update() {
   if (!tracker_ || stores_ == 0) return nullptr;
   const models::PaperState& state = tracker_->update();
+  confidence_ = models::node_confidence(state, layout_);
   frames_.clear();
   for (auto& [index, frame] : pending_)
     frames_.push_back(std::move(frame));

@@ -42,7 +42,33 @@ Eigen::Vector3d get3f(std::span<const float> in, std::size_t i) {
 }
 }  // namespace
 
-Owned<Paper3DMsg> to_paper3d(const models::PaperState& s, std::span<const FrameRef> frames) {
+namespace {
+papertrack_msg_NodeSupport to_msg(models::NodeSupport support) {
+  switch (support) {
+    case models::NodeSupport::kData:
+      return papertrack_msg_NODE_DATA;
+    case models::NodeSupport::kInterpolated:
+      return papertrack_msg_NODE_INTERPOLATED;
+    case models::NodeSupport::kExtrapolated:
+      break;
+  }
+  return papertrack_msg_NODE_EXTRAPOLATED;
+}
+// From the wire's value, never loaded as the enum (a hostile writer's may be out of its range).
+models::NodeSupport support_of(std::int32_t support) {
+  switch (support) {
+    case papertrack_msg_NODE_DATA:
+      return models::NodeSupport::kData;
+    case papertrack_msg_NODE_INTERPOLATED:
+      return models::NodeSupport::kInterpolated;
+    default:
+      return models::NodeSupport::kExtrapolated;
+  }
+}
+}  // namespace
+
+Owned<Paper3DMsg> to_paper3d(const models::PaperState& s, std::span<const FrameRef> frames,
+                             std::span<const models::NodeConfidence> confidence) {
   Owned<Paper3DMsg> m;
   stamp_incarnation(m->incarnation);
   m->model = to_msg(s.kind);
@@ -76,6 +102,14 @@ Owned<Paper3DMsg> to_paper3d(const models::PaperState& s, std::span<const FrameR
     put3f(nodes, i, g.nodes_m[i]);
     put3f(normals, i, g.normals[i]);
   }
+  if (!confidence.empty() && confidence.size() != n)
+    throw std::invalid_argument("to_paper3d: the node confidence is not one per node");
+  auto support = resize(m->node_support, confidence.size(), kMaxNodes);
+  auto uncertainty = resize(m->node_uncertainty_mm, confidence.size(), kMaxNodes);
+  for (std::size_t i = 0; i < confidence.size(); ++i) {
+    support[i] = to_msg(confidence[i].support);
+    uncertainty[i] = static_cast<float>(confidence[i].uncertainty_mm);
+  }
   auto ms = resize(m->markers, s.markers.size(), kMaxMarkers);
   for (std::size_t i = 0; i < ms.size(); ++i) {
     ms[i].id = static_cast<std::uint16_t>(s.markers[i].id);
@@ -92,6 +126,17 @@ std::vector<FrameRef> frames_of(const Paper3DMsg& m) {
   for (const auto& f : elements(m.frames))
     frames.push_back({std::string(text(f.camera_id)), f.frame_number, f.capture_time_ns});
   return frames;
+}
+
+std::vector<models::NodeConfidence> node_confidence_of(const Paper3DMsg& m) {
+  const auto support = elements(m.node_support);
+  const auto uncertainty = elements(m.node_uncertainty_mm);
+  std::vector<models::NodeConfidence> confidence;
+  if (support.size() != uncertainty.size()) return confidence;
+  for (std::size_t i = 0; i < support.size(); ++i)
+    confidence.push_back(
+        {support_of(wire_value(support[i])), static_cast<double>(uncertainty[i]), 0.0});
+  return confidence;
 }
 
 namespace {
@@ -128,6 +173,19 @@ std::optional<std::string> why_malformed(const Paper3DMsg& m) {
   for (const auto& mk : elements(m.markers))
     if (!finite_pose(mk.world_T_marker))
       return "marker " + std::to_string(mk.id) + "'s pose is not finite";
+  const std::size_t said = m.node_support._length;
+  if (said != m.node_uncertainty_mm._length || (said != 0 && said != coords / 3))
+    return std::to_string(m.node_support._length) + " node supports and " +
+           std::to_string(m.node_uncertainty_mm._length) + " uncertainties for " +
+           std::to_string(coords / 3) + " nodes";
+  for (const auto& support : elements(m.node_support)) {
+    const std::int32_t value = wire_value(support);
+    if (value != papertrack_msg_NODE_DATA && value != papertrack_msg_NODE_INTERPOLATED &&
+        value != papertrack_msg_NODE_EXTRAPOLATED)
+      return "unknown node support " + std::to_string(value);
+  }
+  for (const float u : elements(m.node_uncertainty_mm))
+    if (!(u >= 0.0f)) return "a node uncertainty is negative or NaN";
   return std::nullopt;
 }
 

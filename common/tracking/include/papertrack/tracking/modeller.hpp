@@ -21,6 +21,7 @@
 #include "papertrack/geometry/camera.hpp"
 #include "papertrack/geometry/camera_rig.hpp"
 #include "papertrack/markers/sheet_layout.hpp"
+#include "papertrack/models/node_confidence.hpp"
 #include "papertrack/models/paper_model.hpp"
 #include "papertrack/tracking/tracker.hpp"
 
@@ -58,9 +59,11 @@ class Modeller {
                 std::span<const estimation::MarkerObservation> markers);
 
   /// One model update of everything stored since the last; the state to publish, or nullptr
-  /// when nothing was stored. frames() are the frames it took in.
+  /// when nothing was stored. frames() are the frames it took in, confidence() how far to trust
+  /// each of its nodes (models::node_confidence).
   const models::PaperState* update();
   const std::vector<FrameId>& frames() const { return frames_; }
+  const std::vector<models::NodeConfidence>& confidence() const { return confidence_; }
 
   std::size_t camera_count() const { return cameras_.size(); }
   /// Frames stored (on_frame calls with a known index) and taken in by updates so far.
@@ -87,9 +90,10 @@ class Modeller {
   std::vector<std::string> ids_;  // by tracker index
   std::map<std::string, std::size_t, std::less<>> index_;
   std::optional<PaperTracker> tracker_;
-  std::map<std::size_t, FrameId> pending_;  // by camera index: stored, not yet modelled
-  std::vector<FrameId> frames_;             // the last update's
-  std::uint64_t stores_ = 0;                // since the last update
+  std::map<std::size_t, FrameId> pending_;          // by camera index: stored, not yet modelled
+  std::vector<FrameId> frames_;                     // the last update's
+  std::vector<models::NodeConfidence> confidence_;  // the last update's, per node
+  std::uint64_t stores_ = 0;                        // since the last update
   std::uint64_t deliveries_ = 0, updates_ = 0, superseded_ = 0, reported_ = 0, rebuilds_ = 0;
   double update_s_ = 0, estimation_s_ = 0;
   double last_build_s_ = 0;
