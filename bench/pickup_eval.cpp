@@ -46,9 +46,11 @@ constexpr const char* kUsage =
     "                   [--jobs J] [--dds-trials N] [--dds-models physics,isometric]\n"
     "                   [--papertrack PROGRAM] [--dds-domain D] [--max-world-s S]\n"
     "                   [--markdown FILE] [--plot FILE] [--out DIR]\n"
-    "                   [--save-rows FILE] [--load-rows FILE,...]\n"
+    "                   [--save-rows FILE] [--load-rows FILE,...] [--instant-cameras]\n"
     "Seeded pick-up trials: N per source in one process (seeds S..S+N-1), then N per model\n"
-    "through the services over loopback DDS (papertrack demo --task pickup).\n";
+    "through the services over loopback DDS (papertrack demo --task pickup). In process the\n"
+    "cameras integrate their 10 ms exposure and depth of field; --instant-cameras films instants\n"
+    "in perfect focus (as before issue 15).\n";
 
 /// One trial's outcome, from either way of running it.
 struct Row {
@@ -93,7 +95,8 @@ Row row_of(const trials::TrialResult& r, const std::string& source) {
 /// In-process trials of every source, `jobs` at a time.
 std::vector<Row> run_in_process(const std::vector<std::string>& sources, int trials,
                                 int oracle_trials, std::uint32_t first_seed, int jobs,
-                                double max_world_s, const geometry::CameraRig& rig,
+                                double max_world_s, bool camera_exposure,
+                                const geometry::CameraRig& rig,
                                 const markers::SheetLayout& layout) {
   struct Job {
     std::string source;
@@ -112,6 +115,7 @@ std::vector<Row> run_in_process(const std::vector<std::string>& sources, int tri
       trials::TrialOptions options;
       options.seed = queue[i].seed;
       options.max_world_s = max_world_s;
+      options.camera_exposure = camera_exposure;
       if (queue[i].source == "oracle") {
         options.source = trials::SheetSource::kOracle;
       } else {
@@ -447,8 +451,8 @@ int run(const cli::Args& args, const std::string& command) {
 
   const markers::SheetLayout layout = markers::SheetLayout::make({});
   const geometry::CameraRig rig = geometry::make_default_rig(15.0);
-  std::vector<Row> rows =
-      run_in_process(sources, trials, oracle_trials, first_seed, jobs, max_world_s, rig, layout);
+  std::vector<Row> rows = run_in_process(sources, trials, oracle_trials, first_seed, jobs,
+                                         max_world_s, !args.has("--instant-cameras"), rig, layout);
 
   if (dds_trials > 0) {
     std::optional<fs::path> program;
@@ -517,7 +521,8 @@ int main(int argc, char** argv) {
         argc, argv,
         {"--trials", "--oracle-trials", "--sources", "--first-seed", "--jobs", "--dds-trials",
          "--dds-models", "--papertrack", "--dds-domain", "--max-world-s", "--markdown", "--plot",
-         "--out", "--save-rows", "--load-rows"});
+         "--out", "--save-rows", "--load-rows"},
+        {"--instant-cameras"});
     return papertrack::run(args, command);
   });
 }

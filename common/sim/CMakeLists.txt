@@ -6,6 +6,7 @@ papertrack_library(sim
           src/mesh_render_effects.cpp src/box_texture.cpp src/ray_table.cpp src/sensor_noise.cpp
           src/sheet_shapes.cpp src/hands.cpp src/sheet_raycast.cpp src/scenario.cpp
           src/ground_truth.cpp src/hiding.cpp src/synthetic_camera.cpp src/calibration_sequence.cpp
+          src/recent_world.cpp
           src/random_scene.cpp
   DEPS papertrack::markers papertrack::geometry papertrack::camera opencv_core opencv_imgproc
   PRIVATE_DEPS nlohmann_json::nlohmann_json)

@@ -506,6 +506,52 @@ TEST(SyntheticCamera, ExposureIntegratesAMovingSheet) {
   EXPECT_GE(frame->capture_time_s, before - 0.005 - 1e-6);
 }
 
+// A live feed (the simulator's WorldState topic) only knows the present: the source takes the
+// motion over the exposure from its last two states (sim::RecentWorld), so that the frame of a
+// moving sheet is smeared as the scenario's exposure is, not an instant.
+TEST(SyntheticCamera, ALiveFeedsFramesIntegrateItsMotion) {
+  const auto* cam = world().rig.find("cam0");
+  ASSERT_NE(cam, nullptr);
+  const std::shared_ptr<const sim::Scenario> slide = sim::make_scenario("slide", 1);
+  // The slide's fastest moment, as in ExposureIntegratesAMovingSheet.
+  const sim::WorldFeed timed = [&](double t) -> std::optional<sim::WorldState> {
+    return slide->at(t);
+  };
+  const sim::FrameEffects effects = sim::typical_camera_effects();
+  double t = 0, motion = 0;
+  for (double at = 0.1; at < slide->duration_s(); at += 0.1) {
+    const sim::Exposure e = sim::plan_exposure(&timed, at, slide->at(at), *cam, effects);
+    const double m = e.effects.motion_blur_px.norm() * static_cast<double>(e.sub_frames.size());
+    if (m > motion) t = at, motion = m;
+  }
+  ASSERT_GT(motion, 0.5) << "the slide never moves";
+  // Two frames of a feed 1/30 s apart, ending at t.
+  int calls = 0;
+  const sim::WorldFeed live = [&](double) -> std::optional<sim::WorldState> {
+    return slide->at(t - (calls++ == 0 ? 1.0 / 30.0 : 0.0));
+  };
+  sim::SyntheticCameraOptions options;
+  options.rate_hz = 30;
+  sim::SyntheticCameraSource source(live, "live world", world().layout, *cam, options,
+                                    world().renderer);
+  ASSERT_TRUE(source.next());
+  const auto frame = source.next();
+  ASSERT_TRUE(frame);
+  sim::MeshRenderer renderer = world().renderer;
+  const std::uint32_t seed = sim::synthetic_frame_seed(options.seed, "cam0", 1);
+  const sim::Exposure exposure = sim::plan_exposure(&timed, t, slide->at(t), *cam, effects);
+  const cv::Mat exposed =
+      renderer.render_exposure(exposure.sub_frames, *cam, exposure.effects, seed);
+  const cv::Mat instant = renderer.render(slide->at(t), *cam, effects, seed);
+  cv::Mat from_instant, from_exposed;
+  cv::absdiff(frame->grey, instant, from_instant);
+  cv::absdiff(frame->grey, exposed, from_exposed);
+  const int off_instant = cv::countNonZero(from_instant > 4);
+  const int off_exposed = cv::countNonZero(from_exposed > 4);
+  EXPECT_GT(off_instant, 500) << "the live frame is the instant: no motion blur";
+  EXPECT_LT(off_exposed, off_instant / 5) << "motion " << motion << " px";
+}
+
 TEST(SyntheticCamera, FilmsALiveFeedUntilItEnds) {
   const auto* cam = world().rig.find("cam2");
   ASSERT_NE(cam, nullptr);

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "papertrack/sim/recent_world.hpp"
 #include "papertrack/sim/world_state.hpp"
 
 namespace papertrack::sim {
@@ -74,6 +75,44 @@ TEST(SheetMesh, MalformedMeshThrows) {
   EXPECT_THROW(mesh.point_m(1, 1), std::invalid_argument);
   SheetMesh empty;
   EXPECT_THROW(empty.front_normal(1, 1), std::invalid_argument);
+}
+
+// A live feed's motion (issue 15): the world between and just beyond its last two states.
+TEST(RecentWorld, MovesNodesAndHandsAtTheVelocityOfTheLastTwoStates) {
+  RecentWorld recent;
+  EXPECT_FALSE(recent.at(0.0).has_value());
+  WorldState a;
+  a.time_s = 1.0;
+  a.sheet = flat_front_up(3, 4);
+  a.hands.push_back({{{Eigen::Vector3d(0, 0, 0.1), Eigen::Vector3d(0, 0, 0.2), 0.01}}, 150.0});
+  recent.push(a);
+  EXPECT_FALSE(recent.has_motion());
+  EXPECT_TRUE(recent.at(1.5)->sheet.nodes_m[5].isApprox(a.sheet.nodes_m[5]));  // still: as it is
+  WorldState b = a;
+  b.time_s = 1.02;
+  for (auto& p : b.sheet.nodes_m)
+    p.x() += 0.004;  // 0.2 m/s along x
+  b.hands[0].parts[0].b_m.z() += 0.002;
+  recent.push(b);
+  ASSERT_TRUE(recent.has_motion());
+  const WorldState mid = *recent.at(1.01);
+  EXPECT_DOUBLE_EQ(mid.time_s, 1.01);
+  EXPECT_NEAR(mid.sheet.nodes_m[7].x() - a.sheet.nodes_m[7].x(), 0.002, 1e-12);
+  const WorldState ahead = *recent.at(1.025);  // beyond the newest: extrapolated
+  EXPECT_NEAR(ahead.sheet.nodes_m[0].x() - b.sheet.nodes_m[0].x(), 0.001, 1e-12);
+  EXPECT_NEAR(ahead.hands[0].parts[0].b_m.z(), 0.2025, 1e-12);
+  EXPECT_NEAR(ahead.hands[0].parts[0].a_m.z(), 0.1, 1e-12);
+  // A feed that did not advance replaces the newest and keeps the velocity's other end.
+  WorldState again = b;
+  recent.push(again);
+  EXPECT_TRUE(recent.has_motion());
+  // A mesh of another size: no velocity, the newest as it is.
+  WorldState other;
+  other.time_s = 1.04;
+  other.sheet = flat_front_up(4, 4);
+  recent.push(other);
+  EXPECT_FALSE(recent.has_motion());
+  EXPECT_EQ(recent.at(1.05)->sheet.nodes_m.size(), 16u);
 }
 
 }  // namespace

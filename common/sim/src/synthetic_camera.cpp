@@ -153,9 +153,12 @@ std::optional<camera::Frame> SyntheticCameraSource::next() {
   try {
     const std::uint32_t seed = synthetic_frame_seed(options_.seed, camera_.id(), k);
     if (options_.exposure) {
-      const Exposure exposure =
-          plan_exposure(timed_feed_ ? &feed_ : nullptr, static_cast<double>(k) / rate_hz_, *world,
-                        camera_, options_.effects);
+      // A scenario is known at any time; a live feed's motion is what its last two states show.
+      if (!timed_feed_) recent_.push(*world);
+      const WorldFeed recent = [this](double t_s) { return recent_.at(t_s); };
+      const WorldFeed* over_time = timed_feed_ ? &feed_ : recent_.has_motion() ? &recent : nullptr;
+      const double t_s = timed_feed_ ? static_cast<double>(k) / rate_hz_ : world->time_s;
+      const Exposure exposure = plan_exposure(over_time, t_s, *world, camera_, options_.effects);
       frame.grey = renderer_.render_exposure(exposure.sub_frames, camera_, exposure.effects, seed);
     } else {
       frame.grey = renderer_.render(*world, camera_, options_.effects, seed);

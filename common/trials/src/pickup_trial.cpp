@@ -8,6 +8,7 @@
 #include "papertrack/evaluation/true_paper_state.hpp"
 #include "papertrack/robot_sim/robot_world.hpp"
 #include "papertrack/sim/mesh_render.hpp"
+#include "papertrack/sim/recent_world.hpp"
 #include "papertrack/sim/synthetic_camera.hpp"
 #include "papertrack/stats/cpu_time.hpp"
 #include "papertrack/tracking/tracker.hpp"
@@ -37,21 +38,31 @@ class TrackedCameras {
  public:
   TrackedCameras(const geometry::CameraRig& rig, const markers::SheetLayout& layout,
                  models::ModelKind model, const models::ModelOptions& model_options,
-                 double camera_rate_hz, std::uint32_t seed)
+                 double camera_rate_hz, bool exposure, std::uint32_t seed)
       : rig_(rig),
         layout_(layout),
         renderer_(layout),
         detectors_(rig.size()),
         tracker_(rig.cameras(), layout, tracker_options(model, model_options, camera_rate_hz)),
         seen_(rig.size(), 0),
+        exposure_(exposure),
         seed_(seed) {}
 
   /// Camera `c` films the world at its time (its `frame`-th frame), detects, and the tracker
   /// takes it in; returns the model's state.
   const models::PaperState& film(std::size_t c, const sim::WorldState& world, std::uint64_t frame) {
     const geometry::PinholeCamera& camera = rig_[c];
-    const cv::Mat image = renderer_.render(world, camera, effects_,
-                                           sim::synthetic_frame_seed(seed_, camera.id(), frame));
+    const std::uint32_t seed = sim::synthetic_frame_seed(seed_, camera.id(), frame);
+    cv::Mat image;
+    if (exposure_) {
+      recent_.push(world);
+      const sim::WorldFeed recent = [this](double t_s) { return recent_.at(t_s); };
+      const sim::Exposure e = sim::plan_exposure(recent_.has_motion() ? &recent : nullptr,
+                                                 world.time_s, world, camera, effects_);
+      image = renderer_.render_exposure(e.sub_frames, camera, e.effects, seed);
+    } else {
+      image = renderer_.render(world, camera, effects_, seed);
+    }
     const auto found = detectors_[c].detect(vision::view_of(image));
     seen_[c] = static_cast<int>(found.size());
     return tracker_.deliver(c, world.time_s,
@@ -83,6 +94,8 @@ class TrackedCameras {
   tracking::PaperTracker tracker_;
   sim::FrameEffects effects_ = sim::typical_camera_effects();
   std::vector<int> seen_;
+  bool exposure_;
+  sim::RecentWorld recent_;  // the world's last filmed states: the motion over an exposure
   std::uint32_t seed_;
 };
 
@@ -117,7 +130,7 @@ TrialResult run_pickup_trial(const TrialOptions& options, const geometry::Camera
   std::optional<TrackedCameras> cameras;
   if (options.source == SheetSource::kTracked)
     cameras.emplace(rig, layout, options.model, options.model_options, options.camera_rate_hz,
-                    options.seed);
+                    options.camera_exposure, options.seed);
 
   TrialResult result;
   result.seed = options.seed;

@@ -17,6 +17,7 @@
 #include "papertrack/markers/sheet_layout.hpp"
 #include "papertrack/sim/ground_truth.hpp"
 #include "papertrack/sim/mesh_render.hpp"
+#include "papertrack/sim/recent_world.hpp"
 #include "papertrack/sim/scenario.hpp"
 #include "papertrack/sim/world_state.hpp"
 
@@ -39,8 +40,8 @@ struct Exposure {
 };
 /// Plans the exposure of `camera` centred on t_s (the capture time: its middle), whose world is
 /// `middle`. Motion: the sheet's nodes are projected at t_s -+ exposure_s / 2 (from `feed`, a
-/// world known over time such as a scenario; none: a live feed that only knows the present, whose
-/// frames then show the instant). A motion that is nearly one image vector over the sheet (all
+/// world known over time: a scenario, or a live feed's RecentWorld; none: the frame shows the
+/// instant). A motion that is nearly one image vector over the sheet (all
 /// nodes within 1 px of the mean) is the renderer's motion kernel in one render; a sheet that
 /// bends or turns fast is split into sub-frames (at most 8, each within 1 px of the mean motion's
 /// share), each smeared along its share of the mean motion. Focus: the frame is spread by
@@ -113,6 +114,7 @@ class SyntheticCameraSource final : public camera::FrameSource {
  private:
   WorldFeed feed_;
   bool timed_feed_ = false;  // a scenario: the world at any time, for the exposure's sub-frames
+  RecentWorld recent_;       // a live feed: its last two states, for the motion over an exposure
   std::string feed_name_;
   markers::SheetLayout layout_;
   geometry::PinholeCamera camera_;

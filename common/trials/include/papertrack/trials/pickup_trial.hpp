@@ -39,6 +39,11 @@ struct TrialOptions {
   models::ModelKind model = models::ModelKind::kPhysics;
   models::ModelOptions model_options;  // the tracker's (tracking::TrackerOptions::model_options)
   double camera_rate_hz = 15.0;
+  /// The cameras integrate their exposure and blur by depth (sim::plan_exposure, the rig's
+  /// optics: 10 ms, f/2, focused on the table), the sheet's and hands' motion taken from the
+  /// world's last two filmed states (sim::RecentWorld), as the live services' cameras do; false
+  /// films instants in perfect focus (before issue 15).
+  bool camera_exposure = true;
   /// Capture to the controller's Paper3D arrival: rendering, detection, DDS and the model, as the
   /// services take (docs/benchmarks.md: capture to Paper3D p50 40-70 ms).
   double paper_latency_s = 0.06;
