@@ -126,15 +126,9 @@ int run(const cli::Args& args) {
     if (v < 0 || v > 75) throw cli::UsageError("--hidden levels must be in 0..75");
     hidden.push_back(v);
   }
-  std::vector<models::ModelKind> kinds;
-  std::vector<std::string> model_names;
-  for (const auto& m :
-       cli::split_list(args.value("--models").value_or("softmax,physics,isometric"))) {
-    const auto kind = models::model_kind_from_name(m);
-    if (!kind) throw cli::UsageError("unknown model '" + m + "'");
-    kinds.push_back(*kind);
-    model_names.push_back(m);
-  }
+  const std::vector<std::string> model_names =
+      cli::split_list(args.value("--models").value_or("softmax,physics,isometric"));
+  const std::vector<models::ModelKind> kinds = models::model_kinds_from_names(model_names);
   const int rounds_min = args.integer("--rounds", 8, kWarmupRounds + 1, 1000);
   const auto seed = static_cast<std::uint32_t>(args.integer("--seed", 1, 0, 1 << 30));
   const bool async = args.has("--async");

@@ -200,14 +200,9 @@ int run(const cli::Args& args) {
   if (!args.positional().empty())
     throw cli::UsageError("unexpected argument '" + args.positional().front() + "'");
   Bench bench;
-  std::vector<std::string> model_names;
-  for (const auto& m :
-       cli::split_list(args.value("--models").value_or("softmax,physics,isometric"))) {
-    const auto kind = models::model_kind_from_name(m);
-    if (!kind) throw cli::UsageError("unknown model '" + m + "'");
-    bench.kinds.push_back(*kind);
-    model_names.push_back(m);
-  }
+  const std::vector<std::string> model_names =
+      cli::split_list(args.value("--models").value_or("softmax,physics,isometric"));
+  bench.kinds = models::model_kinds_from_names(model_names);
   const int scenes = args.integer("--scenes", 200, 1, 100000);
   const auto first_seed = static_cast<std::uint32_t>(args.integer("--first-seed", 1, 0, 1 << 30));
   bench.frames = args.integer("--frames", 10, 1, 1000);

@@ -111,6 +111,10 @@ TEST(MakeModel, EveryKindByName) {
   }
   EXPECT_FALSE(models::model_kind_from_name("Physics").has_value());
   EXPECT_FALSE(models::model_kind_from_name("").has_value());
+  EXPECT_EQ(
+      models::model_kinds_from_names({"isometric", "softmax"}),
+      (std::vector<models::ModelKind>{models::ModelKind::kIsometric, models::ModelKind::kSoftMax}));
+  EXPECT_THROW(models::model_kinds_from_names({"physics", "fem"}), std::invalid_argument);
   models::ModelOptions bad;
   bad.softmax.sigma_mm = 0;
   EXPECT_THROW(models::make_model(models::ModelKind::kSoftMax, layout, bad), std::invalid_argument);

@@ -24,4 +24,15 @@ std::optional<ModelKind> model_kind_from_name(std::string_view name) {
   return std::nullopt;
 }
 
+std::vector<ModelKind> model_kinds_from_names(const std::vector<std::string>& names) {
+  std::vector<ModelKind> kinds;
+  for (const std::string& name : names) {
+    const auto kind = model_kind_from_name(name);
+    if (!kind)
+      throw std::invalid_argument("unknown model '" + name + "' (softmax, physics or isometric)");
+    kinds.push_back(*kind);
+  }
+  return kinds;
+}
+
 }  // namespace papertrack::models

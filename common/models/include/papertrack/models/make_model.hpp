@@ -4,7 +4,9 @@
 
 #include <memory>
 #include <optional>
+#include <string>
 #include <string_view>
+#include <vector>
 
 #include "papertrack/markers/sheet_layout.hpp"
 #include "papertrack/models/isometric_model.hpp"
@@ -27,5 +29,8 @@ std::unique_ptr<PaperModel> make_model(ModelKind kind, const markers::SheetLayou
 
 /// "softmax", "physics" or "isometric" (to_string(ModelKind)); nothing for any other name.
 std::optional<ModelKind> model_kind_from_name(std::string_view name);
+/// The kinds of a list of names (a program's --models), in order. Throws std::invalid_argument
+/// "unknown model 'x' (softmax, physics or isometric)" for a name that is none.
+std::vector<ModelKind> model_kinds_from_names(const std::vector<std::string>& names);
 
 }  // namespace papertrack::models
