@@ -73,3 +73,13 @@ add_dependencies(standby_failover papertrack-sim papertrack-capture papertrack-m
 add_executable(random_model_accuracy random_model_accuracy.cpp)
 target_compile_options(random_model_accuracy PRIVATE ${PAPERTRACK_WARNINGS})
 target_link_libraries(random_model_accuracy PRIVATE papertrack_all papertrack::tracking)
+
+# Endurance and faults over real processes (docs/reliability.md, "Endurance and faults"): the
+# system of tests/support/standby_system.hpp, soaked and faulted, measured by its own subscriber.
+add_executable(endurance endurance.cpp)
+target_compile_options(endurance PRIVATE ${PAPERTRACK_WARNINGS})
+target_link_libraries(endurance PRIVATE papertrack_all)
+target_include_directories(endurance PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_compile_definitions(endurance PRIVATE
+  PAPERTRACK_BINARY_DIR="${PROJECT_BINARY_DIR}" PAPERTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(endurance papertrack-sim papertrack-capture papertrack-modeller)

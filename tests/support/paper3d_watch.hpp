@@ -36,6 +36,7 @@ struct Paper3DArrival {
   std::uint64_t incarnation = 0;  // the writer's random_id
   std::string host;
   double surface_rms_mm = std::numeric_limits<double>::quiet_NaN();  // NaN: no truth yet
+  std::vector<std::string> cameras;  // the cameras whose frames the update took in
 };
 
 /// What one fault did to the subscriber's Paper3D.
@@ -74,6 +75,8 @@ class Paper3DWatch {
       const dds::Incarnation incarnation = dds::incarnation_of(m.incarnation);
       a.incarnation = incarnation.random_id;
       a.host = incarnation.host;
+      for (const dds::FrameRef& f : dds::frames_of(m))
+        a.cameras.push_back(f.camera_id);
       if (const sim::SheetMesh* truth = world_for(m.data_time_ns))
         a.surface_rms_mm =
             evaluation::model_error(dds::to_paper_state(m), *truth, layout_).surface_rms_mm;

@@ -40,6 +40,9 @@ struct StandbySystemOptions {
   bool hosts = false;             // across network namespaces (root); else loopback
   int net = 78;                   // hosts: 10.<net>.0.0/24
   std::filesystem::path log_dir;  // each service's output: <name>.log
+  /// On loopback: the DDS configuration of every service and the subscriber (a variant of
+  /// deploy/dds/loopback.xml, e.g. with Cyclone's packet loss; bench/endurance); empty: that file.
+  std::filesystem::path loopback_config;
 };
 
 inline std::string service_program(const std::string& folder) {
@@ -65,7 +68,9 @@ class StandbySystem {
         configs.push_back(file.string());
       }
     }
-    const std::string loopback = std::string(PAPERTRACK_SOURCE_DIR) + "/deploy/dds/loopback.xml";
+    const std::string loopback =
+        o.loopback_config.empty() ? std::string(PAPERTRACK_SOURCE_DIR) + "/deploy/dds/loopback.xml"
+                                  : o.loopback_config.string();
     auto service = [&](const std::string& name, int host, const std::string& folder,
                        std::vector<std::string> args) {
       args.insert(args.end(), {"--domain", std::to_string(o.domain), "--config",
@@ -105,7 +110,8 @@ class StandbySystem {
     if (o.hosts) entered_ = std::make_unique<VirtualHosts::Entered>(*hosts_, kSubscriberHost);
     domain_ = std::make_shared<dds::Domain>(
         o.hosts ? dds::DomainConfig::from_file(o.domain, configs[kSubscriberHost])
-                : dds::DomainConfig::loopback(o.domain));
+        : o.loopback_config.empty() ? dds::DomainConfig::loopback(o.domain)
+                                    : dds::DomainConfig::from_file(o.domain, o.loopback_config));
     participant_ = std::make_unique<dds::Participant>(domain_, "standby subscriber");
     watch_ = std::make_unique<Paper3DWatch>(*participant_, markers::SheetLayout::make({}));
   }
