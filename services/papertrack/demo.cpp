@@ -9,6 +9,7 @@
 #include "demo_pictures.hpp"
 #include "demo_plan.hpp"
 #include "demo_report.hpp"
+#include "demo_security.hpp"
 #include "papertrack/dds/shutdown.hpp"
 #include "papertrack/dds/topic.hpp"
 #include "papertrack/dds/waitset.hpp"
@@ -28,7 +29,8 @@ struct DemoSystem {
   explicit DemoSystem(const DemoOptions& options)
       : rig(service::load_rig(std::nullopt)),
         layout(service::load_layout(std::nullopt)),
-        participant(dds::Participant::create(options.dds.domain_config(), "papertrack demo")),
+        participant(
+            dds::Participant::create(options.dds_for("demo").domain_config(), "papertrack demo")),
         subscriber(participant, options.dds.partitions),
         loop(participant),
         shutdown(loop),  // before any child: Ctrl-C always stops them
@@ -78,8 +80,9 @@ int run_tracking(const DemoOptions& options) {
       "papertrack demo: %s world (seed %u), %zu cameras at %s Hz, %s model, DDS domain %d "
       "(%s), %g s; logs in %s\n",
       options.scenario.c_str(), options.seed, system.rig.size(), options.rate_hz.c_str(),
-      options.model.c_str(), options.dds.domain_id, options.dds.domain_config().description.c_str(),
-      options.duration_s, system.supervisor_options.log_dir.string().c_str());
+      options.model.c_str(), options.dds.domain_id,
+      options.dds_for("demo").domain_config().description.c_str(), options.duration_s,
+      system.supervisor_options.log_dir.string().c_str());
   std::fflush(stdout);
   system.supervisor.start();
   system.clock.restart();
@@ -156,8 +159,8 @@ int run_pickup(const DemoOptions& options) {
       "papertrack demo --task pickup: robot world (seed %u), %zu cameras at %s Hz, %s model, "
       "papertrack-task, DDS domain %d (%s), at most %g s; logs in %s\n",
       options.seed, system.rig.size(), options.rate_hz.c_str(), options.model.c_str(),
-      options.dds.domain_id, options.dds.domain_config().description.c_str(), options.duration_s,
-      system.supervisor_options.log_dir.string().c_str());
+      options.dds.domain_id, options.dds_for("demo").domain_config().description.c_str(),
+      options.duration_s, system.supervisor_options.log_dir.string().c_str());
   std::fflush(stdout);
   system.supervisor.start();
   system.clock.restart();
@@ -233,8 +236,9 @@ int run_pickup(const DemoOptions& options) {
 }  // namespace
 
 int run_demo(const cli::Args& args) {
-  const DemoOptions options = parse_demo_options(args);
+  DemoOptions options = parse_demo_options(args);
   fs::create_directories(options.out);
+  if (options.secure) options.secure_dir = prepare_security(options);
   return options.task == DemoTask::kPickup ? run_pickup(options) : run_tracking(options);
 }
 

@@ -50,6 +50,17 @@ DemoOptions parse_demo_options(const cli::Args& args) {
   o.quiet = args.has("--quiet");
   o.standby = args.has("--standby");
   o.dds = service::dds_flags(args);
+  o.secure = args.has("--secure");
+  if (const auto dir = args.value("--secure-dir")) {
+    if (!o.secure) throw cli::UsageError("--secure-dir needs --secure");
+    if (dir->empty()) throw cli::UsageError("--secure-dir needs a folder");
+    o.secure_dir = *dir;
+  }
+  if (o.secure && o.dds.config_file)
+    throw cli::UsageError("--secure gives every process its role's configuration: no --config");
+  if (o.secure && o.dds.domain_id > kMaxSecureDomainId)
+    throw cli::UsageError("--secure needs a domain id up to " + std::to_string(kMaxSecureDomainId) +
+                          " (DDS Security's governance)");
   if (const auto result = args.value("--result")) {
     if (result->empty()) throw cli::UsageError("--result needs a file name");
     o.result_file = *result;
@@ -59,6 +70,13 @@ DemoOptions parse_demo_options(const cli::Args& args) {
     o.stop_after_state = *state;
   }
   return o;
+}
+
+service::DdsFlags DemoOptions::dds_for(std::string_view role) const {
+  service::DdsFlags flags = dds;
+  if (secure && secure_dir)
+    flags.config_file = (*secure_dir / (std::string(role) + ".xml")).string();
+  return flags;
 }
 
 }  // namespace papertrack::demo

@@ -6,8 +6,8 @@ namespace papertrack::demo {
 
 std::vector<process::ServiceSpec> demo_services(const DemoOptions& options,
                                                 const geometry::CameraRig& rig) {
-  const std::vector<std::string> dds = options.dds.as_args();
-  auto with_dds = [&](std::vector<std::string> a) {
+  auto with_dds = [&](std::vector<std::string> a, std::string_view role) {
+    const std::vector<std::string> dds = options.dds_for(role).as_args();
     a.insert(a.end(), dds.begin(), dds.end());
     return a;
   };
@@ -22,28 +22,30 @@ std::vector<process::ServiceSpec> demo_services(const DemoOptions& options,
     if (options.hands) sim_args.push_back("--hands");
     if (options.hide) sim_args.insert(sim_args.end(), {"--hide", *options.hide});
   }
-  services.push_back(
-      {"sim", "local", "papertrack-sim", with_dds(sim_args), process::RestartPolicy::kOnFailure});
+  services.push_back({"sim", "local", "papertrack-sim", with_dds(sim_args, "robot"),
+                      process::RestartPolicy::kOnFailure});
   for (const auto& camera : rig.cameras())
     services.push_back(
         {"capture-" + camera.id(), "local", "papertrack-capture",
          with_dds({"--camera", camera.id(), "--source", "synthetic", "--rate", options.rate_hz,
-                   "--seed", seed, "--preload", std::to_string(options.preload)}),
+                   "--seed", seed, "--preload", std::to_string(options.preload)},
+                  "capture"),
          process::RestartPolicy::kOnFailure});
   std::vector<std::string> modeller_args{"--model", options.model};
   if (options.max_age_s)
     modeller_args.insert(modeller_args.end(), {"--max-age", *options.max_age_s});
-  services.push_back({"modeller", "local", "papertrack-modeller", with_dds(modeller_args),
-                      process::RestartPolicy::kOnFailure});
+  services.push_back({"modeller", "local", "papertrack-modeller",
+                      with_dds(modeller_args, "modeller"), process::RestartPolicy::kOnFailure});
   if (options.standby) {
     modeller_args.insert(modeller_args.end(), {"--ownership-strength", kStandbyStrength});
-    services.push_back({"modeller-standby", "local", "papertrack-modeller", with_dds(modeller_args),
-                        process::RestartPolicy::kOnFailure});
+    services.push_back({"modeller-standby", "local", "papertrack-modeller",
+                        with_dds(modeller_args, "modeller"), process::RestartPolicy::kOnFailure});
   }
   if (pickup)
     services.push_back({"task", "local", "papertrack-task",
                         with_dds({"--robot", kPickupRobotId, "--clock", "robot", "--exit-when-done",
-                                  "--status-period", "5"}),
+                                  "--status-period", "5"},
+                                 "task"),
                         process::RestartPolicy::kNever});
   return services;
 }
