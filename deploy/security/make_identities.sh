@@ -9,7 +9,8 @@
 #   --days N            validity of the CAs, certificates and permissions (default 30)
 #   --test-identities   also make the identities the tests refuse: "expired" (a capture whose
 #                       certificate expired in 2020) and "untrusted" (a capture whose certificate
-#                       is signed by a CA nobody trusts)
+#                       is signed by a CA nobody trusts) and "forged" (the capture's own identity
+#                       with permissions to publish everything, signed by a CA of its own)
 # Afterwards: papertrack-<service> --config OUTDIR/<role>.xml (roles: capture modeller task robot
 # monitor demo), or CYCLONEDDS_URI=file://OUTDIR/<role>.xml.
 # The plugins (libdds_security_{auth,ac,crypto}.so) are looked up beside Cyclone's libddsc (and in
@@ -131,9 +132,11 @@ make_identity() {
 
 subject_of() { openssl x509 -noout -subject -nameopt RFC2253 -in "$1" | sed 's/^subject=//'; }
 
-sign() { # $1 = XML document, $2 = signed output (S/MIME, what Cyclone's access control reads)
-  openssl smime -sign -text -in "$1" -out "$2" -signer "$work/permissions/cert.pem" \
-    -inkey "$work/permissions/key.pem"
+# $1 = XML document, $2 = signed output (S/MIME, what Cyclone's access control reads), optional
+# $3 = the signing CA's folder (default: the permissions CA).
+sign() {
+  local ca="${3:-$work/permissions}"
+  openssl smime -sign -text -in "$1" -out "$2" -signer "$ca/cert.pem" -inkey "$ca/key.pem"
 }
 
 make_ca "$work/identity" "papertrack test identity CA"
@@ -195,8 +198,8 @@ topics_xml() { # a space-separated list of topic names (or patterns) -> <topics>
   for t in "${names[@]}"; do echo "            <topic>$t</topic>"; done
   echo "          </topics>"
 }
-# $1 = identity folder, $2 = space-separated published topics, $3 = subscribed topics. Partitions
-# "*": every partition, the default one ("") included.
+# $1 = identity folder, $2 = space-separated published topics, $3 = subscribed topics, optional
+# $4 = the signing CA's folder. Partitions "*": every partition, the default one ("") included.
 write_permissions() {
   local subject
   subject="$(subject_of "$1/cert.pem")"
@@ -237,13 +240,16 @@ EOF
 </dds>
 EOF
   } >"$1/permissions.xml"
-  sign "$1/permissions.xml" "$1/permissions.p7s"
+  sign "$1/permissions.xml" "$1/permissions.p7s" "${4:-}"
 }
 
-# $1 = role (its folder in OUTDIR), $2 = identity CA certificate the participant trusts. The
-# loopback configuration with a <Security> section before </Domain>.
+# $1 = role (its folder in OUTDIR), $2 = identity CA certificate the participant trusts, optional
+# $3 = permissions CA certificate and $4 = governance (default: the deployment's). The loopback
+# configuration with a <Security> section before </Domain>.
 write_config() {
   local dir="$out/$1"
+  local permissions_ca="${3:-$work/permissions/cert.pem}"
+  local governance="${4:-$out/governance.p7s}"
   local security
   security="    <Security>
       <Authentication>
@@ -254,8 +260,8 @@ write_config() {
       </Authentication>
       <AccessControl>
         <Library path=\"$plugin_dir/libdds_security_ac.so\" initFunction=\"init_access_control\" finalizeFunction=\"finalize_access_control\"/>
-        <PermissionsCA>file:$work/permissions/cert.pem</PermissionsCA>
-        <Governance>file:$out/governance.p7s</Governance>
+        <PermissionsCA>file:$permissions_ca</PermissionsCA>
+        <Governance>file:$governance</Governance>
         <Permissions>file:$dir/permissions.p7s</Permissions>
       </AccessControl>
       <Cryptographic>
@@ -305,5 +311,15 @@ if [[ $test_identities -eq 1 ]]; then
   make_identity "$work/untrusted" "$out/untrusted" "papertrack-untrusted"
   write_permissions "$out/untrusted" "${publishes[capture]}" "${subscribes[capture]}"
   write_config untrusted "$work/untrusted/cert.pem"
+  # The capture's own identity (a stolen key) with permissions it wrote itself, to publish
+  # everything, signed by a CA of its own (which also signs its copy of the governance, as its
+  # local check needs): it starts and creates any writer; the others check its permissions
+  # against the real permissions CA and refuse them.
+  mkdir -p "$out/forged"
+  cp "$out/capture/cert.pem" "$out/capture/key.pem" "$out/forged/"
+  make_ca "$work/forged" "papertrack forged permissions CA"
+  write_permissions "$out/forged" "*" "*" "$work/forged"
+  sign "$out/governance.xml" "$out/forged/governance.p7s" "$work/forged"
+  write_config forged "$work/identity/cert.pem" "$work/forged/cert.pem" "$out/forged/governance.p7s"
 fi
 echo "make_identities.sh: identities, governance and permissions in $out (valid $days days; plugins in $plugin_dir)"

@@ -1,12 +1,17 @@
-// A stand-in publisher for the integration tests (not installed): publishes Paper2D or Paper3D
-// at a rate until --duration or SIGTERM, on the loopback configuration of --domain.
-//   dds_test_writer --domain D --topic Paper2D|Paper3D [--rate HZ] [--camera ID] [--duration S]
+// A stand-in publisher for the integration tests (not installed): publishes Paper2D (of camera
+// --camera), Paper3D or RobotCommand (to robot --camera: the right hand 5 cm above the origin)
+// at a rate until --duration
+// or SIGTERM, on --config (default: the loopback configuration) and --domain. A writer that DDS
+// Security refuses is a one-line error and exit status 1 (tests/integration/test_security.cpp).
+//   dds_test_writer --domain D --topic Paper2D|Paper3D|RobotCommand [--rate HZ] [--camera ID]
+//                   [--duration S] [--config FILE]
 
 #include <iostream>
 
 #include "papertrack/cli/args.hpp"
 #include "papertrack/dds/convert_detections.hpp"
 #include "papertrack/dds/convert_paper3d.hpp"
+#include "papertrack/dds/convert_robot.hpp"
 #include "papertrack/dds/shutdown.hpp"
 #include "papertrack/dds/topic.hpp"
 #include "papertrack/dds/waitset.hpp"
@@ -56,6 +61,20 @@ int main(int argc, char** argv) {
         s.updates = ++n;
         s.data_time_s = dds::to_seconds(dds::now_ns() - 1'000'000);  // "captured" 1 ms ago
         w.write(*dds::to_paper3d(s));
+      });
+      loop.run_for(std::chrono::nanoseconds(static_cast<std::int64_t>(duration * 1e9)));
+    } else if (topic == "RobotCommand") {
+      dds::Topic<dds::RobotCommandMsg> t(participant);
+      dds::Writer<dds::RobotCommandMsg> w(participant, t);
+      loop.every(period, [&] {
+        robot::RobotCommand c;
+        c.sequence_number = ++n;
+        c.time_s = dds::to_seconds(dds::now_ns());
+        robot::HandCommand h;
+        h.world_T_wrist_target.translation() = Eigen::Vector3d(0, 0, 0.05);
+        h.max_speed_m_s = 0.1;
+        c.hands.push_back(h);
+        w.write(*dds::to_robot_command_msg(camera, c));
       });
       loop.run_for(std::chrono::nanoseconds(static_cast<std::int64_t>(duration * 1e9)));
     } else {

@@ -2,7 +2,7 @@
 add_executable(dds_test_writer ${CMAKE_CURRENT_LIST_DIR}/dds_test_writer.cpp)
 target_compile_options(dds_test_writer PRIVATE ${PAPERTRACK_WARNINGS})
 target_link_libraries(dds_test_writer PRIVATE papertrack::dds papertrack::dds_detections
-                      papertrack::dds_paper3d papertrack::cli)
+                      papertrack::dds_paper3d papertrack::dds_robot papertrack::cli)
 
 add_executable(test_monitor ${CMAKE_CURRENT_LIST_DIR}/test_monitor.cpp)
 target_compile_options(test_monitor PRIVATE ${PAPERTRACK_WARNINGS})

@@ -1,0 +1,222 @@
+// DDS Security with real processes over loopback DDS (docs/security.md): the identities made by
+// deploy/security/make_identities.sh --test-identities (the fixture test security_identities,
+// in SECURITY_DIR), Cyclone's own plugins. Every process a test starts is owned by a
+// ChildProcess (stopped by its destructor, also when an assertion fails); every monitor run is
+// bounded by --duration and timeout(1). Domain ids 141-145, one per test.
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <regex>
+#include <sstream>
+#include <thread>
+
+#include "papertrack/process/child_process.hpp"
+#include "support/run_program.hpp"
+#include "support/scratch.hpp"
+
+namespace {
+
+using namespace std::chrono_literals;
+using nlohmann::json;
+using papertrack::process::ChildProcess;
+using papertrack::testing::ProgramResult;
+using papertrack::testing::run_program;
+using papertrack::testing::scratch_dir;
+namespace fs = std::filesystem;
+
+/// A role's secured configuration, or "insecure": the plain loopback configuration.
+std::string config_of(const std::string& role) {
+  if (role == "insecure") return std::string(PAPERTRACK_SOURCE_DIR) + "/deploy/dds/loopback.xml";
+  return std::string(SECURITY_DIR) + "/" + role + ".xml";
+}
+
+std::string read_file(const fs::path& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+/// dds_test_writer as `role`, writing `topic` (Paper2D: camera `id`; RobotCommand: robot `id`).
+ChildProcess writer(int domain, const std::string& role, const std::string& topic,
+                    const std::string& id, const fs::path& dir) {
+  const std::string name = "writer-" + role + "-" + topic + "-" + id;
+  return ChildProcess::spawn(
+      {{WRITER_PROGRAM, "--domain", std::to_string(domain), "--topic", topic, "--rate", "20",
+        "--camera", id, "--duration", "60", "--config", config_of(role)},
+       {{"CYCLONEDDS_URI", ""}},
+       dir / (name + ".out"),
+       dir / (name + ".err")});
+}
+
+/// A writer that DDS Security refuses exits at once: its status and stderr.
+std::pair<std::optional<int>, std::string> refused_writer(int domain, const std::string& role,
+                                                          const std::string& topic,
+                                                          const fs::path& dir) {
+  ChildProcess w = writer(domain, role, topic, "sim", dir);
+  const auto status = w.wait_for(10s);
+  return {status, read_file(dir / ("writer-" + role + "-" + topic + "-sim.err"))};
+}
+
+/// `papertrack-monitor hz TOPIC --json` as `role` for `duration_s`, started now (runs beside the
+/// caller); finish() waits for it and parses its summary.
+struct MonitorRun {
+  MonitorRun(int domain, const std::string& role, const std::string& topic, double duration_s,
+             const fs::path& dir)
+      : out(dir / ("monitor-" + role + "-" + topic + ".out")),
+        err(dir / ("monitor-" + role + "-" + topic + ".err")),
+        child(ChildProcess::spawn({{"timeout", "60", MONITOR_PROGRAM, "hz", topic, "--json",
+                                    "--duration", std::to_string(duration_s), "--domain",
+                                    std::to_string(domain), "--config", config_of(role)},
+                                   {{"CYCLONEDDS_URI", ""}},
+                                   out,
+                                   err})) {}
+  json finish() {
+    const auto status = child.wait_for(70s);
+    EXPECT_EQ(status, 0) << read_file(err);
+    const std::string text = read_file(out);
+    return text.empty() ? json::object() : json::parse(text);
+  }
+  fs::path out, err;
+  ChildProcess child;
+};
+
+std::int64_t samples(const json& summary) {
+  return summary.value("samples", std::int64_t{-1});
+}
+
+/// The last "N commands" of papertrack-sim run --robot's status lines so far (-1: none yet).
+long commands_acted_on(const fs::path& sim_out) {
+  const std::string text = read_file(sim_out);
+  static const std::regex kCommands(R"(([0-9]+) commands)");
+  long last = -1;
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), kCommands);
+       it != std::sregex_iterator(); ++it)
+    last = std::stol((*it)[1]);
+  return last;
+}
+
+TEST(Security, UnauthenticatedParticipantSeesNothingAndCannotWrite) {
+  constexpr int kDomain = 141;
+  const auto dir = scratch_dir("unauthenticated");
+  // The secured domain: the simulator (robot role) writes WorldState at 30 Hz.
+  auto sim = ChildProcess::spawn({{SIM_PROGRAM, "run", "--scenario", "flat", "--loop", "--domain",
+                                   std::to_string(kDomain), "--config", config_of("robot")},
+                                  {{"CYCLONEDDS_URI", ""}},
+                                  dir / "sim.out",
+                                  dir / "sim.err"});
+  // A plain participant writes Paper3D into it.
+  auto intruder = writer(kDomain, "insecure", "Paper3D", "x", dir);
+  MonitorRun secured_world(kDomain, "monitor", "WorldState", 5, dir);
+  MonitorRun secured_paper3d(kDomain, "monitor", "Paper3D", 5, dir);
+  MonitorRun plain_world(kDomain, "insecure", "WorldState", 5, dir);
+  const auto list =
+      run_program("timeout",
+                  {"60", MONITOR_PROGRAM, "list", "--json", "--duration", "4", "--domain",
+                   std::to_string(kDomain), "--config", config_of("insecure")},
+                  dir);
+  const json world = secured_world.finish();
+  EXPECT_GT(samples(world), 50) << "the secured monitor must read the secured world: " << world;
+  EXPECT_EQ(samples(secured_paper3d.finish()), 0) << "the plain writer's Paper3D got in";
+  const json plain = plain_world.finish();
+  EXPECT_EQ(samples(plain), 0) << plain;
+  EXPECT_EQ(plain.value("writers", -1), 0) << plain;
+  // Participant announcements are plain in DDS Security (docs/security.md); the secured
+  // endpoints are not: the plain monitor lists only the plain processes' (the intruder's writer,
+  // its own WorldState reader).
+  ASSERT_EQ(list.exit_code, 0) << list.err;
+  const json l = json::parse(list.out);
+  for (const auto& e : l["endpoints"]) {
+    EXPECT_NE(e["pid"], sim.pid()) << e;
+    EXPECT_FALSE(e["kind"] == "writer" && e["topic"] == "WorldState") << e;
+    EXPECT_FALSE(e["kind"] == "reader" && e["topic"] == "Paper3D") << e;
+  }
+}
+
+TEST(Security, CaptureIdentityCannotPublishRobotCommandOrPaper3D) {
+  constexpr int kDomain = 142;
+  const auto dir = scratch_dir("capture");
+  // With its own permissions, the capture cannot even create the writers.
+  for (const std::string topic : {"RobotCommand", "Paper3D"}) {
+    const auto [status, err] = refused_writer(kDomain, "capture", topic, dir);
+    EXPECT_EQ(status, 1) << topic;
+    EXPECT_NE(err.find("Not Allowed By Security"), std::string::npos) << topic << ": " << err;
+  }
+  // With permissions it signed itself (its key stolen), it can: the robot driver and every
+  // reader check them against the permissions CA and never take a sample.
+  auto sim = ChildProcess::spawn(
+      {{SIM_PROGRAM, "run", "--robot", "--robot-id", "sim", "--status-period", "1", "--domain",
+        std::to_string(kDomain), "--config", config_of("robot")},
+       {{"CYCLONEDDS_URI", ""}},
+       dir / "sim.out",
+       dir / "sim.err"});
+  auto forged_command = writer(kDomain, "forged", "RobotCommand", "sim", dir);
+  auto forged_paper3d = writer(kDomain, "forged", "Paper3D", "x", dir);
+  MonitorRun commands(kDomain, "monitor", "RobotCommand", 6, dir);
+  MonitorRun paper3d(kDomain, "monitor", "Paper3D", 6, dir);
+  EXPECT_EQ(samples(commands.finish()), 0);
+  EXPECT_EQ(samples(paper3d.finish()), 0);
+  EXPECT_TRUE(forged_command.running()) << "the forged writer must have been running";
+  EXPECT_EQ(commands_acted_on(dir / "sim.out"), 0) << read_file(dir / "sim.out");
+  // The control: the task controller's identity reaches the same driver.
+  auto task = writer(kDomain, "task", "RobotCommand", "sim", dir);
+  const auto until = std::chrono::steady_clock::now() + 15s;
+  while (commands_acted_on(dir / "sim.out") <= 0 && std::chrono::steady_clock::now() < until)
+    std::this_thread::sleep_for(200ms);
+  EXPECT_GT(commands_acted_on(dir / "sim.out"), 0) << read_file(dir / "sim.out");
+}
+
+TEST(Security, MonitorReadsButItsWritesAreRefused) {
+  constexpr int kDomain = 143;
+  const auto dir = scratch_dir("monitor");
+  auto modeller = writer(kDomain, "modeller", "Paper3D", "x", dir);
+  MonitorRun paper3d(kDomain, "monitor", "Paper3D", 4, dir);
+  for (const std::string topic : {"Paper3D", "RobotCommand"}) {
+    const auto [status, err] = refused_writer(kDomain, "monitor", topic, dir);
+    EXPECT_EQ(status, 1) << topic;
+    EXPECT_NE(err.find("Not Allowed By Security"), std::string::npos) << topic << ": " << err;
+  }
+  EXPECT_GT(samples(paper3d.finish()), 20);
+}
+
+TEST(Security, ExpiredOrUntrustedCertificateIsRefused) {
+  constexpr int kDomain = 144;
+  const auto dir = scratch_dir("certificates");
+  // An expired certificate: Cyclone refuses to create the participant.
+  auto expired = writer(kDomain, "expired", "Paper2D", "expired", dir);
+  EXPECT_EQ(expired.wait_for(10s), 1);
+  EXPECT_NE(read_file(dir / "writer-expired-Paper2D-expired.err").find("certificate has expired"),
+            std::string::npos)
+      << read_file(dir / "writer-expired-Paper2D-expired.err");
+  // A certificate of a CA the deployment does not trust: it runs, nobody authenticates it.
+  auto untrusted = writer(kDomain, "untrusted", "Paper2D", "untrusted", dir);
+  auto capture = writer(kDomain, "capture", "Paper2D", "cam0", dir);
+  MonitorRun paper2d(kDomain, "monitor", "Paper2D", 5, dir);
+  const json summary = paper2d.finish();
+  EXPECT_TRUE(untrusted.running());
+  ASSERT_TRUE(summary.contains("per_instance")) << summary;
+  EXPECT_TRUE(summary["per_instance"].contains("cam0")) << summary;
+  EXPECT_FALSE(summary["per_instance"].contains("untrusted")) << summary;
+}
+
+TEST(Security, SecuredDemoTracks) {
+  constexpr int kDomain = 145;
+  const auto dir = scratch_dir("demo");
+  const ProgramResult r =
+      run_program("timeout",
+                  {"120", PAPERTRACK_PROGRAM, "demo", "--secure", "--duration", "12", "--domain",
+                   std::to_string(kDomain), "--out", dir.string(), "--quiet"},
+                  dir);
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("security/demo.xml"), std::string::npos) << r.out;
+  // The same judgement as the plain demo's: the surface against the world's truth.
+  static const std::regex kSurface(R"(last update\): surface ([0-9.]+) mm RMS)");
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(r.out, m, kSurface)) << r.out;
+  EXPECT_LT(std::stod(m[1]), 3.0) << r.out;
+}
+
+}  // namespace
