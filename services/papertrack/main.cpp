@@ -17,9 +17,11 @@ constexpr std::string_view kUsage =
     R"(Usage: papertrack demo [--duration S] [--scenario NAME] [--seed N] [--model KIND] [--rate HZ]
                        [--hands] [--hide F] [--max-age S] [--preload N] [--out DIR]
                        [--domain N] [--config FILE] [--partition P] [--quiet] [--standby]
+                       [--secure [--secure-dir DIR]]
        papertrack demo --task pickup [--seed N] [--model KIND] [--duration S] [--rate HZ]
                        [--max-age S] [--result FILE] [--stop-after-state PATH] [--out DIR]
                        [--domain N] [--config FILE] [--partition P] [--quiet] [--standby]
+                       [--secure [--secure-dir DIR]]
        papertrack launch FILE [--host NAME] [--duration S] [--log-dir DIR]
 demo runs the whole system on the synthetic world over loopback DDS: papertrack-sim run (the
 world), one papertrack-capture per camera of the default rig (synthetic, rendering the live
@@ -33,7 +35,9 @@ configuration (nothing leaves the machine). --preload N: the cameras render thei
 and replay them back and forth (frames that cost this host nothing, to measure the pipeline
 alone; the model is then not judged against the truth). --standby: a second modeller, the hot
 standby (Paper3D ownership strength 50 against the first's 100), tracks all along and takes over
-when the first dies. Exit status 0 when the model tracked.
+when the first dies. --secure: DDS Security, every process with its role's identity and
+permissions (deploy/security/make_identities.sh into DIR/security, or --secure-dir DIR;
+docs/security.md). Exit status 0 when the model tracked.
 demo --task pickup closes the loop: papertrack-sim run --robot --seed N (two hands and a sheet
 drawn from the seed), the captures, the modeller (default physics) and papertrack-task, which
 picks the sheet up through RobotCommand. The status line shows the controller's state; success
