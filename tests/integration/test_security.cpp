@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -220,3 +221,27 @@ TEST(Security, SecuredDemoTracks) {
 }
 
 }  // namespace
+
+TEST(Security, DemoSecureFlagsAreChecked) {
+  // No DDS traffic: each is refused before a participant exists.
+  const auto dir = scratch_dir("flags");
+  auto demo = [&](std::vector<std::string> args) {
+    args.insert(args.begin(), "demo");
+    args.insert(args.end(), {"--out", dir.string(), "--duration", "1"});
+    return run_program(PAPERTRACK_PROGRAM, args, dir);
+  };
+  auto r = demo({"--secure", "--config", config_of("insecure")});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--secure gives every process its role's configuration"), std::string::npos)
+      << r.err;
+  r = demo({"--secure-dir", SECURITY_DIR});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--secure-dir needs --secure"), std::string::npos) << r.err;
+  r = demo({"--secure", "--domain", "231"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("up to 230"), std::string::npos) << r.err;
+  r = demo({"--secure", "--secure-dir", (dir / "missing").string()});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("has no capture.xml"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+}
