@@ -85,6 +85,11 @@ struct MonitorRun {
   ChildProcess child;
 };
 
+/// How long a monitor watches: a secured participant's handshakes took up to 6.4 s at load 18
+/// (docs/benchmarks.md, "DDS Security"), and a check for nothing is worth only as much as the
+/// control beside it that received something in the same window.
+constexpr double kWindow_s = 8.0;
+
 std::int64_t samples(const json& summary) {
   return summary.value("samples", std::int64_t{-1});
 }
@@ -111,16 +116,16 @@ TEST(Security, UnauthenticatedParticipantSeesNothingAndCannotWrite) {
                                   dir / "sim.err"});
   // A plain participant writes Paper3D into it.
   auto intruder = writer(kDomain, "insecure", "Paper3D", "x", dir);
-  MonitorRun secured_world(kDomain, "monitor", "WorldState", 5, dir);
-  MonitorRun secured_paper3d(kDomain, "monitor", "Paper3D", 5, dir);
-  MonitorRun plain_world(kDomain, "insecure", "WorldState", 5, dir);
+  MonitorRun secured_world(kDomain, "monitor", "WorldState", kWindow_s, dir);
+  MonitorRun secured_paper3d(kDomain, "monitor", "Paper3D", kWindow_s, dir);
+  MonitorRun plain_world(kDomain, "insecure", "WorldState", kWindow_s, dir);
   const auto list =
       run_program("timeout",
                   {"60", MONITOR_PROGRAM, "list", "--json", "--duration", "4", "--domain",
                    std::to_string(kDomain), "--config", config_of("insecure")},
                   dir);
   const json world = secured_world.finish();
-  EXPECT_GT(samples(world), 50) << "the secured monitor must read the secured world: " << world;
+  EXPECT_GT(samples(world), 10) << "the secured monitor must read the secured world: " << world;
   EXPECT_EQ(samples(secured_paper3d.finish()), 0) << "the plain writer's Paper3D got in";
   const json plain = plain_world.finish();
   EXPECT_EQ(samples(plain), 0) << plain;
@@ -156,10 +161,13 @@ TEST(Security, CaptureIdentityCannotPublishRobotCommandOrPaper3D) {
        dir / "sim.err"});
   auto forged_command = writer(kDomain, "forged", "RobotCommand", "sim", dir);
   auto forged_paper3d = writer(kDomain, "forged", "Paper3D", "x", dir);
-  MonitorRun commands(kDomain, "monitor", "RobotCommand", 6, dir);
-  MonitorRun paper3d(kDomain, "monitor", "Paper3D", 6, dir);
+  MonitorRun commands(kDomain, "monitor", "RobotCommand", kWindow_s, dir);
+  MonitorRun paper3d(kDomain, "monitor", "Paper3D", kWindow_s, dir);
+  // The control: the same kind of monitor, at the same time, reads the driver's RobotState.
+  MonitorRun states(kDomain, "monitor", "RobotState", kWindow_s, dir);
   EXPECT_EQ(samples(commands.finish()), 0);
   EXPECT_EQ(samples(paper3d.finish()), 0);
+  EXPECT_GT(samples(states.finish()), 0);
   EXPECT_TRUE(forged_command.running()) << "the forged writer must have been running";
   EXPECT_EQ(commands_acted_on(dir / "sim.out"), 0) << read_file(dir / "sim.out");
   // The control: the task controller's identity reaches the same driver.
@@ -174,13 +182,13 @@ TEST(Security, MonitorReadsButItsWritesAreRefused) {
   constexpr int kDomain = 143;
   const auto dir = scratch_dir("monitor");
   auto modeller = writer(kDomain, "modeller", "Paper3D", "x", dir);
-  MonitorRun paper3d(kDomain, "monitor", "Paper3D", 4, dir);
+  MonitorRun paper3d(kDomain, "monitor", "Paper3D", kWindow_s, dir);
   for (const std::string topic : {"Paper3D", "RobotCommand"}) {
     const auto [status, err] = refused_writer(kDomain, "monitor", topic, dir);
     EXPECT_EQ(status, 1) << topic;
     EXPECT_NE(err.find("Not Allowed By Security"), std::string::npos) << topic << ": " << err;
   }
-  EXPECT_GT(samples(paper3d.finish()), 20);
+  EXPECT_GT(samples(paper3d.finish()), 5);
 }
 
 TEST(Security, ExpiredOrUntrustedCertificateIsRefused) {
@@ -195,7 +203,7 @@ TEST(Security, ExpiredOrUntrustedCertificateIsRefused) {
   // A certificate of a CA the deployment does not trust: it runs, nobody authenticates it.
   auto untrusted = writer(kDomain, "untrusted", "Paper2D", "untrusted", dir);
   auto capture = writer(kDomain, "capture", "Paper2D", "cam0", dir);
-  MonitorRun paper2d(kDomain, "monitor", "Paper2D", 5, dir);
+  MonitorRun paper2d(kDomain, "monitor", "Paper2D", kWindow_s, dir);
   const json summary = paper2d.finish();
   EXPECT_TRUE(untrusted.running());
   ASSERT_TRUE(summary.contains("per_instance")) << summary;
