@@ -12,9 +12,10 @@
 #     start (its incarnation's started_ns) to its first Paper3D at that monitor.
 # Prints markdown tables.
 #
-#   bench/run_security_cost.sh [-B BUILD_DIR] [SECONDS] [ROUNDS]
+#   bench/run_security_cost.sh [-B BUILD_DIR] [SECONDS] [ROUNDS] [PRELOAD]
 #
-# Defaults: 30 s, 2 rounds; DDS domain 149. --preload is not used: the cameras render.
+# Defaults: 30 s, 2 rounds, PRELOAD 0 (the cameras render every frame; N: they replay their
+# first N frames, --preload N, frames that cost this host nothing); DDS domain 149.
 set -euo pipefail
 
 src="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -25,12 +26,14 @@ if [[ "${1:-}" == "-B" ]]; then
 fi
 seconds="${1:-30}"
 rounds="${2:-2}"
+preload="${3:-0}"
 cmake --build "$build" -j2 --target papertrack papertrack-monitor >&2
 
-python3 - "$build" "$src" "$seconds" "$rounds" <<'PY'
+python3 - "$build" "$src" "$seconds" "$rounds" "$preload" <<'PY'
 import json, os, re, resource, signal, statistics, subprocess, sys, tempfile, threading, time
 
 build, src, seconds, rounds = sys.argv[1], sys.argv[2], float(sys.argv[3]), int(sys.argv[4])
+preload = sys.argv[5]
 papertrack = f"{build}/services/papertrack/papertrack"
 monitor = f"{build}/services/monitor/papertrack-monitor"
 domain = "149"
@@ -44,7 +47,7 @@ def children_cpu_s():
 def demo(mode, duration, out, handshake=False):
     """Runs the demo; with handshake, also the late monitor and the modeller's kill."""
     args = [papertrack, "demo", "--duration", str(duration), "--domain", domain, "--out", out,
-            "--quiet"]
+            "--quiet", "--preload", preload]
     if mode == "secure":
         args.append("--secure")
     cpu0 = children_cpu_s()
@@ -126,7 +129,7 @@ def parse(text):
     return f
 
 
-print(f"Clean runs, {seconds:g} s each (load average at start "
+print(f"Clean runs, {seconds:g} s each, preload {preload} (load average at start "
       f"{os.getloadavg()[0]:.1f}):\n")
 print("| run | mode | exit | updates | Paper3D latency p50 / p90 / p99 / max ms | capture -> "
       "Paper2D p50 / p99 | Paper2D -> Paper3D p50 / p99 | CPU modeller / 5 captures / sim "
