@@ -144,8 +144,8 @@ make_ca "$work/permissions" "papertrack test permissions CA"
 
 # The governance: no participant without a valid identity and permissions joins; discovery and
 # liveliness are protected; RobotCommand (it moves hands) is encrypted with origin
-# authentication; every other topic is signed (a MAC per submessage, each receiver its own key
-# check) and needs a permission to be read or written.
+# authentication; every other topic is signed (a MAC over each submessage, payload included)
+# and needs a permission to be read or written.
 topic_rule() { # $1 = topic expression, $2 = metadata protection, $3 = data protection
   cat <<EOF
         <topic_rule>
