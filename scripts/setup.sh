@@ -20,6 +20,7 @@ packages=(
   poppler-utils qpdf  # tests check sheet.pdf with pdftoppm and qpdf --check
   libjpeg-turbo-progs  # tests read JPEGs written by a second encoder (cjpeg, jpegtran)
   iproute2
+  openssl  # deploy/security/make_identities.sh: the DDS Security test CA and identities (docs/security.md)
 )
 
 missing=()
