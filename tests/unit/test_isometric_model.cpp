@@ -395,6 +395,30 @@ TEST(IsometricModel, CeresFindsTheSameSolution) {
   EXPECT_LE(surface_rms_error_m(b.surface, f.scene.state), 2.0e-3);
 }
 
+TEST(IsometricModel, BlockCholeskyFindsTheSameSolutionAsSimplicialLdlt) {
+  // The block-sparse Cholesky solves the same normal equations as the scalar SimplicialLDLT it
+  // replaced: the same iterates up to rounding, cold and warm, with markers hidden.
+  IsometricOptions scalar_options;
+  scalar_options.linear_solver = IsometricLinearSolver::kSimplicialLdlt;
+  for (const char* scenario : {"s_bend", "corner_curl", "hanging"}) {
+    const ModelFrame f = model_frame(truth_scene(scenario, 2), 0.2, 2);
+    const ModelFrame hidden = model_frame(truth_scene(scenario, 2), 0.2, 3, lower_half());
+    IsometricModel block(standard_layout());
+    IsometricModel scalar(standard_layout(), scalar_options);
+    for (const ModelFrame* frame : {&f, &f, &hidden, &hidden, &f}) {
+      const PaperState& a = block.update(frame->input());
+      const PaperState& b = scalar.update(frame->input());
+      ASSERT_FALSE(a.stale) << scenario;
+      ASSERT_FALSE(b.stale) << scenario;
+      EXPECT_EQ(block.last_solve().iterations, scalar.last_solve().iterations) << scenario;
+      double worst = 0.0;
+      for (std::size_t i = 0; i < a.surface.nodes_m.size(); ++i)
+        worst = std::max(worst, (a.surface.nodes_m[i] - b.surface.nodes_m[i]).norm());
+      EXPECT_LE(worst, 1e-6) << scenario;
+    }
+  }
+}
+
 TEST(IsometricModel, PosesAloneAreEnough) {
   // Without rays the poses' dots are the data.
   ModelFrame f = model_frame(truth_scene("cylinder", 2), 0.2, 2);

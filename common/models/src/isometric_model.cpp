@@ -160,7 +160,8 @@ struct IsometricModel::Impl {
     problem.table_z_m = options.table_z_m;
     problem.table_weight = area_scale / options.table_sigma_m;
     if (options.solver == IsometricSolver::kGaussNewton)
-      gauss_newton = std::make_unique<detail::GaussNewtonSolver>(problem.mesh, third_order);
+      gauss_newton = std::make_unique<detail::GaussNewtonSolver>(problem.mesh, third_order,
+                                                                 options.linear_solver);
     solve_grid = make_paper_grid(spec, solve_size.x(), solve_size.y());
     reset();
   }

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "papertrack/geometry/grid_interpolation.hpp"
+#include "papertrack/models/isometric_model.hpp"
 
 namespace papertrack::models::detail {
 
@@ -151,7 +152,7 @@ struct SolveResult {
 class GaussNewtonSolver {
  public:
   /// third_order: the problem has third differences (nodes three apart along rows and columns).
-  GaussNewtonSolver(const IsoMesh& mesh, bool third_order);
+  GaussNewtonSolver(const IsoMesh& mesh, bool third_order, IsometricLinearSolver linear_solver);
   ~GaussNewtonSolver();
   GaussNewtonSolver(const GaussNewtonSolver&) = delete;
   GaussNewtonSolver& operator=(const GaussNewtonSolver&) = delete;

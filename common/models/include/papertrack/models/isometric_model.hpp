@@ -7,9 +7,9 @@
 //
 // The least-squares problem is solved by a hand-written Gauss-Newton with iteratively reweighted
 // Huber weights on the data, whose normal equations are assembled straight into a fixed sparse
-// pattern and solved by Eigen's SimplicialLDLT (the ordering and symbolic factorisation made once),
-// or, for comparison, by Ceres (the same residuals, ceres::HuberLoss, SPARSE_NORMAL_CHOLESKY).
-// docs/isometric.md has the measured speed and accuracy of both.
+// pattern of 3x3 node blocks and solved by a block-sparse Cholesky (the ordering and symbolic
+// factorisation made once), or, for comparison, by Ceres (the same residuals, ceres::HuberLoss,
+// SPARSE_NORMAL_CHOLESKY). docs/isometric.md has the measured speed and accuracy of both.
 
 #include <memory>
 
@@ -24,10 +24,17 @@ enum class IsometricSolver {
   kCeres,        // Ceres Solver, Levenberg-Marquardt, SPARSE_NORMAL_CHOLESKY
 };
 
+/// The linear solver of the own Gauss-Newton's normal equations (docs/isometric.md, "Solver").
+enum class IsometricLinearSolver {
+  kBlockCholesky,   // block-sparse Cholesky of 3x3 node blocks, AMD order (the fast default)
+  kSimplicialLdlt,  // Eigen's scalar SimplicialLDLT: the solver before issue 14, for comparison
+};
+
 /// Every weight is a standard deviation: a residual of one sigma costs as much as one pixel of
 /// reprojection error.
 struct IsometricOptions {
   IsometricSolver solver = IsometricSolver::kGaussNewton;
+  IsometricLinearSolver linear_solver = IsometricLinearSolver::kBlockCholesky;
   /// Quads per marker pitch of the mesh that is solved for; the output grid (PaperState::surface)
   /// always has grid_size_for(layout, 4) nodes and is interpolated from the solve mesh when it is
   /// coarser.
