@@ -154,16 +154,15 @@ class BlockCholesky {
   }
 
   bool factorize() {
+    const int* target = update_target_.data();
     for (int j = 0; j < n_; ++j) {
       const int begin = col_start_[j], end = col_start_[j + 1];
-      for (int t = begin; t < end; ++t)
-        where_[row_[t]] = t;
       // Left-looking: subtract L(i, k) L(j, k)^T for every column k < j with L(j, k) != 0.
       for (int e = row_start_[j]; e < row_start_[j + 1]; ++e) {
         const int k = row_column_[e], s = row_slot_[e];
         const Eigen::Matrix3d ljk_t = blocks_[s].transpose();
         for (int t = s; t < col_start_[k + 1]; ++t)
-          blocks_[where_[row_[t]]].noalias() -= blocks_[t] * ljk_t;
+          blocks_[*target++].noalias() -= blocks_[t] * ljk_t;
       }
       const Eigen::LLT<Eigen::Matrix3d> llt(blocks_[begin]);
       if (llt.info() != Eigen::Success) return false;
@@ -272,9 +271,17 @@ class BlockCholesky {
         transposed_[ba] = p > q;
       }
     }
+    // The slot each update of factorize() subtracts from, in the order it runs them.
+    std::vector<int> where(static_cast<std::size_t>(n_), 0);
+    for (int j = 0; j < n_; ++j) {
+      for (int t = col_start_[j]; t < col_start_[j + 1]; ++t)
+        where[row_[t]] = t;
+      for (int e = row_start_[j]; e < row_start_[j + 1]; ++e)
+        for (int t = row_slot_[e]; t < col_start_[row_column_[e] + 1]; ++t)
+          update_target_.push_back(where[row_[t]]);
+    }
     blocks_.assign(row_.size(), Eigen::Matrix3d::Zero());
     diagonal_inverse_.assign(static_cast<std::size_t>(n_), Eigen::Matrix3d::Zero());
-    where_.assign(static_cast<std::size_t>(n_), 0);
     work_.assign(static_cast<std::size_t>(n_), Eigen::Vector3d::Zero());
   }
 
@@ -289,7 +296,7 @@ class BlockCholesky {
   std::vector<int> row_column_, row_slot_;
   std::vector<Eigen::Matrix3d> blocks_;            // the matrix's lower blocks, then L's
   std::vector<Eigen::Matrix3d> diagonal_inverse_;  // L(j, j)^-1
-  std::vector<int> where_;                         // per new row: its slot in the current column
+  std::vector<int> update_target_;  // per update of factorize(), in order: the slot it changes
   std::vector<Eigen::Vector3d> work_;
 };
 
