@@ -397,13 +397,19 @@ TEST(IsometricModel, CeresFindsTheSameSolution) {
 
 TEST(IsometricModel, BlockCholeskyFindsTheSameSolutionAsSimplicialLdlt) {
   // The block-sparse Cholesky solves the same normal equations as the scalar SimplicialLDLT it
-  // replaced: the same iterates up to rounding, cold and warm, with markers hidden.
-  IsometricOptions scalar_options;
-  scalar_options.linear_solver = IsometricLinearSolver::kSimplicialLdlt;
-  for (const char* scenario : {"s_bend", "corner_curl", "hanging"}) {
+  // replaced: the same iterates up to rounding, cold and warm, with markers hidden, and with the
+  // wider pattern of third differences on a finer mesh.
+  IsometricOptions third_order;
+  third_order.curvature_change_sigma_per_m2 = 300.0;
+  third_order.solve_quads_per_marker = 3;
+  for (const auto& [scenario, options] :
+       {std::pair{"s_bend", IsometricOptions{}}, std::pair{"corner_curl", IsometricOptions{}},
+        std::pair{"hanging", IsometricOptions{}}, std::pair{"cylinder", third_order}}) {
+    IsometricOptions scalar_options = options;
+    scalar_options.linear_solver = IsometricLinearSolver::kSimplicialLdlt;
     const ModelFrame f = model_frame(truth_scene(scenario, 2), 0.2, 2);
     const ModelFrame hidden = model_frame(truth_scene(scenario, 2), 0.2, 3, lower_half());
-    IsometricModel block(standard_layout());
+    IsometricModel block(standard_layout(), options);
     IsometricModel scalar(standard_layout(), scalar_options);
     for (const ModelFrame* frame : {&f, &f, &hidden, &hidden, &f}) {
       const PaperState& a = block.update(frame->input());
