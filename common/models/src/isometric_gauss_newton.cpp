@@ -15,6 +15,7 @@
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "isometric_problem.hpp"
@@ -91,6 +92,12 @@ class ScalarLdlt {
         column[i] += m(i, j);
     }
   }
+  // Adds w_i w_j h between the stencil's nodes i and j.
+  void add_stencil(const Stencil& s, const Eigen::Matrix3d& h) {
+    for (int i = 0; i < 4; ++i)
+      for (int j = 0; j <= i; ++j)
+        add_block(s.node[i], s.node[j], (s.weight[i] * s.weight[j]) * h);
+  }
   template <class Damp>
   void damp(Damp&& damp_value) {
     double* values = hessian_.valuePtr();
@@ -122,7 +129,8 @@ class ScalarLdlt {
 // is indexed per scalar. Definite: the Gauss-Newton matrix plus the damping of assemble().
 class BlockCholesky {
  public:
-  BlockCholesky(const IsoMesh& mesh, const std::vector<std::vector<int>>& below) : n_(mesh.size()) {
+  BlockCholesky(const IsoMesh& mesh, const std::vector<std::vector<int>>& below)
+      : cols_(mesh.cols), n_(mesh.size()) {
     node_col_.resize(n_);
     node_row_.resize(n_);
     for (int a = 0; a < n_; ++a) {
@@ -143,6 +151,15 @@ class BlockCholesky {
       block += m.transpose();
     else
       block += m;
+  }
+  // Adds w_i w_j h between the stencil's nodes i and j; h symmetric. The cell's ten blocks are
+  // looked up once per mesh (a stencil's nodes are its cell's corners, node[0] the first).
+  void add_stencil(const Stencil& s, const Eigen::Matrix3d& h) {
+    const int* slot = &cell_slots_[static_cast<std::size_t>(s.node[0]) * 10];
+    int k = 0;
+    for (int i = 0; i < 4; ++i)
+      for (int j = 0; j <= i; ++j)
+        blocks_[slot[k++]].noalias() += (s.weight[i] * s.weight[j]) * h;
   }
   template <class Damp>
   void damp(Damp&& damp_value) {
@@ -280,12 +297,26 @@ class BlockCholesky {
         for (int t = row_slot_[e]; t < col_start_[row_column_[e] + 1]; ++t)
           update_target_.push_back(where[row_[t]]);
     }
+    // Per cell (by its first corner), the blocks between its corners i >= j, in add_stencil's
+    // order.
+    cell_slots_.assign(static_cast<std::size_t>(n_) * 10, -1);
+    for (int a = 0; a < n_; ++a) {
+      if (node_col_[a] + 1 >= cols_ || a + cols_ + 1 >= n_) continue;
+      const std::array<int, 4> corner = {a, a + 1, a + cols_, a + cols_ + 1};
+      int k = 0;
+      for (int i = 0; i < 4; ++i)
+        for (int j = 0; j <= i; ++j)
+          cell_slots_[static_cast<std::size_t>(a) * 10 + k++] =
+              slot_[static_cast<std::size_t>(corner[j]) * kKeys +
+                    key_of(node_col_[corner[i]] - node_col_[corner[j]],
+                           node_row_[corner[i]] - node_row_[corner[j]])];
+    }
     blocks_.assign(row_.size(), Eigen::Matrix3d::Zero());
     diagonal_inverse_.assign(static_cast<std::size_t>(n_), Eigen::Matrix3d::Zero());
     work_.assign(static_cast<std::size_t>(n_), Eigen::Vector3d::Zero());
   }
 
-  int n_ = 0;
+  int cols_ = 0, n_ = 0;
   std::vector<int> node_col_, node_row_;
   std::vector<int> old_of_new_, new_of_old_;
   std::vector<int> slot_;         // per original node b and key of a: block holding H(a, b)
@@ -296,6 +327,7 @@ class BlockCholesky {
   std::vector<int> row_column_, row_slot_;
   std::vector<Eigen::Matrix3d> blocks_;            // the matrix's lower blocks, then L's
   std::vector<Eigen::Matrix3d> diagonal_inverse_;  // L(j, j)^-1
+  std::vector<int> cell_slots_;     // per cell's first corner: its ten blocks (add_stencil)
   std::vector<int> update_target_;  // per update of factorize(), in order: the slot it changes
   std::vector<Eigen::Vector3d> work_;
 };
@@ -314,12 +346,9 @@ double assemble(const IsoProblem& p, const std::vector<Eigen::Vector3d>& x, Hess
   };
   const auto add_stencil = [&](const Stencil& s, const Eigen::Matrix3d& h,
                                const Eigen::Vector3d& g) {
-    for (int i = 0; i < 4; ++i) {
+    for (int i = 0; i < 4; ++i)
       add_gradient(s.node[i], s.weight[i] * g);
-      if (!with_hessian) continue;
-      for (int j = 0; j <= i; ++j)
-        hessian.add_block(s.node[i], s.node[j], (s.weight[i] * s.weight[j]) * h);
-    }
+    if (with_hessian) hessian.add_stencil(s, h);
   };
   for (const RayTerm& t : p.rays) {
     const Eigen::Vector3d v = geometry::interpolate(t.at, x) - t.origin_m;
