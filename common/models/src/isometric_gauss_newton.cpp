@@ -78,6 +78,7 @@ class ScalarLdlt {
     ldlt_.analyzePattern(hessian_);
   }
 
+  static constexpr bool kKeepsConstantBlocks = false;
   void zero() { std::fill(hessian_.valuePtr(), hessian_.valuePtr() + hessian_.nonZeros(), 0.0); }
   // Adds a symmetric 3x3 block between nodes a and b (either order).
   void add_block(int a, int b, const Eigen::Matrix3d& m) {
@@ -141,7 +142,16 @@ class BlockCholesky {
     symbolic(below);
   }
 
-  void zero() { std::fill(blocks_.begin(), blocks_.end(), Eigen::Matrix3d::Zero()); }
+  // The matrix starts from the blocks that do not depend on the nodes (smoothness and prior),
+  // summed once per solve by add_constant(), instead of from zero.
+  static constexpr bool kKeepsConstantBlocks = true;
+  template <class F>
+  void set_constant_blocks(F&& add_constant) {
+    std::fill(blocks_.begin(), blocks_.end(), Eigen::Matrix3d::Zero());
+    add_constant();
+    constant_ = blocks_;
+  }
+  void zero() { blocks_ = constant_; }
   // Adds m to the matrix at (a, b) and its transpose at (b, a) (once when a == b).
   void add_block(int a, int b, const Eigen::Matrix3d& m) {
     const std::size_t key = static_cast<std::size_t>(b) * kKeys +
@@ -325,6 +335,7 @@ class BlockCholesky {
   std::vector<int> row_;          // per block: its new row
   std::vector<int> row_start_;    // per new row: its entries in row_column_ and row_slot_
   std::vector<int> row_column_, row_slot_;
+  std::vector<Eigen::Matrix3d> constant_;          // see set_constant_blocks()
   std::vector<Eigen::Matrix3d> blocks_;            // the matrix's lower blocks, then L's
   std::vector<Eigen::Matrix3d> diagonal_inverse_;  // L(j, j)^-1
   std::vector<int> cell_slots_;     // per cell's first corner: its ten blocks (add_stencil)
@@ -332,8 +343,26 @@ class BlockCholesky {
   std::vector<Eigen::Vector3d> work_;
 };
 
+// The blocks of the terms whose matrix does not depend on x: the smoothness (fixed for a mesh) and
+// the prior (fixed for a solve).
+template <class Hessian>
+void add_constant_blocks(const IsoProblem& p, bool prior, Hessian& hessian) {
+  for (const LinearTerm& t : p.smoothness) {
+    for (int i = 0; i < t.count; ++i)
+      for (int j = 0; j <= i; ++j)
+        hessian.add_block(t.node[i], t.node[j],
+                          Eigen::Matrix3d::Identity() * (t.coefficient[i] * t.coefficient[j]));
+  }
+  if (!prior) return;
+  for (std::size_t i = 0; i < p.prior_weight.size(); ++i) {
+    hessian.add_block(static_cast<int>(i), static_cast<int>(i),
+                      Eigen::Matrix3d::Identity() * (p.prior_weight[i] * p.prior_weight[i]));
+  }
+}
+
 // Normal equations (into hessian and gradient; the matrix only when with_hessian) and the cost
-// (0.5 sum rho) at x.
+// (0.5 sum rho) at x. A Hessian that keeps the constant blocks (kKeepsConstantBlocks) starts from
+// them (zero()); the others get them summed in every time.
 template <class Hessian>
 double assemble(const IsoProblem& p, const std::vector<Eigen::Vector3d>& x, Hessian& hessian,
                 Eigen::VectorXd& gradient, bool with_hessian) {
@@ -391,25 +420,19 @@ double assemble(const IsoProblem& p, const std::vector<Eigen::Vector3d>& x, Hess
     const LinearTerm& t = p.smoothness[term];
     const Eigen::Vector3d r = smoothness_residual(p, term, x);
     cost += r.squaredNorm();
-    for (int i = 0; i < t.count; ++i) {
+    for (int i = 0; i < t.count; ++i)
       add_gradient(t.node[i], t.coefficient[i] * r);
-      if (!with_hessian) continue;
-      for (int j = 0; j <= i; ++j)
-        hessian.add_block(t.node[i], t.node[j],
-                          Eigen::Matrix3d::Identity() * (t.coefficient[i] * t.coefficient[j]));
-    }
   }
-  if (p.prior_m.size() == x.size() && p.prior_weight.size() == x.size()) {
+  const bool prior = p.prior_m.size() == x.size() && p.prior_weight.size() == x.size();
+  if (prior) {
     for (std::size_t i = 0; i < x.size(); ++i) {
       const double w2 = p.prior_weight[i] * p.prior_weight[i];
       const Eigen::Vector3d d = x[i] - p.prior_m[i];
       cost += w2 * d.squaredNorm();
-      if (with_hessian)
-        hessian.add_block(static_cast<int>(i), static_cast<int>(i),
-                          Eigen::Matrix3d::Identity() * w2);
       add_gradient(static_cast<int>(i), w2 * d);
     }
   }
+  if (with_hessian && !Hessian::kKeepsConstantBlocks) add_constant_blocks(p, prior, hessian);
   if (p.table) {
     Eigen::Matrix3d h = Eigen::Matrix3d::Zero();
     h(2, 2) = p.table_weight * p.table_weight;
@@ -435,6 +458,13 @@ SolveResult gauss_newton(const IsoProblem& problem, std::vector<Eigen::Vector3d>
                          Eigen::VectorXd& gradient, Eigen::VectorXd& step,
                          std::vector<Eigen::Vector3d>& trial, bool lazy_hessian) {
   SolveResult result;
+  if constexpr (Hessian::kKeepsConstantBlocks) {
+    hessian.set_constant_blocks([&] {
+      add_constant_blocks(
+          problem, problem.prior_m.size() == x.size() && problem.prior_weight.size() == x.size(),
+          hessian);
+    });
+  }
   double cost = assemble(problem, x, hessian, gradient, true);
   result.initial_cost = result.final_cost = cost;
   if (!std::isfinite(cost)) {
