@@ -139,8 +139,9 @@ int run(const cli::Args& args) {
           vision::read_grey_image((sequence / ids[c] / (stems[f] + ".png")).string());
       if (!image.ok()) throw std::runtime_error(image.error);
       const auto found = detector.detect(vision::view_of(image.image));
-      calibration::SheetView view{c, f, image.image.cols, image.image.rows,
-                                  estimation::observations_from_detections(layout, c, found)};
+      calibration::SheetView view{
+          c, f, image.image.cols, image.image.rows,
+          estimation::make_observations(layout, estimation::pixels_from_detections(c, found))};
       if (!view.markers.empty()) problem.views.push_back(std::move(view));
     }
   }

@@ -177,9 +177,9 @@ int run(const cli::Args& args) {
           const cv::Mat image = renderer.render(
               world, cameras[c], effects, sim::synthetic_frame_seed(seed, cameras[c].id(), k));
           const auto found = detectors[c].detect(vision::view_of(image));
-          const auto observations = estimation::observations_from_detections(layout, c, found);
+          const auto pixels = estimation::pixels_from_detections(c, found);
           for (std::size_t m = 0; m < trackers.size(); ++m) {
-            const auto& state = trackers[m].deliver(c, t, observations);
+            const auto& state = trackers[m].deliver(c, t, pixels);
             if (k < kWarmupRounds || !state.initialised) continue;
             if (!async && c + 1 != cameras.size()) continue;  // score complete rounds
             Cell& cell = results[level][name][model_names[m]];

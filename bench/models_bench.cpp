@@ -57,9 +57,9 @@ void tracker(benchmark::State& state, models::ModelKind kind) {
   options.model = kind;
   options.max_data_age_s = 1e9;
   tracking::PaperTracker tracker(testing::default_cameras(), testing::standard_layout(), options);
-  std::vector<std::vector<estimation::MarkerObservation>> per_camera(5);
-  for (const auto& m : frame().observations)
-    per_camera[m.camera_index].push_back(m);
+  std::vector<std::vector<estimation::MarkerPixels>> per_camera;
+  for (std::size_t c = 0; c < testing::default_cameras().size(); ++c)
+    per_camera.push_back(testing::pixels_of(frame().observations, c));
   double t = 0;
   std::size_t c = 0;
   for (std::size_t i = 0; i < per_camera.size(); ++i)

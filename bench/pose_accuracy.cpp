@@ -194,7 +194,8 @@ void rendered_table(int seeds) {
           const cv::Mat frame = renderer.render(scene.state, default_cameras()[c], effects,
                                                 std::uint32_t(seed * 100 + int(c)));
           const auto found = detector.detect(vision::view_of(frame));
-          for (MarkerObservation& m : observations_from_detections(standard_layout(), c, found)) {
+          for (MarkerObservation& m :
+               make_observations(standard_layout(), pixels_from_detections(c, found))) {
             obs.push_back(std::move(m));
           }
         }

@@ -136,15 +136,15 @@ struct Bench {
         for (const auto& hand : plan.hands)
           world.hands.push_back(sim::hand_on_sheet(hand, world.sheet));
       }
-      std::vector<std::vector<estimation::MarkerObservation>> observations(cameras.size());
+      std::vector<std::vector<estimation::MarkerPixels>> pixels(cameras.size());
       std::map<int, int> cameras_of;  // marker id -> cameras that detected it
       for (std::size_t c = 0; c < cameras.size(); ++c) {
         const cv::Mat image =
             renderer.render(world, cameras[c], sim::typical_camera_effects(),
                             sim::synthetic_frame_seed(seed, cameras[c].id(), condition));
         const auto found = detectors[c].detect(vision::view_of(image));
-        observations[c] = estimation::observations_from_detections(layout, c, found);
-        for (const auto& o : observations[c])
+        pixels[c] = estimation::pixels_from_detections(c, found);
+        for (const auto& o : pixels[c])
           ++cameras_of[o.marker_id];
       }
       for (const auto kind : kinds) {
@@ -158,7 +158,7 @@ struct Bench {
         std::vector<double> first_centres;
         for (int f = 0; f < frames; ++f) {
           for (std::size_t c = 0; c < cameras.size(); ++c)
-            tracker.deliver(c, f / kCameraRateHz, observations[c]);
+            tracker.deliver(c, f / kCameraRateHz, pixels[c]);
           const auto& state = tracker.state();
           if (!state.initialised) break;
           if (f == 0) {

@@ -277,8 +277,9 @@ int run(const cli::Args& args) {
       const auto image = vision::read_grey_image(it->second.string());
       if (!image.ok()) throw std::runtime_error(it->second.string() + ": " + image.error);
       const auto found = detector.detect(vision::view_of(image.image));
-      calibration::SheetView view{c, f, image.image.cols, image.image.rows,
-                                  estimation::observations_from_detections(layout, c, found)};
+      calibration::SheetView view{
+          c, f, image.image.cols, image.image.rows,
+          estimation::make_observations(layout, estimation::pixels_from_detections(c, found))};
       if (!view.markers.empty()) problem.views.push_back(std::move(view));
     }
   }

@@ -69,8 +69,8 @@ constexpr const char* kUsage =
     "                     readers take the strongest live one's; a lower one is a hot standby\n";
 
 /// The DDS side of tracking::Modeller: calibrations converted (a bad one dropped and counted),
-/// Paper2D checked against the layout and the known cameras, then converted once to
-/// observations.
+/// Paper2D checked against the layout and the known cameras, then converted once to marker
+/// pixels (the tracker looks up their paper positions).
 class Paper2DIntake {
  public:
   explicit Paper2DIntake(tracking::Modeller& modeller, const markers::SheetLayout& layout)
@@ -103,7 +103,7 @@ class Paper2DIntake {
       return false;
     }
     modeller_.on_frame({std::string(camera_id), message.frame_number, message.capture_time_ns},
-                       *index, dds::to_observations(message, validator_.layout(), *index));
+                       *index, dds::to_marker_pixels(message, *index));
     return true;
   }
 

@@ -99,7 +99,7 @@ int run(int argc, char** argv) {
         continue;
       }
       const auto found = detector.detect(vision::view_of(image.image));
-      tracker.deliver(c, t_s, estimation::observations_from_detections(layout, c, found));
+      tracker.deliver(c, t_s, estimation::pixels_from_detections(c, found));
       ++cameras_used;
     }
     const models::PaperState& state = tracker.state();

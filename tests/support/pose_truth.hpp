@@ -7,7 +7,9 @@
 #include <cmath>
 #include <cstdint>
 #include <map>
+#include <optional>
 #include <random>
+#include <span>
 #include <vector>
 
 #include "papertrack/estimation/observation.hpp"
@@ -112,6 +114,23 @@ inline std::vector<estimation::MarkerObservation> observations_from_truth(
       }
       if (!obs.dots.empty()) out.push_back(std::move(obs));
     }
+  }
+  return out;
+}
+
+/// Observations as the tracker takes them in: dot identities and pixels only (the tracker looks
+/// the paper positions up); with `camera`, only that camera's markers.
+inline std::vector<estimation::MarkerPixels> pixels_of(
+    std::span<const estimation::MarkerObservation> observations,
+    std::optional<std::size_t> camera = std::nullopt) {
+  std::vector<estimation::MarkerPixels> out;
+  for (const estimation::MarkerObservation& m : observations) {
+    if (camera && m.camera_index != *camera) continue;
+    estimation::MarkerPixels& pixels = out.emplace_back();
+    pixels.camera_index = m.camera_index;
+    pixels.marker_id = m.marker_id;
+    for (const estimation::DotObservation& d : m.dots)
+      pixels.dots.push_back({d.bar, d.index, d.pixel_px});
   }
   return out;
 }

@@ -19,16 +19,13 @@ tracking::TrackerOptions softmax() {
   return o;
 }
 
-// The flat sheet's noise-free observations of one camera.
-std::vector<estimation::MarkerObservation> seen_by(std::size_t camera) {
+// The flat sheet's noise-free detections of one camera.
+std::vector<estimation::MarkerPixels> seen_by(std::size_t camera) {
   static const auto all = [] {
     const auto scene = testing::truth_scene("flat", 1);
     return testing::observations_from_truth(scene.truth, {.noise_px = 0.0});
   }();
-  std::vector<estimation::MarkerObservation> out;
-  for (const auto& m : all)
-    if (m.camera_index == camera) out.push_back(m);
-  return out;
+  return testing::pixels_of(all, camera);
 }
 
 // A camera renamed (the rig's cameras are cam0..cam4).

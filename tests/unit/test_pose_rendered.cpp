@@ -1,7 +1,8 @@
 // The whole chain on rendered frames: the synthetic world drawn by sim::MeshRenderer for every
 // camera of the default rig, vision::MarkerDetector, the detector bridge
-// (papertrack::estimation_vision) and PoseEstimator, scored against the world's ground truth.
-// The target: with all markers visible, marker centres <= 0.5 mm RMS.
+// (papertrack::estimation_vision), the layout lookup (make_observations) and PoseEstimator, scored
+// against the world's ground truth. The target: with all markers visible, marker centres <=
+// 0.5 mm RMS.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -40,8 +41,9 @@ Score estimate_rendered(const char* scenario, std::uint32_t seed, sim::MeshRende
   for (std::size_t c = 0; c < default_cameras().size(); ++c) {
     const cv::Mat frame =
         renderer.render(scene.state, default_cameras()[c], effects, seed * 100 + std::uint32_t(c));
-    for (MarkerObservation& m : observations_from_detections(
-             standard_layout(), c, detector.detect(vision::view_of(frame)))) {
+    for (MarkerObservation& m :
+         make_observations(standard_layout(),
+                           pixels_from_detections(c, detector.detect(vision::view_of(frame))))) {
       obs.push_back(std::move(m));
     }
   }
@@ -103,7 +105,11 @@ TEST(PoseRendered, BridgeCarriesIdentitiesAndPaperPositions) {
   // A detection whose id the layout does not have is left out.
   vision::DetectedMarker stranger;
   stranger.id = 217;
-  EXPECT_FALSE(observation_from_detection(standard_layout(), 0, stranger));
+  const std::vector<MarkerPixels> pixels = pixels_from_detections(0, {&stranger, 1});
+  ASSERT_EQ(pixels.size(), 1u);
+  EXPECT_EQ(pixels[0].marker_id, 217);
+  EXPECT_FALSE(make_observation(standard_layout(), pixels[0]));
+  EXPECT_TRUE(make_observations(standard_layout(), pixels).empty());
 }
 
 }  // namespace

@@ -297,7 +297,7 @@ TEST(MakeObservation, LooksUpPaperPositionsAndSkipsUnknownDots) {
   dots.push_back({1, 0, {std::nan(""), 4.0}});
   ASSERT_LT(marker.code.counts[0], 5);
   const std::optional<MarkerObservation> obs =
-      make_observation(standard_layout(), 2, marker.id, dots);
+      make_observation(standard_layout(), {2, marker.id, dots});
   ASSERT_TRUE(obs);
   EXPECT_EQ(obs->camera_index, 2u);
   EXPECT_EQ(obs->marker_id, marker.id);
@@ -307,7 +307,7 @@ TEST(MakeObservation, LooksUpPaperPositionsAndSkipsUnknownDots) {
     EXPECT_EQ(obs->dots[i].paper_mm,
               Eigen::Vector2d(marker.dots[i].center_mm.x, marker.dots[i].center_mm.y));
   }
-  EXPECT_FALSE(make_observation(standard_layout(), 0, 217, dots));  // not a valid id
+  EXPECT_FALSE(make_observation(standard_layout(), {0, 217, dots}));  // not a valid id
 }
 
 }  // namespace

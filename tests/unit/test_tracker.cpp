@@ -12,15 +12,8 @@ namespace papertrack {
 namespace {
 
 using testing::default_cameras;
+using testing::pixels_of;
 using testing::standard_layout;
-
-std::vector<estimation::MarkerObservation> of_camera(
-    const std::vector<estimation::MarkerObservation>& all, std::size_t camera) {
-  std::vector<estimation::MarkerObservation> out;
-  for (const auto& m : all)
-    if (m.camera_index == camera) out.push_back(m);
-  return out;
-}
 
 tracking::TrackerOptions options(models::ModelKind kind, double max_age_s = 0.1) {
   tracking::TrackerOptions o;
@@ -49,7 +42,7 @@ TEST(PaperTracker, EveryModelTracksAFlatSheetFromAllCameras) {
     for (int round = 0; round < 4; ++round) {
       for (std::size_t c = 0; c < default_cameras().size(); ++c) {
         s = &tracker.deliver(c, 0.01 * static_cast<double>(5 * round + static_cast<int>(c)),
-                             of_camera(flat.observations, c));
+                             pixels_of(flat.observations, c));
       }
     }
     ASSERT_NE(s, nullptr);
@@ -72,7 +65,7 @@ TEST(PaperTracker, RaysPointAtTheDots) {
   const Scene bent = scene("s_bend");
   tracking::PaperTracker tracker(default_cameras(), standard_layout(),
                                  options(models::ModelKind::kSoftMax));
-  tracker.deliver(2, 0.0, of_camera(bent.observations, 2));
+  tracker.deliver(2, 0.0, pixels_of(bent.observations, 2));
   ASSERT_FALSE(tracker.last_rays().empty());
   for (const models::DotRay& ray : tracker.last_rays()) {
     EXPECT_EQ(ray.camera_index, 2u);
@@ -89,10 +82,10 @@ TEST(PaperTracker, OldDataAgesOut) {
   const Scene flat = scene("flat");
   tracking::PaperTracker tracker(default_cameras(), standard_layout(),
                                  options(models::ModelKind::kSoftMax, 0.1));
-  tracker.deliver(0, 0.0, of_camera(flat.observations, 0));
-  tracker.deliver(1, 0.05, of_camera(flat.observations, 1));
+  tracker.deliver(0, 0.0, pixels_of(flat.observations, 0));
+  tracker.deliver(1, 0.05, pixels_of(flat.observations, 1));
   EXPECT_EQ(tracker.last_stats().fresh_cameras, 2);
-  tracker.deliver(2, 1.0, of_camera(flat.observations, 2));
+  tracker.deliver(2, 1.0, pixels_of(flat.observations, 2));
   EXPECT_EQ(tracker.last_stats().fresh_cameras, 1);
   for (const auto& pose : tracker.last_poses())
     EXPECT_EQ(pose.cameras_used, std::vector<std::size_t>{2});
@@ -109,9 +102,9 @@ TEST(PaperTracker, DeliveriesStoredTogetherAreTakenInByOneUpdate) {
     tracking::PaperTracker tracker(default_cameras(), standard_layout(), options(kind));
     for (std::size_t c = 0; c < default_cameras().size(); ++c)
       EXPECT_TRUE(
-          tracker.store(c, 0.002 * static_cast<double>(c), of_camera(flat.observations, c)));
+          tracker.store(c, 0.002 * static_cast<double>(c), pixels_of(flat.observations, c)));
     // Older than camera 0's latest: counted, not accepted.
-    EXPECT_FALSE(tracker.store(0, -1.0, of_camera(flat.observations, 0)));
+    EXPECT_FALSE(tracker.store(0, -1.0, pixels_of(flat.observations, 0)));
     EXPECT_FALSE(tracker.state().initialised);  // store() alone does not touch the model
 
     const models::PaperState& s = tracker.update();
@@ -138,19 +131,20 @@ TEST(PaperTracker, BadInputNeverCrashesAndSaysStale) {
   tracking::PaperTracker tracker(default_cameras(), standard_layout(),
                                  options(models::ModelKind::kPhysics));
   EXPECT_TRUE(tracker.deliver(0, 0.0, {}).stale);
-  ASSERT_FALSE(tracker.deliver(0, 0.0, of_camera(flat.observations, 0)).stale);
+  ASSERT_FALSE(tracker.deliver(0, 0.0, pixels_of(flat.observations, 0)).stale);
   const std::vector<Eigen::Vector3d> good = tracker.state().surface.nodes_m;
 
   // Camera out of range, non-finite time, out of order: nothing stored, stale.
-  EXPECT_TRUE(tracker.deliver(99, 0.1, of_camera(flat.observations, 0)).stale);
+  EXPECT_TRUE(tracker.deliver(99, 0.1, pixels_of(flat.observations, 0)).stale);
   EXPECT_EQ(tracker.last_stats().accepted, 0);
   EXPECT_TRUE(
-      tracker.deliver(1, std::numeric_limits<double>::quiet_NaN(), flat.observations).stale);
-  EXPECT_TRUE(tracker.deliver(0, -1.0, of_camera(flat.observations, 0)).stale);
+      tracker.deliver(1, std::numeric_limits<double>::quiet_NaN(), pixels_of(flat.observations))
+          .stale);
+  EXPECT_TRUE(tracker.deliver(0, -1.0, pixels_of(flat.observations, 0)).stale);
   EXPECT_EQ(tracker.state().surface.nodes_m, good);
 
   // NaN pixels and unknown ids are dropped; with nothing left the model has no data.
-  std::vector<estimation::MarkerObservation> nan = of_camera(flat.observations, 0);
+  std::vector<estimation::MarkerPixels> nan = pixels_of(flat.observations, 0);
   std::size_t dots = 0;
   for (auto& m : nan)
     for (auto& d : m.dots) {
@@ -161,26 +155,24 @@ TEST(PaperTracker, BadInputNeverCrashesAndSaysStale) {
   EXPECT_EQ(tracker.last_stats().dots_dropped, static_cast<int>(dots));
   EXPECT_EQ(tracker.last_stats().markers_dropped, static_cast<int>(nan.size()));
 
-  std::vector<estimation::MarkerObservation> unknown = of_camera(flat.observations, 0);
+  std::vector<estimation::MarkerPixels> unknown = pixels_of(flat.observations, 0);
   for (auto& m : unknown)
     m.marker_id += 100000;
   EXPECT_TRUE(tracker.deliver(0, 0.3, unknown).stale);
   EXPECT_EQ(tracker.last_stats().markers_dropped, static_cast<int>(unknown.size()));
 
-  // Dots the marker does not have, wrong paper positions: dropped or corrected. Every camera, as
-  // one camera alone gives single-view poses whose depth is only good to a few millimetres.
+  // Dots the marker does not have: dropped (the paper positions of the others come from the
+  // layout). Every camera, as one camera alone gives single-view poses whose depth is only good
+  // to a few millimetres.
   for (std::size_t c = 0; c < default_cameras().size(); ++c) {
-    std::vector<estimation::MarkerObservation> odd = of_camera(flat.observations, c);
-    for (auto& m : odd) {
-      m.dots.push_back({7, 9, {0, 0}, {10, 10}});
-      for (auto& d : m.dots)
-        d.paper_mm += Eigen::Vector2d(50, 50);
-    }
+    std::vector<estimation::MarkerPixels> odd = pixels_of(flat.observations, c);
+    for (auto& m : odd)
+      m.dots.push_back({7, 9, {10, 10}});
     EXPECT_FALSE(tracker.deliver(c, 0.4 + 0.001 * static_cast<double>(c), odd).stale);
     EXPECT_EQ(tracker.last_stats().dots_dropped, static_cast<int>(odd.size()));
   }
   for (int i = 0; i < 10; ++i)
-    tracker.deliver(0, 0.41 + 0.001 * i, of_camera(flat.observations, 0));
+    tracker.deliver(0, 0.41 + 0.001 * i, pixels_of(flat.observations, 0));
   EXPECT_EQ(tracker.last_poses().size(), 30u);
   EXPECT_LT(evaluation::model_error(tracker.state(), flat.truth.state.sheet, standard_layout())
                 .surface_rms_mm,

@@ -1,4 +1,4 @@
-# MarkerDetector output -> estimation observations (the only code that sees both).
+# MarkerDetector output -> estimation::MarkerPixels (the only code that sees both).
 papertrack_library(estimation_vision
   SOURCES src/from_detections.cpp
   DEPS papertrack::estimation papertrack::vision)

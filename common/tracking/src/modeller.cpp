@@ -52,7 +52,7 @@ const std::vector<std::string>& Modeller::camera_ids() {
 }
 
 bool Modeller::on_frame(const FrameId& frame, std::size_t camera_index,
-                        std::span<const estimation::MarkerObservation> markers) {
+                        std::span<const estimation::MarkerPixels> markers) {
   if (!tracker_ || camera_index >= ids_.size()) return false;
   ++stores_;
   if (!tracker_->store(camera_index, static_cast<double>(frame.capture_time_ns) * 1e-9, markers))

@@ -41,18 +41,14 @@ struct PaperTracker::Impl {
         model(models::make_model(o.model, l, o.model_options)),
         camera_rays(estimator.cameras().size()) {}
 
-  /// The delivery with what the layout does not know removed and paper positions from the layout,
-  /// through the one conversion every source of detections uses (estimation::make_observation).
-  void clean(std::span<const estimation::MarkerObservation> markers) {
+  /// The delivery with paper positions from the layout and what the layout does not know
+  /// removed: the one lookup of the detections' path (estimation::make_observation).
+  void clean(std::span<const estimation::MarkerPixels> markers) {
     cleaned.clear();
-    std::vector<estimation::DotPixel> pixels;
-    for (const auto& obs : markers) {
-      pixels.clear();
-      for (const auto& dot : obs.dots)
-        pixels.push_back({dot.bar, dot.index, dot.pixel_px});
+    for (const estimation::MarkerPixels& marker : markers) {
       std::optional<estimation::MarkerObservation> out =
-          estimation::make_observation(layout, obs.camera_index, obs.marker_id, pixels);
-      if (out) pending.dots_dropped += static_cast<int>(obs.dots.size() - out->dots.size());
+          estimation::make_observation(layout, marker);
+      if (out) pending.dots_dropped += static_cast<int>(marker.dots.size() - out->dots.size());
       if (!out || out->dots.empty()) {
         ++pending.markers_dropped;
         continue;
@@ -93,7 +89,7 @@ PaperTracker::PaperTracker(PaperTracker&&) noexcept = default;
 PaperTracker& PaperTracker::operator=(PaperTracker&&) noexcept = default;
 
 bool PaperTracker::store(std::size_t camera_index, double capture_time_s,
-                         std::span<const estimation::MarkerObservation> markers) {
+                         std::span<const estimation::MarkerPixels> markers) {
   Impl& m = *impl_;
   const auto start = Clock::now();
   m.clean(markers);
@@ -141,9 +137,8 @@ const models::PaperState& PaperTracker::update() {
   return state;
 }
 
-const models::PaperState& PaperTracker::deliver(
-    std::size_t camera_index, double capture_time_s,
-    std::span<const estimation::MarkerObservation> markers) {
+const models::PaperState& PaperTracker::deliver(std::size_t camera_index, double capture_time_s,
+                                                std::span<const estimation::MarkerPixels> markers) {
   store(camera_index, capture_time_s, markers);
   return update();
 }

@@ -65,8 +65,7 @@ class TrackedCameras {
     }
     const auto found = detectors_[c].detect(vision::view_of(image));
     seen_[c] = static_cast<int>(found.size());
-    return tracker_.deliver(c, world.time_s,
-                            estimation::observations_from_detections(layout_, c, found));
+    return tracker_.deliver(c, world.time_s, estimation::pixels_from_detections(c, found));
   }
   /// Markers in every camera's newest frame.
   int markers_seen() const {

@@ -1,33 +1,27 @@
 #include "papertrack/estimation/from_detections.hpp"
 
-#include <array>
+#include <algorithm>
 
 namespace papertrack::estimation {
 
-std::optional<MarkerObservation> observation_from_detection(const markers::SheetLayout& layout,
-                                                            std::size_t camera_index,
-                                                            const vision::DetectedMarker& marker) {
-  std::array<DotPixel, vision::kMaxDotsPerMarker> dots;
-  std::size_t count = 0;
-  for (const vision::DetectedDot& dot : marker.dots()) {
-    if (count == dots.size()) break;
-    dots[count++] = {dot.bar, dot.index, {dot.center_px.x, dot.center_px.y}};
-  }
-  return make_observation(layout, camera_index, marker.id,
-                          std::span<const DotPixel>(dots.data(), count));
+MarkerPixels pixels_from_detection(std::size_t camera_index, const vision::DetectedMarker& marker) {
+  MarkerPixels out;
+  out.camera_index = camera_index;
+  out.marker_id = marker.id;
+  const auto dots = marker.dots();
+  const std::size_t count = std::min<std::size_t>(dots.size(), vision::kMaxDotsPerMarker);
+  out.dots.reserve(count);
+  for (std::size_t i = 0; i < count; ++i)
+    out.dots.push_back({dots[i].bar, dots[i].index, {dots[i].center_px.x, dots[i].center_px.y}});
+  return out;
 }
 
-std::vector<MarkerObservation> observations_from_detections(
-    const markers::SheetLayout& layout, std::size_t camera_index,
-    std::span<const vision::DetectedMarker> markers) {
-  std::vector<MarkerObservation> out;
+std::vector<MarkerPixels> pixels_from_detections(std::size_t camera_index,
+                                                 std::span<const vision::DetectedMarker> markers) {
+  std::vector<MarkerPixels> out;
   out.reserve(markers.size());
-  for (const vision::DetectedMarker& marker : markers) {
-    if (std::optional<MarkerObservation> obs =
-            observation_from_detection(layout, camera_index, marker)) {
-      out.push_back(std::move(*obs));
-    }
-  }
+  for (const vision::DetectedMarker& marker : markers)
+    out.push_back(pixels_from_detection(camera_index, marker));
   return out;
 }
 

@@ -2,7 +2,9 @@
 // What the 3D estimation consumes: the dots of one marker as one camera saw them, each with its
 // place on the paper and in the image. Plain values, no images and no detector types, so that
 // detections from any source (the detector, a DDS message, the simulator's ground truth) feed the
-// same code; from_detections.hpp (library papertrack::estimation_vision) converts the detector's.
+// same code. Detections arrive as MarkerPixels (from_detections.hpp, library
+// papertrack::estimation_vision, converts the detector's); make_observation adds the paper
+// positions from the sheet layout.
 
 #include <Eigen/Core>
 #include <cstddef>
@@ -51,12 +53,24 @@ struct DotPixel {
   Eigen::Vector2d pixel_px = Eigen::Vector2d::Zero();
 };
 
-/// The observation of marker `marker_id` of `layout` with these dots, paper positions from the
-/// layout. Nothing when the layout has no such marker. Dots the marker does not have (a bar or
-/// index out of its code) and dots with a non-finite pixel are left out.
+/// The dots of one marker in one camera's image as a detector reports them: identities and
+/// pixels only. What the tracker takes in (tracking::PaperTracker::store); the paper positions are
+/// looked up once, by make_observation.
+struct MarkerPixels {
+  std::size_t camera_index = 0;
+  int marker_id = 0;
+  std::vector<DotPixel> dots;
+};
+
+/// The observation of `marker` with paper positions from `layout`. Nothing when the layout has no
+/// marker of its id. Dots the marker does not have (a bar or index out of its code) and dots with
+/// a non-finite pixel are left out.
 std::optional<MarkerObservation> make_observation(const markers::SheetLayout& layout,
-                                                  std::size_t camera_index, int marker_id,
-                                                  std::span<const DotPixel> dots);
+                                                  const MarkerPixels& marker);
+
+/// make_observation of each marker; markers of ids the layout does not have are left out.
+std::vector<MarkerObservation> make_observations(const markers::SheetLayout& layout,
+                                                 std::span<const MarkerPixels> markers);
 
 /// The point of a paper position in the marker frame of an observation, metres (z = 0).
 inline Eigen::Vector3d marker_point_m(const Eigen::Vector2d& paper_mm,

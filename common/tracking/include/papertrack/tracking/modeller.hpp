@@ -52,11 +52,11 @@ class Modeller {
   /// The ids of the tracker's cameras, in their index order (after a rebuild if needed).
   const std::vector<std::string>& camera_ids();
 
-  /// One camera's frame, its markers already observations of `camera_index` (from
+  /// One camera's frame, its markers the dot pixels of `camera_index` (from
   /// camera_index(frame.camera_id)): stored for the next update(). True when it replaced the
   /// camera's latest (PaperTracker::store); false for an unknown index, or an older frame.
   bool on_frame(const FrameId& frame, std::size_t camera_index,
-                std::span<const estimation::MarkerObservation> markers);
+                std::span<const estimation::MarkerPixels> markers);
 
   /// One model update of everything stored since the last; the state to publish, or nullptr
   /// when nothing was stored. frames() are the frames it took in, confidence() how far to trust

@@ -64,13 +64,14 @@ class PaperTracker {
   PaperTracker& operator=(PaperTracker&&) noexcept;
 
   /// Camera `camera_index` saw these markers (possibly none) at `capture_time_s`: store them as
-  /// its latest, for the next update(); true when they replaced it. The observations' own
-  /// camera_index is ignored (the delivery's is used). Markers of ids the layout does not have and
-  /// dots with a non-finite pixel or an identity the marker lacks are dropped, and their paper
-  /// positions are taken from the layout. A camera index out of range, a non-finite time or one
-  /// older than that camera's latest changes nothing stored (false). Never throws for bad data.
+  /// its latest, for the next update(); true when they replaced it. The markers' own camera_index
+  /// is ignored (the delivery's is used). The paper positions of the dots are looked up in the
+  /// layout here, once (estimation::make_observation): markers of ids the layout does not have and
+  /// dots with a non-finite pixel or an identity the marker lacks are dropped. A camera index out
+  /// of range, a non-finite time or one older than that camera's latest changes nothing stored
+  /// (false). Never throws for bad data.
   bool store(std::size_t camera_index, double capture_time_s,
-             std::span<const estimation::MarkerObservation> markers);
+             std::span<const estimation::MarkerPixels> markers);
 
   /// Estimates the poses from every fresh camera, updates the model, returns its state. When
   /// nothing was accepted since the last update, the model is updated with no data (it keeps its
@@ -79,7 +80,7 @@ class PaperTracker {
 
   /// store() then update(): one model update per delivery, as in the paper.
   const models::PaperState& deliver(std::size_t camera_index, double capture_time_s,
-                                    std::span<const estimation::MarkerObservation> markers);
+                                    std::span<const estimation::MarkerPixels> markers);
 
   const models::PaperState& state() const;
   /// The poses and dot rays of the last update(); valid until the next call.

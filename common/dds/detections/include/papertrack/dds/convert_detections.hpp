@@ -1,7 +1,7 @@
 #pragma once
 // Library papertrack::dds_detections: one frame's detections (vision::DetectedMarker) as a
 // Paper2D, and back (for programs that draw or re-publish them; the modeller converts a Paper2D
-// straight to estimation observations, convert_observations.hpp).
+// straight to the tracker's estimation::MarkerPixels, convert_observations.hpp).
 
 #include <span>
 #include <vector>

@@ -3,7 +3,7 @@
 // before use. A Paper2D from a faulty or foreign writer is dropped and counted, never trusted (it
 // would reach the estimation as NaN or as dots of a marker the sheet lacks). Converting the
 // markers: convert_detections.hpp (from the detector) and convert_observations.hpp (to the
-// estimation).
+// tracker's marker pixels).
 
 #include <array>
 #include <cstdint>
