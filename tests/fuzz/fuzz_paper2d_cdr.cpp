@@ -1,7 +1,7 @@
 // Paper2D as it arrives over the wire (CDR bytes, header first): Cyclone's deserializer, then the
 // modeller's checks (dds::Paper2DValidator), then the conversion of what they accept to marker
-// pixels and their lookup in the layout (what the tracker does). Refused or
-// converted, never a crash; an accepted sample converts without an exception.
+// pixels and their lookup in the layout (as the tracker does it). Refused or converted, never a
+// crash; an accepted sample converts without an exception.
 #include "fuzz_support.hpp"
 #include "papertrack/dds/cdr.hpp"
 #include "papertrack/dds/convert_observations.hpp"

@@ -1,8 +1,8 @@
 // The whole chain on rendered frames: the synthetic world drawn by sim::MeshRenderer for every
 // camera of the default rig, vision::MarkerDetector, the detector bridge
-// (papertrack::estimation_vision), the layout lookup (make_observations) and PoseEstimator, scored
-// against the world's ground truth. The target: with all markers visible, marker centres <=
-// 0.5 mm RMS.
+// (papertrack::estimation_vision), the layout lookup (make_observations) and PoseEstimator,
+// scored against the world's ground truth. The target: with all markers visible, marker
+// centres <= 0.5 mm RMS.
 #include <gtest/gtest.h>
 
 #include <cmath>

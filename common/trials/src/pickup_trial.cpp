@@ -40,7 +40,6 @@ class TrackedCameras {
                  models::ModelKind model, const models::ModelOptions& model_options,
                  double camera_rate_hz, bool exposure, std::uint32_t seed)
       : rig_(rig),
-        layout_(layout),
         renderer_(layout),
         detectors_(rig.size()),
         tracker_(rig.cameras(), layout, tracker_options(model, model_options, camera_rate_hz)),
@@ -87,7 +86,6 @@ class TrackedCameras {
   }
 
   const geometry::CameraRig& rig_;
-  const markers::SheetLayout& layout_;
   sim::MeshRenderer renderer_;
   std::vector<vision::MarkerDetector> detectors_;
   tracking::PaperTracker tracker_;
