@@ -73,3 +73,7 @@ add_dependencies(standby_failover papertrack-sim papertrack-capture papertrack-m
 add_executable(random_model_accuracy random_model_accuracy.cpp)
 target_compile_options(random_model_accuracy PRIVATE ${PAPERTRACK_WARNINGS})
 target_link_libraries(random_model_accuracy PRIVATE papertrack_all papertrack::tracking)
+# The detector against the viewing angle (docs/accuracy.md, "Markers seen obliquely").
+add_executable(view_angle_accuracy view_angle_accuracy.cpp)
+target_compile_options(view_angle_accuracy PRIVATE ${PAPERTRACK_WARNINGS})
+target_link_libraries(view_angle_accuracy PRIVATE papertrack_all)
