@@ -21,6 +21,9 @@ constexpr double kMaxBarThirdDifference = 1.0;
 constexpr double kMaxBarSecondDifference = 1.5;
 constexpr double kMaxBarAcrossAsymmetry = 0.6;
 constexpr double kMaxBarSagitta = 1.2;
+// The largest ratio of the image scales at a bar's two ends (BarFrame): 1.15 for a flat marker
+// seen at 70 degrees from 0.5 m, about 1.7 for one bent to 80 mm radius across its bars at 50.
+constexpr double kMaxBarScaleRatio = 2.5;
 using Clock = std::chrono::steady_clock;
 // How dark an empty dot place may look, as a fraction of the mean darkness of the marker's dots.
 constexpr double kMaxEmptyPlaceDarkness = 0.3;
@@ -328,6 +331,81 @@ std::optional<Vec2> dot_homography_center(const DetectedMarker& marker,
   const Vec2 c{guess.x + h(2) * unit, guess.y + h(5) * unit};
   if (!std::isfinite(c.x) || !std::isfinite(c.y) || (c - guess).norm() > unit) return std::nullopt;
   return c;
+}
+
+// Where the places along one bar are in the image: the bar's axis through its centroid, the
+// image of its two ends (local x = 1 and 12, from the bar region's extreme pixels) and a 1D
+// projective map between them, t = u / (u + q (1 - u)) with u = (x - 1) / 11, whose end scales
+// differ by q^2. This is the exact form of a line's image under perspective and a close one of a
+// bar bent about generators across it, where a single affine frame of the marker puts the
+// places of a strongly foreshortened marker a unit off. The bar's ends come from the pixels, the
+// one q from all the marker's dots, so a dot a unit out of place still stands out.
+struct BarFrame {
+  Vec2 origin, axis, ey;  // centroid, unit vector along +x, image step per unit of marker y
+  double s_lo = 0, s_hi = 0, q = 1.0;
+
+  double t_of(double x) const {
+    const double u = (x - markers::bar_rect_units(0).x0) / markers::kBarWidthUnits;
+    return u / (u + q * (1 - u));
+  }
+  Vec2 at(double x) const { return origin + axis * (s_lo + t_of(x) * (s_hi - s_lo)); }
+  // Marker units along the bar per pixel at x, and the residual of an image point from the place
+  // of x split along the bar and across it, in marker units.
+  Vec2 residual_units(Vec2 c, double x) const {
+    const double u = (x - markers::bar_rect_units(0).x0) / markers::kBarWidthUnits;
+    const double d = u + q * (1 - u);
+    const Vec2 ex = axis * ((s_hi - s_lo) / markers::kBarWidthUnits * q / (d * d));
+    const Vec2 e = c - at(x);
+    const double det = ex.cross(ey);
+    if (!(std::abs(det) > 1e-12)) return {1e9, 1e9};
+    return {e.cross(ey) / det, ex.cross(e) / det};
+  }
+};
+
+BarFrame bar_frame(Vec2 centroid, Vec2 ex, Vec2 ey) {
+  BarFrame f;
+  f.origin = centroid;
+  f.axis = ex * (1.0 / ex.norm());
+  f.ey = ey;
+  const double half = 0.5 * markers::kBarWidthUnits * ex.norm();
+  f.s_lo = -half, f.s_hi = half;
+  return f;
+}
+
+// The shared q of BarFrame (least squares of the dots' positions along their bars), searched in
+// log q within the largest scale change a marker shows between its sides.
+double fit_bar_projective(
+    const std::array<BarFrame, kBarCount>& bars,
+    const std::array<std::array<Vec2, markers::kMaxDotsPerBar>, kBarCount>& dots,
+    const std::array<int, kBarCount>& counts) {
+  auto cost = [&](double q) {
+    double sum = 0;
+    for (int i = 0; i < kBarCount; ++i) {
+      BarFrame f = bars[i];
+      f.q = q;
+      for (int j = 0; j < counts[i]; ++j) {
+        const double x = markers::dot_center_units(i, counts[i], j).x;
+        const double along = (dots[i][j] - f.origin).dot(f.axis);
+        const double e = along - (f.s_lo + f.t_of(x) * (f.s_hi - f.s_lo));
+        sum += e * e / ((f.s_hi - f.s_lo) * (f.s_hi - f.s_lo));
+      }
+    }
+    return sum;
+  };
+  // Golden-section search on log q: the cost is smooth and has one minimum in the range.
+  const double limit = 0.5 * std::log(kMaxBarScaleRatio);
+  double a = -limit, b = limit;
+  constexpr double kGolden = 0.6180339887498949;
+  double c = b - kGolden * (b - a), d = a + kGolden * (b - a);
+  double fc = cost(std::exp(c)), fd = cost(std::exp(d));
+  for (int k = 0; k < 24; ++k) {
+    if (fc < fd) {
+      b = d, d = c, fd = fc, c = b - kGolden * (b - a), fc = cost(std::exp(c));
+    } else {
+      a = c, c = d, fc = fd, d = a + kGolden * (b - a), fd = cost(std::exp(d));
+    }
+  }
+  return std::exp(0.5 * (a + b));
 }
 
 }  // namespace
@@ -665,13 +743,31 @@ int DetectionStats::*MarkerDetector::Impl::evaluate(
     bar_grey += 0.25 * region_mean_grey(graph, bar_ids[i], image, 4);
   if ((bar_grey - body_grey) * side < options.min_contrast) return &S::low_contrast;
 
-  // Dots: order each bar's dots along v_perp (front) or -v_perp (back), refine their centres and
-  // check each against the place the marker's geometry predicts.
-  out.dot_count = 0;
-  double squared_residuals = 0;
+  // Each bar's own frame: its step to the neighbouring bars (ey_i) and its long axis from its own
+  // shape (ex_i), so that a marker whose scale changes from bar to bar (strong foreshortening,
+  // perspective, a bend across the bars) is measured in the units where each dot lies, not in
+  // the marker's mean frame. A bar whose shape does not give an axis keeps the mean one.
+  std::array<Vec2, kBarCount> bar_ex, bar_ey;
+  for (int i = 0; i < kBarCount; ++i) {
+    bar_ey[i] = i == 0               ? (b[1] - b[0]) * 0.25
+                : i == kBarCount - 1 ? (b[3] - b[2]) * 0.25
+                                     : (b[i + 1] - b[i - 1]) * 0.125;
+    const Eigen2 own = eigen(bar_moments[order[i]].covariance() - Sym2::outer(bar_ey[i]) * 0.75);
+    bar_ex[i] = ex;
+    if (own.max_value <= 0 || own.min_value > 0.3 * own.max_value) continue;
+    Vec2 e = own.max_vector * std::sqrt(own.max_value * 12.0 / 121.0);
+    if (e.dot(ex) < 0) e = e * -1.0;
+    if (std::abs(e.cross(bar_ey[i])) > 0.25 * unit_area) bar_ex[i] = e;
+  }
+
+  // Dots: order each bar's dots along v_perp (front) or -v_perp (back) and refine their centres.
+  std::array<BarFrame, kBarCount> bars;
+  std::array<std::array<Vec2, markers::kMaxDotsPerBar>, kBarCount> refined{};
+  std::array<int, kBarCount> n_of{};
   for (int i = 0; i < kBarCount; ++i) {
     const std::int32_t bar = bar_ids[order[i]];
     const int n = graph.region(bar).child_count;
+    n_of[i] = n;
     std::array<std::pair<double, int>, markers::kMaxDotsPerBar> sorted{};
     std::array<Vec2, markers::kMaxDotsPerBar> dot_centroids{};
     std::array<std::int32_t, markers::kMaxDotsPerBar> dot_ids{};
@@ -691,16 +787,25 @@ int DetectionStats::*MarkerDetector::Impl::evaluate(
       const int slot = sorted[j].second;
       const double dot_ratio = graph.region(dot_ids[slot]).area_px / unit_area;
       if (dot_ratio < 0.05 || dot_ratio > 3.0) return &S::marker_size;
-      const Vec2 binary_center = dot_centroids[slot];
-      const Vec2 c = refined_dot_center(image, binary_center, ex, ey, side, bar_grey);
-      const Vec2 predicted = b[i] + ex * (markers::dot_center_units(i, n, j).x - 6.5);
-      // Residual in marker units along the marker's own axes, so that foreshortening does not
-      // shrink an error across the tilt: a merged or missing dot is off by a whole unit.
-      const Vec2 e = c - predicted;
-      const double r = Vec2{e.cross(ey), ex.cross(e)}.norm() / unit_area;
+      refined[i][j] = refined_dot_center(image, dot_centroids[slot], ex, ey, side, bar_grey);
+    }
+    bars[i] = bar_frame(b[i], bar_ex[i], bar_ey[i]);
+  }
+  // The dots' places along the bars: each bar's own ends (local x = 1 and 12) and one
+  // projective scale change along the bars shared by the whole marker (see BarFrame).
+  const double q = fit_bar_projective(bars, refined, n_of);
+  out.dot_count = 0;
+  double squared_residuals = 0;
+  for (int i = 0; i < kBarCount; ++i) {
+    bars[i].q = q;
+    for (int j = 0; j < n_of[i]; ++j) {
+      // Residual in marker units along the bar's own axes at the dot, so that foreshortening
+      // does not shrink an error across the tilt: a merged or missing dot is off by a whole unit.
+      const double r =
+          bars[i].residual_units(refined[i][j], markers::dot_center_units(i, n_of[i], j).x).norm();
       if (r > 1.6 * options.max_dot_residual) return &S::dot_place;
       squared_residuals += r * r;
-      out.dot_storage[out.dot_count++] = {i, j, to_point(c)};
+      out.dot_storage[out.dot_count++] = {i, j, to_point(refined[i][j])};
     }
   }
   const double rms = std::sqrt(squared_residuals / out.dot_count);
@@ -724,10 +829,10 @@ int DetectionStats::*MarkerDetector::Impl::evaluate(
     };
     // An empty place: the darkest of five points along the bar within half a unit, which allows
     // for the frame's error where blur has shortened the bars.
-    auto darkest = [&](Vec2 p) {
+    auto darkest = [&](const BarFrame& bar, double x) {
       double most = -1e9;
       for (const double t : {-0.5, -0.25, 0.0, 0.25, 0.5}) {
-        const double g = grey_at(image, p + ex * t);
+        const double g = grey_at(image, bar.at(x + t));
         if (g < 0) return 1e9;
         most = std::max(most, side * (bar_grey - g));
       }
@@ -745,7 +850,7 @@ int DetectionStats::*MarkerDetector::Impl::evaluate(
         bool used = false;
         for (int j = 0; j < n; ++j)
           used = used || std::abs(markers::dot_center_units(i, n, j).x - x) < 0.1;
-        if (!used && darkest(b[i] + ex * (x - 6.5)) > kMaxEmptyPlaceDarkness * dot_darkness)
+        if (!used && darkest(bars[i], x) > kMaxEmptyPlaceDarkness * dot_darkness)
           return &S::dot_slots;
       }
     }
