@@ -96,8 +96,10 @@ Counts detect_view(const View& v, sim::MeshRenderer& renderer, double min_angle_
 // A sheet rolled to 80 mm radius (as the hanging sheet of the pick-up is), seen at 45 and 55
 // degrees from 8 azimuths, bent either way; the markers seen at 45-60 degrees from their own
 // normal count. Across the generators a bar's scale changes by up to 1.7 times from end to end,
-// which put dots of the marker's single affine frame a unit off (dot_place): 183 of these 224
-// were found before the bars' own frames with one shared projective scale change, 193 after.
+// which put dots of the marker's single affine frame a unit off (dot_place), and the one-unit
+// gaps are 1.5-2 px wide, which the 3x3 median closes: 183 of these 224 were found before the
+// bars' own frames with one shared projective scale change, 193 with them, 206 with the second
+// pass also reading its crops without the median.
 TEST(ObliqueMarkers, RolledSheetAtFortyFiveToSixtyDegreesWithRightIds) {
   sim::MeshRenderer renderer(sheet());
   Counts all;
@@ -113,7 +115,7 @@ TEST(ObliqueMarkers, RolledSheetAtFortyFiveToSixtyDegreesWithRightIds) {
         all.fully_visible += c.fully_visible, all.found += c.found, all.false_ids += c.false_ids;
       }
   EXPECT_EQ(all.fully_visible, 224);
-  EXPECT_GE(all.found, 190) << all.found << " of " << all.fully_visible;
+  EXPECT_GE(all.found, 200) << all.found << " of " << all.fully_visible;
   EXPECT_EQ(all.false_ids, 0);
 }
 

@@ -41,8 +41,16 @@ PixelBox grown(const PixelBox& b, int by, const GreyImageView& image) {
   return {x0, y0, x1 - x0, y1 - y0};
 }
 
-// Levels of the second pass between ink (0) and paper (1), tried in turn until one reads a marker.
-constexpr std::array<double, 3> kSecondPassLevels{0.5, 0.4, 0.6};
+// Levels of the second pass between ink (0) and paper (1), tried in turn until one reads a marker,
+// first with the 3x3 median, then without it: on a strongly foreshortened marker the one-unit
+// gaps are 1.5-2 px wide, and the median closes a one-pixel line of them (3 of its 9 pixels)
+// however right the level.
+struct SecondPassTry {
+  double level;
+  bool median;
+};
+constexpr std::array<SecondPassTry, 5> kSecondPassTries{
+    {{0.5, true}, {0.4, true}, {0.6, true}, {0.5, false}, {0.6, false}}};
 
 double ms_since(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
@@ -372,40 +380,29 @@ BarFrame bar_frame(Vec2 centroid, Vec2 ex, Vec2 ey) {
   return f;
 }
 
-// The shared q of BarFrame (least squares of the dots' positions along their bars), searched in
-// log q within the largest scale change a marker shows between its sides.
+// The shared q of BarFrame from the dots' positions along their bars, clamped to the largest
+// scale change a marker shows between its sides. t = u / (u + q (1 - u)) is linear in q as
+// (1 - t) / t = q (1 - u) / u, so the fit is closed-form least squares there, each dot weighted
+// by t^4 (dt = -t^2 d((1 - t) / t)) so that it approximates least squares in t.
 double fit_bar_projective(
     const std::array<BarFrame, kBarCount>& bars,
     const std::array<std::array<Vec2, markers::kMaxDotsPerBar>, kBarCount>& dots,
     const std::array<int, kBarCount>& counts) {
-  auto cost = [&](double q) {
-    double sum = 0;
-    for (int i = 0; i < kBarCount; ++i) {
-      BarFrame f = bars[i];
-      f.q = q;
-      for (int j = 0; j < counts[i]; ++j) {
-        const double x = markers::dot_center_units(i, counts[i], j).x;
-        const double along = (dots[i][j] - f.origin).dot(f.axis);
-        const double e = along - (f.s_lo + f.t_of(x) * (f.s_hi - f.s_lo));
-        sum += e * e / ((f.s_hi - f.s_lo) * (f.s_hi - f.s_lo));
-      }
-    }
-    return sum;
-  };
-  // Golden-section search on log q: the cost is smooth and has one minimum in the range.
-  const double limit = 0.5 * std::log(kMaxBarScaleRatio);
-  double a = -limit, b = limit;
-  constexpr double kGolden = 0.6180339887498949;
-  double c = b - kGolden * (b - a), d = a + kGolden * (b - a);
-  double fc = cost(std::exp(c)), fd = cost(std::exp(d));
-  for (int k = 0; k < 24; ++k) {
-    if (fc < fd) {
-      b = d, d = c, fd = fc, c = b - kGolden * (b - a), fc = cost(std::exp(c));
-    } else {
-      a = c, c = d, fc = fd, d = a + kGolden * (b - a), fd = cost(std::exp(d));
+  double saa = 0, sab = 0;
+  for (int i = 0; i < kBarCount; ++i) {
+    const BarFrame& f = bars[i];
+    for (int j = 0; j < counts[i]; ++j) {
+      const double u =
+          (markers::dot_center_units(i, counts[i], j).x - markers::bar_rect_units(0).x0) /
+          markers::kBarWidthUnits;
+      const double t = std::clamp(
+          ((dots[i][j] - f.origin).dot(f.axis) - f.s_lo) / (f.s_hi - f.s_lo), 0.02, 0.98);
+      const double w = t * t * t * t, a = (1 - u) / u, b = (1 - t) / t;
+      saa += w * a * a, sab += w * a * b;
     }
   }
-  return std::exp(0.5 * (a + b));
+  const double limit = std::sqrt(kMaxBarScaleRatio);
+  return saa > 0 ? std::clamp(sab / saa, 1.0 / limit, limit) : 1.0;
 }
 
 }  // namespace
@@ -553,49 +550,11 @@ void MarkerDetector::Impl::retry_box(const GreyImageView& image, const PixelBox&
                                      const PixelBox& inside) {
   const int x0 = box.x, y0 = box.y, x1 = box.x + box.width - 1, y1 = box.y + box.height - 1;
   const GreyImageView crop{image.row(y0) + x0, x1 - x0 + 1, y1 - y0 + 1, image.stride};
-  std::array<std::uint32_t, 256> histogram{};
-  for (int y = 0; y < crop.height; ++y) {
-    const std::uint8_t* row = crop.row(y);
-    for (int x = 0; x < crop.width; ++x)
-      ++histogram[row[x]];
-  }
-  const std::uint32_t total = static_cast<std::uint32_t>(crop.width) * crop.height;
-  auto percentile = [&](std::uint32_t rank) {
-    std::uint32_t seen = 0;
-    for (int v = 0; v < 256; ++v)
-      if ((seen += histogram[v]) > rank) return v;
-    return 255;
-  };
-  const int ink = percentile(total / 20), paper = percentile(total - total / 20 - 1);
-  if (paper - ink < 2 * options.min_contrast) return;
-  const int keep = std::max(2, (paper - ink) / 10);
   bool any = false;
-  for (const double fraction : kSecondPassLevels) {
-    if (any) break;
-    const int level = ink + static_cast<int>(std::lround(fraction * (paper - ink)));
-    crop_binary.resize(crop.width, crop.height);
-    crop_decisive.resize(crop.width, crop.height);
-    for (int y = 0; y < crop.height; ++y) {
-      const std::uint8_t* row = crop.row(y);
-      std::uint64_t* bits = crop_binary.row(y);
-      std::uint64_t* sure = crop_decisive.row(y);
-      for (int word = 0; word < crop_binary.words_per_row(); ++word) {
-        std::uint64_t light = 0, decided = 0;
-        const int end = std::min(64, crop.width - 64 * word);
-        for (int b = 0; b < end; ++b) {
-          const int v = row[64 * word + b];
-          light |= std::uint64_t{v > level} << b;
-          decided |= std::uint64_t{std::abs(v - level) > keep} << b;
-        }
-        bits[word] = light, sure[word] = decided;
-      }
-    }
-    const BitImage* crop_bits = &crop_binary;
-    if (options.median) {
-      median.apply(crop_binary, crop_filtered, &crop_decisive);
-      crop_bits = &crop_filtered;
-    }
-    crop_graph.build(*crop_bits);
+  // Reads the crop's binary image; markers centred in `inside` that are not known yet join
+  // `found`.
+  auto read = [&](const BitImage& bits) {
+    crop_graph.build(bits);
     ++stats.second_pass_regions;
     identify(crop_graph, crop, crop_found, nullptr);
     for (DetectedMarker m : crop_found) {
@@ -620,7 +579,63 @@ void MarkerDetector::Impl::retry_box(const GreyImageView& image, const PixelBox&
       found.push_back(m);
       any = true;
     }
+  };
+  crop_binary.resize(crop.width, crop.height);
+  crop_decisive.resize(crop.width, crop.height);
+  std::array<std::uint32_t, 256> histogram{};
+  for (int y = 0; y < crop.height; ++y) {
+    const std::uint8_t* row = crop.row(y);
+    for (int x = 0; x < crop.width; ++x)
+      ++histogram[row[x]];
   }
+  const std::uint32_t total = static_cast<std::uint32_t>(crop.width) * crop.height;
+  auto percentile = [&](std::uint32_t rank) {
+    std::uint32_t seen = 0;
+    for (int v = 0; v < 256; ++v)
+      if ((seen += histogram[v]) > rank) return v;
+    return 255;
+  };
+  const int ink = percentile(total / 20), paper = percentile(total - total / 20 - 1);
+  if (paper - ink < 2 * options.min_contrast) return;
+  const int keep = std::max(2, (paper - ink) / 10);
+  for (const SecondPassTry& attempt : kSecondPassTries) {
+    if (any) break;
+    const int level = ink + static_cast<int>(std::lround(attempt.level * (paper - ink)));
+    for (int y = 0; y < crop.height; ++y) {
+      const std::uint8_t* row = crop.row(y);
+      std::uint64_t* bits = crop_binary.row(y);
+      std::uint64_t* sure = crop_decisive.row(y);
+      for (int word = 0; word < crop_binary.words_per_row(); ++word) {
+        std::uint64_t light = 0, decided = 0;
+        const int end = std::min(64, crop.width - 64 * word);
+        for (int b = 0; b < end; ++b) {
+          const int v = row[64 * word + b];
+          light |= std::uint64_t{v > level} << b;
+          decided |= std::uint64_t{std::abs(v - level) > keep} << b;
+        }
+        bits[word] = light, sure[word] = decided;
+      }
+    }
+    if (options.median && attempt.median) {
+      median.apply(crop_binary, crop_filtered, &crop_decisive);
+      read(crop_filtered);
+    } else {
+      read(crop_binary);
+    }
+  }
+  // Last the frame's own threshold without the median.
+  if (any || !options.median) return;
+  for (int y = 0; y < crop.height; ++y) {
+    std::uint64_t* bits = crop_binary.row(y);
+    for (int word = 0; word < crop_binary.words_per_row(); ++word) {
+      std::uint64_t light = 0;
+      const int end = std::min(64, crop.width - 64 * word);
+      for (int b = 0; b < end; ++b)
+        light |= std::uint64_t{binary.get(x0 + 64 * word + b, y0 + y)} << b;
+      bits[word] = light;
+    }
+  }
+  read(crop_binary);
 }
 
 int DetectionStats::*MarkerDetector::Impl::evaluate(
