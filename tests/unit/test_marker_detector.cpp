@@ -205,6 +205,39 @@ TEST(MarkerDetector, SixPixelsOfMotionBlurInAnyDirection) {
   EXPECT_LT(std::abs(along_sum / dots), 0.05);
 }
 
+// Issue 15: defocus, a disc of 3 px radius (about one marker unit on 60 px markers), in eight
+// views, front and back: the bars' gaps and dots keep about a fifth of their contrast around a
+// level that drifts with the local density of ink; the second pass's threshold over two units
+// of the box reads them. Never another marker's id or place. 162 of 240 found before that
+// try, 239 with it.
+TEST(MarkerDetector, ThreePixelsOfDefocus) {
+  int expected = 0, found = 0;
+  for (int k = 0; k < 8; ++k) {
+    const Face face = k % 2 ? Face::kBack : Face::kFront;
+    Scene scene;
+    scene.view.face = face;
+    scene.view.in_plane_deg = 20 + 41 * k;
+    scene.view.tilt_deg = 5 * k;
+    scene.view.tilt_axis_deg = 30 + 17 * k;
+    scene.min_marker_px = 60;
+    scene.effects.blur_sigma_px = 0.6;
+    scene.effects.defocus_radius_px = 3;
+    scene.effects.noise_sigma_grey = 2;
+    scene.effects.noise_seed = 40u + static_cast<std::uint32_t>(k);
+    const Frame frame = render(scene);
+    vision::MarkerDetector detector;
+    const testing::DetectionScore s =
+        score(detector.detect(view_of(frame.image)), frame.truth, face, 1.5);
+    EXPECT_EQ(s.wrong_ids, 0) << "view " << k << ": " << s;
+    EXPECT_EQ(s.wrong_face, 0) << "view " << k << ": " << s;
+    EXPECT_LT(s.center_max_px, 2.0) << "view " << k << ": " << s;
+    expected += s.expected;
+    found += s.found_expected;
+  }
+  std::printf("3 px defocus, 8 views: %d of %d found\n", found, expected);
+  EXPECT_GE(found, 0.9 * expected);
+}
+
 TEST(MarkerDetector, OcclusionLosesOnlyTheOccludedMarkers) {
   Scene scene;
   scene.view.in_plane_deg = 8;

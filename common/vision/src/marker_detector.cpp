@@ -623,6 +623,22 @@ void MarkerDetector::Impl::retry_box(const GreyImageView& image, const PixelBox&
       read(crop_binary);
     }
   }
+  // Then a local mean over about two units of the marker the box holds (its 17 units at most the
+  // box's longer side): under defocus of a unit or so a bar's gaps and dots keep a fifth of their
+  // contrast, around a level that drifts across the box with the local density of ink, so no
+  // single level of the box separates them, while a window of one period of the bar pattern does.
+  if (!any) {
+    const int radius =
+        std::max(2, static_cast<int>(std::lround(std::max(inside.width, inside.height) /
+                                                 markers::kMarkerHeightUnits)));
+    threshold.apply(crop, radius, 0.0, options.threshold.flat_offset, crop_binary, &crop_decisive,
+                    keep);
+    if (options.median) {
+      median.apply(crop_binary, crop_filtered, &crop_decisive);
+      read(crop_filtered);
+    }
+    if (!any) read(crop_binary);
+  }
   // Last the frame's own threshold without the median.
   if (any || !options.median) return;
   for (int y = 0; y < crop.height; ++y) {
