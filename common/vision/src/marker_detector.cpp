@@ -342,12 +342,13 @@ std::optional<Vec2> dot_homography_center(const DetectedMarker& marker,
 }
 
 // Where the places along one bar are in the image: the bar's axis through its centroid, the
-// image of its two ends (local x = 1 and 12, from the bar region's extreme pixels) and a 1D
-// projective map between them, t = u / (u + q (1 - u)) with u = (x - 1) / 11, whose end scales
-// differ by q^2. This is the exact form of a line's image under perspective and a close one of a
-// bar bent about generators across it, where a single affine frame of the marker puts the
-// places of a strongly foreshortened marker a unit off. The bar's ends come from the pixels, the
-// one q from all the marker's dots, so a dot a unit out of place still stands out.
+// images of its two ends (local x = 1 and 12, 5.5 units of its own long axis either side, from
+// its shape) and a 1D projective map between them, t = u / (u + q (1 - u)) with
+// u = (x - 1) / 11, whose end scales differ by q^2. This is the exact form of a line's image
+// under perspective and a close one of a bar bent about generators across it, where a single
+// affine frame of the marker puts the places of a strongly foreshortened marker a unit off. The
+// bar's axis and ends come from its own region, the one q from all the marker's dots, so a dot a
+// unit out of place still stands out.
 struct BarFrame {
   Vec2 origin, axis, ey;  // centroid, unit vector along +x, image step per unit of marker y
   double s_lo = 0, s_hi = 0, q = 1.0;
@@ -357,8 +358,8 @@ struct BarFrame {
     return u / (u + q * (1 - u));
   }
   Vec2 at(double x) const { return origin + axis * (s_lo + t_of(x) * (s_hi - s_lo)); }
-  // Marker units along the bar per pixel at x, and the residual of an image point from the place
-  // of x split along the bar and across it, in marker units.
+  // The residual of an image point from the place of x, along the bar and across it, in marker
+  // units: along it at the map's own scale at x.
   Vec2 residual_units(Vec2 c, double x) const {
     const double u = (x - markers::bar_rect_units(0).x0) / markers::kBarWidthUnits;
     const double d = u + q * (1 - u);
@@ -502,8 +503,10 @@ void MarkerDetector::Impl::identify(const RegionGraph& g, const GreyImageView& i
 // threshold (the mean of a window several units wide, mostly paper) sits too close to the paper's
 // grey. Here each such region's box is thresholded again at the middle between the ink and the
 // paper grey measured in the box itself (its 5th and 95th percentiles), which is where a
-// symmetric blur puts a printed edge, and read by the same topology and checks. Nothing changes
-// for a frame whose markers were all read in the first pass.
+// symmetric blur puts a printed edge, and read by the same topology and checks; then by the
+// further tries of retry_box() (no median; a local mean over two units; the frame's own
+// threshold) for foreshortened and defocused markers. Nothing changes for a frame whose markers
+// were all read in the first pass.
 void MarkerDetector::Impl::second_pass(const GreyImageView& image) {
   auto box_of = [&](std::int32_t id) {
     const RegionShape shape = frame_graph.shape(id);
