@@ -2,7 +2,8 @@
 // the ceiling cameras at 50 degrees and more from its normal). A measured harness (not a
 // benchmark) whose table is docs/accuracy.md's "Markers seen obliquely".
 //
-//   build/bench/view_angle_accuracy [--frames N] [--bend-radius-mm R] [--details]
+//   build/bench/view_angle_accuracy [--frames N] [--bend-radius-mm R] [--pickup-seeds N]
+//                                   [--details]
 //
 // Frames: the standard sheet (flat, or bent about generators to radius R), rendered by
 // sim::MeshRenderer for one camera with the default rig's intrinsics, placed so that the line of
@@ -15,11 +16,16 @@
 // of which the readable ones (one-unit gaps >= 2 px, docs/sim.md) are counted on the side. A
 // detection is a false id when its id is not on the sheet or lies more than 5 px from that
 // marker's true centre; it is counted in the bin of the nearest true marker.
+//
+// --pickup-seeds N scores the frames docs/pickup.md describes instead: the pick-up's sheet
+// hanging from the robot's hand (trials::run_pickup_trial, oracle, seeds 1..N) up to 1 s into the
+// hold, rendered for the five cameras of the default rig with sim::typical_camera_effects().
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
@@ -27,9 +33,12 @@
 #include "papertrack/cli/args.hpp"
 #include "papertrack/geometry/default_rig.hpp"
 #include "papertrack/markers/sheet_layout.hpp"
+#include "papertrack/robot/task_state.hpp"
 #include "papertrack/sim/ground_truth.hpp"
 #include "papertrack/sim/mesh_render.hpp"
 #include "papertrack/sim/sheet_shapes.hpp"
+#include "papertrack/sim/synthetic_camera.hpp"
+#include "papertrack/trials/pickup_trial.hpp"
 #include "papertrack/vision/marker_detector.hpp"
 #include "papertrack/vision/mat_view.hpp"
 
@@ -38,11 +47,13 @@ namespace {
 using namespace papertrack;
 
 constexpr const char* kUsage =
-    "Usage: view_angle_accuracy [--frames N] [--bend-radius-mm R] [--details]\n"
+    "Usage: view_angle_accuracy [--frames N] [--bend-radius-mm R] [--pickup-seeds N] [--details]\n"
     "The detector against the angle between the line of sight and each marker's normal, on\n"
     "rendered frames of the standard sheet; a markdown table on stdout (docs/accuracy.md).\n"
     "  --frames N          frames per nominal angle 0, 15, 30, 45, 55, 60, 65, 70, 75 (default 8)\n"
     "  --bend-radius-mm R  bend the sheet about generators to radius R mm (default: flat)\n"
+    "  --pickup-seeds N    instead: the pick-up's hanging sheet, oracle trials of seeds 1..N\n"
+    "                      1 s into the hold, the five cameras of the default rig\n"
     "  --details           on stderr: every false id and the detector's rejection counts\n";
 
 constexpr double kPi = 3.14159265358979323846;
@@ -68,7 +79,8 @@ double percent(int n, int of) {
 
 int main(int argc, char** argv) {
   return cli::run_main("view_angle_accuracy", [&] {
-    const cli::Args args(argc, argv, {"--frames", "--bend-radius-mm"}, {"--details"});
+    const cli::Args args(argc, argv, {"--frames", "--bend-radius-mm", "--pickup-seeds"},
+                         {"--details"});
     if (args.help()) {
       std::cout << kUsage;
       return 0;
@@ -76,6 +88,7 @@ int main(int argc, char** argv) {
     if (!args.positional().empty())
       throw cli::UsageError("unexpected argument '" + args.positional().front() + "'");
     const int frames = args.integer("--frames", 8, 1, 1000);
+    const int pickup_seeds = args.integer("--pickup-seeds", 0, 0, 100);
     const double bend_radius_mm = args.number("--bend-radius-mm", 0.0, 0.0, 1e6);
     if (bend_radius_mm > 0 && bend_radius_mm < 50)
       throw cli::UsageError("--bend-radius-mm must be 0 (flat) or at least 50");
@@ -91,8 +104,89 @@ int main(int argc, char** argv) {
     effects.noise_sigma_grey = 2.0;
     std::vector<Bin> bins(kBinEdgesDeg.size() - 1);
     vision::DetectionStats rejected;
+    // Scores one camera's frame of a world against its truth into the bins.
+    auto score_view = [&](const cv::Mat& image, const sim::FrameTruth& truth, std::size_t c,
+                          int frame_index) {
+      const auto found = detector.detect(vision::view_of(image));
+      const auto& st = detector.last_stats();
+      rejected.candidates += st.candidates, rejected.too_small += st.too_small;
+      rejected.bar_order += st.bar_order, rejected.bar_spacing += st.bar_spacing;
+      rejected.bar_shape += st.bar_shape, rejected.marker_size += st.marker_size;
+      rejected.low_contrast += st.low_contrast, rejected.dot_place += st.dot_place;
+      rejected.dot_slots += st.dot_slots;
+      const sim::CameraTruth& cam = truth.cameras[c];
+      auto angle_deg = [&](std::size_t k) {
+        return cam.points[truth.markers[k].first_point].view_angle_rad * 180 / kPi;
+      };
+      auto centre_px = [&](std::size_t k) {
+        return cam.points[truth.markers[k].first_point].pixel_px;
+      };
+      std::vector<bool> seen(truth.markers.size(), false);
+      for (std::size_t k = 0; k < truth.markers.size(); ++k) {
+        if (!cam.markers[k].fully_visible) continue;
+        Bin& bin = bins[bin_of(angle_deg(k))];
+        ++bin.fully_visible;
+        bin.readable += cam.markers[k].readable;
+      }
+      for (const auto& m : found) {
+        std::size_t nearest = 0;
+        double best = 1e18;
+        for (std::size_t k = 0; k < truth.markers.size(); ++k)
+          if (const double d =
+                  std::hypot(centre_px(k).x() - m.center_px.x, centre_px(k).y() - m.center_px.y);
+              d < best)
+            best = d, nearest = k;
+        if (truth.markers[nearest].marker_id != m.id || best > 5.0) {
+          ++bins[bin_of(angle_deg(nearest))].false_ids;
+          if (details)
+            std::fprintf(stderr,
+                         "frame %d: false id %d at %.1f %.1f; nearest marker %d %.1f px, %.1f "
+                         "deg\n",
+                         frame_index, m.id, m.center_px.x, m.center_px.y,
+                         truth.markers[nearest].marker_id, best, angle_deg(nearest));
+          continue;
+        }
+        if (!cam.markers[nearest].fully_visible || seen[nearest]) continue;
+        seen[nearest] = true;
+        Bin& bin = bins[bin_of(angle_deg(nearest))];
+        ++bin.found;
+        bin.found_readable += cam.markers[nearest].readable;
+      }
+    };
     int frame_index = 0;
+    // The pick-up's hanging sheet: the oracle trial of each seed (the robot's physics; the
+    // controller fed the true sheet) observed 1 s into the hold, seen by the default rig.
+    const geometry::CameraRig rig = geometry::make_default_rig();
+    for (int seed = 1; seed <= pickup_seeds; ++seed) {
+      trials::TrialOptions options;
+      options.seed = static_cast<std::uint32_t>(seed);
+      options.source = trials::SheetSource::kOracle;
+      std::optional<double> hold_start_s;
+      std::optional<sim::WorldState> held;
+      // The latest moment of the hold up to 1 s into it (the judge may end the trial sooner).
+      options.observe = [&](const trials::TrialOptions::Moment& m) {
+        if (robot::path_string(m.controller.state()).find("pickup/attempt/hold") ==
+            std::string::npos)
+          return;
+        const double now_s = m.world.time_s();
+        if (!hold_start_s) hold_start_s = now_s;
+        if (now_s <= *hold_start_s + 1.0) held = m.world.world_state();
+      };
+      const trials::TrialResult result = trials::run_pickup_trial(options, rig, layout);
+      if (!held) {
+        std::fprintf(stderr, "seed %d: no hold (%s)\n", seed, result.cause.c_str());
+        continue;
+      }
+      const sim::FrameTruth truth = sim::compute_ground_truth(*held, layout, rig.cameras());
+      for (std::size_t c = 0; c < rig.size(); ++c, ++frame_index) {
+        const cv::Mat image =
+            renderer.render(*held, rig[c], sim::typical_camera_effects(),
+                            sim::synthetic_frame_seed(options.seed, rig[c].id(), 0));
+        score_view(image, truth, c, frame_index);
+      }
+    }
     for (const double nominal_deg : kNominalAnglesDeg) {
+      if (pickup_seeds > 0) break;
       for (int i = 0; i < frames; ++i, ++frame_index) {
         std::mt19937 rng(5000u + static_cast<std::uint32_t>(frame_index));
         std::uniform_real_distribution<double> unit(0.0, 1.0);
@@ -132,51 +226,7 @@ int main(int argc, char** argv) {
             sim::compute_ground_truth(world, layout, std::vector<geometry::PinholeCamera>{camera});
         const cv::Mat image =
             renderer.render(world, camera, effects, 11u + static_cast<std::uint32_t>(frame_index));
-        const auto found = detector.detect(vision::view_of(image));
-        const auto& st = detector.last_stats();
-        rejected.candidates += st.candidates, rejected.too_small += st.too_small;
-        rejected.bar_order += st.bar_order, rejected.bar_spacing += st.bar_spacing;
-        rejected.bar_shape += st.bar_shape, rejected.marker_size += st.marker_size;
-        rejected.low_contrast += st.low_contrast, rejected.dot_place += st.dot_place;
-        rejected.dot_slots += st.dot_slots;
-        const sim::CameraTruth& cam = truth.cameras[0];
-        auto angle_deg = [&](std::size_t k) {
-          return cam.points[truth.markers[k].first_point].view_angle_rad * 180 / kPi;
-        };
-        auto centre_px = [&](std::size_t k) {
-          return cam.points[truth.markers[k].first_point].pixel_px;
-        };
-        std::vector<bool> seen(truth.markers.size(), false);
-        for (std::size_t k = 0; k < truth.markers.size(); ++k) {
-          if (!cam.markers[k].fully_visible) continue;
-          Bin& bin = bins[bin_of(angle_deg(k))];
-          ++bin.fully_visible;
-          bin.readable += cam.markers[k].readable;
-        }
-        for (const auto& m : found) {
-          std::size_t nearest = 0;
-          double best = 1e18;
-          for (std::size_t k = 0; k < truth.markers.size(); ++k)
-            if (const double d =
-                    std::hypot(centre_px(k).x() - m.center_px.x, centre_px(k).y() - m.center_px.y);
-                d < best)
-              best = d, nearest = k;
-          if (truth.markers[nearest].marker_id != m.id || best > 5.0) {
-            ++bins[bin_of(angle_deg(nearest))].false_ids;
-            if (details)
-              std::fprintf(stderr,
-                           "frame %d: false id %d at %.1f %.1f; nearest marker %d %.1f px, %.1f "
-                           "deg\n",
-                           frame_index, m.id, m.center_px.x, m.center_px.y,
-                           truth.markers[nearest].marker_id, best, angle_deg(nearest));
-            continue;
-          }
-          if (!cam.markers[nearest].fully_visible || seen[nearest]) continue;
-          seen[nearest] = true;
-          Bin& bin = bins[bin_of(angle_deg(nearest))];
-          ++bin.found;
-          bin.found_readable += cam.markers[nearest].readable;
-        }
+        score_view(image, truth, 0, frame_index);
       }
     }
     std::printf(
