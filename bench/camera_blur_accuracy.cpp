@@ -261,14 +261,7 @@ int main(int argc, char** argv) {
           cv::imwrite((std::filesystem::path(*save_dir) / (file + ".png")).string(), f.image);
         }
         score_frame(f, detector.detect(vision::view_of(f.image)), s, args.has("--details"));
-        const auto& st = detector.last_stats();
-        rejected.candidates += st.candidates, rejected.too_small += st.too_small;
-        rejected.bar_order += st.bar_order, rejected.bar_spacing += st.bar_spacing;
-        rejected.bar_shape += st.bar_shape, rejected.marker_size += st.marker_size;
-        rejected.low_contrast += st.low_contrast, rejected.dot_place += st.dot_place;
-        rejected.dot_slots += st.dot_slots;
-        rejected.second_pass_regions += st.second_pass_regions;
-        rejected.second_pass_accepted += st.second_pass_accepted;
+        rejected += detector.last_stats();
       }
       scores.push_back(s);
       if (args.has("--details"))

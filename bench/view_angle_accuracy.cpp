@@ -108,12 +108,7 @@ int main(int argc, char** argv) {
     auto score_view = [&](const cv::Mat& image, const sim::FrameTruth& truth, std::size_t c,
                           int frame_index) {
       const auto found = detector.detect(vision::view_of(image));
-      const auto& st = detector.last_stats();
-      rejected.candidates += st.candidates, rejected.too_small += st.too_small;
-      rejected.bar_order += st.bar_order, rejected.bar_spacing += st.bar_spacing;
-      rejected.bar_shape += st.bar_shape, rejected.marker_size += st.marker_size;
-      rejected.low_contrast += st.low_contrast, rejected.dot_place += st.dot_place;
-      rejected.dot_slots += st.dot_slots;
+      rejected += detector.last_stats();
       const sim::CameraTruth& cam = truth.cameras[c];
       auto angle_deg = [&](std::size_t k) {
         return cam.points[truth.markers[k].first_point].view_angle_rad * 180 / kPi;
@@ -139,11 +134,13 @@ int main(int argc, char** argv) {
         if (truth.markers[nearest].marker_id != m.id || best > 5.0) {
           ++bins[bin_of(angle_deg(nearest))].false_ids;
           if (details)
-            std::fprintf(stderr,
-                         "frame %d: false id %d at %.1f %.1f; nearest marker %d %.1f px, %.1f "
-                         "deg\n",
-                         frame_index, m.id, m.center_px.x, m.center_px.y,
-                         truth.markers[nearest].marker_id, best, angle_deg(nearest));
+            std::fprintf(
+                stderr,
+                "frame %d: false id %d at %.1f %.1f; nearest marker %d %.1f px, %.1f "
+                "deg, bend %.1f deg, fully visible %d, readable %d\n",
+                frame_index, m.id, m.center_px.x, m.center_px.y, truth.markers[nearest].marker_id,
+                best, angle_deg(nearest), cam.markers[nearest].bend_rad * 180 / kPi,
+                int(cam.markers[nearest].fully_visible), int(cam.markers[nearest].readable));
           continue;
         }
         if (!cam.markers[nearest].fully_visible || seen[nearest]) continue;

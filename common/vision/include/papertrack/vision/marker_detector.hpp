@@ -94,6 +94,16 @@ struct DetectionStats {
   /// contrast (blurred markers), and the markers found that way (also counted in `accepted`).
   int second_pass_regions = 0;
   int second_pass_accepted = 0;
+
+  /// Sums the counts of several calls (benches report them per row).
+  DetectionStats& operator+=(const DetectionStats& o) {
+    regions += o.regions, candidates += o.candidates, accepted += o.accepted;
+    too_small += o.too_small, bar_order += o.bar_order, bar_spacing += o.bar_spacing;
+    bar_shape += o.bar_shape, marker_size += o.marker_size, low_contrast += o.low_contrast;
+    dot_place += o.dot_place, dot_slots += o.dot_slots;
+    second_pass_regions += o.second_pass_regions, second_pass_accepted += o.second_pass_accepted;
+    return *this;
+  }
 };
 
 class MarkerDetector {
