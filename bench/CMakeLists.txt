@@ -83,3 +83,8 @@ target_include_directories(endurance PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_compile_definitions(endurance PRIVATE
   PAPERTRACK_BINARY_DIR="${PROJECT_BINARY_DIR}" PAPERTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(endurance papertrack-sim papertrack-capture papertrack-modeller)
+
+# The detector against the viewing angle (docs/accuracy.md, "Markers seen obliquely").
+add_executable(view_angle_accuracy view_angle_accuracy.cpp)
+target_compile_options(view_angle_accuracy PRIVATE ${PAPERTRACK_WARNINGS})
+target_link_libraries(view_angle_accuracy PRIVATE papertrack_all)

@@ -21,6 +21,9 @@ constexpr double kMaxBarThirdDifference = 1.0;
 constexpr double kMaxBarSecondDifference = 1.5;
 constexpr double kMaxBarAcrossAsymmetry = 0.6;
 constexpr double kMaxBarSagitta = 1.2;
+// The largest ratio of the image scales at a bar's two ends (BarFrame): 1.15 for a flat marker
+// seen at 70 degrees from 0.5 m, about 1.7 for one bent to 80 mm radius across its bars at 50.
+constexpr double kMaxBarScaleRatio = 2.5;
 using Clock = std::chrono::steady_clock;
 // How dark an empty dot place may look, as a fraction of the mean darkness of the marker's dots.
 constexpr double kMaxEmptyPlaceDarkness = 0.3;
@@ -38,8 +41,16 @@ PixelBox grown(const PixelBox& b, int by, const GreyImageView& image) {
   return {x0, y0, x1 - x0, y1 - y0};
 }
 
-// Levels of the second pass between ink (0) and paper (1), tried in turn until one reads a marker.
-constexpr std::array<double, 3> kSecondPassLevels{0.5, 0.4, 0.6};
+// Levels of the second pass between ink (0) and paper (1), tried in turn until one reads a marker,
+// first with the 3x3 median, then without it: on a strongly foreshortened marker the one-unit
+// gaps are 1.5-2 px wide, and the median closes a one-pixel line of them (3 of its 9 pixels)
+// however right the level.
+struct SecondPassTry {
+  double level;
+  bool median;
+};
+constexpr std::array<SecondPassTry, 5> kSecondPassTries{
+    {{0.5, true}, {0.4, true}, {0.6, true}, {0.5, false}, {0.6, false}}};
 
 double ms_since(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
@@ -330,6 +341,71 @@ std::optional<Vec2> dot_homography_center(const DetectedMarker& marker,
   return c;
 }
 
+// Where the places along one bar are in the image: the bar's axis through its centroid, the
+// images of its two ends (local x = 1 and 12, 5.5 units of its own long axis either side, from
+// its shape) and a 1D projective map between them, t = u / (u + q (1 - u)) with
+// u = (x - 1) / 11, whose end scales differ by q^2. This is the exact form of a line's image
+// under perspective and a close one of a bar bent about generators across it, where a single
+// affine frame of the marker puts the places of a strongly foreshortened marker a unit off. The
+// bar's axis and ends come from its own region, the one q from all the marker's dots, so a dot a
+// unit out of place still stands out.
+struct BarFrame {
+  Vec2 origin, axis, ey;  // centroid, unit vector along +x, image step per unit of marker y
+  double s_lo = 0, s_hi = 0, q = 1.0;
+
+  double t_of(double x) const {
+    const double u = (x - markers::bar_rect_units(0).x0) / markers::kBarWidthUnits;
+    return u / (u + q * (1 - u));
+  }
+  Vec2 at(double x) const { return origin + axis * (s_lo + t_of(x) * (s_hi - s_lo)); }
+  // The residual of an image point from the place of x, along the bar and across it, in marker
+  // units: along it at the map's own scale at x.
+  Vec2 residual_units(Vec2 c, double x) const {
+    const double u = (x - markers::bar_rect_units(0).x0) / markers::kBarWidthUnits;
+    const double d = u + q * (1 - u);
+    const Vec2 ex = axis * ((s_hi - s_lo) / markers::kBarWidthUnits * q / (d * d));
+    const Vec2 e = c - at(x);
+    const double det = ex.cross(ey);
+    if (!(std::abs(det) > 1e-12)) return {1e9, 1e9};
+    return {e.cross(ey) / det, ex.cross(e) / det};
+  }
+};
+
+BarFrame bar_frame(Vec2 centroid, Vec2 ex, Vec2 ey) {
+  BarFrame f;
+  f.origin = centroid;
+  f.axis = ex * (1.0 / ex.norm());
+  f.ey = ey;
+  const double half = 0.5 * markers::kBarWidthUnits * ex.norm();
+  f.s_lo = -half, f.s_hi = half;
+  return f;
+}
+
+// The shared q of BarFrame from the dots' positions along their bars, clamped to the largest
+// scale change a marker shows between its sides. t = u / (u + q (1 - u)) is linear in q as
+// (1 - t) / t = q (1 - u) / u, so the fit is closed-form least squares there, each dot weighted
+// by t^4 (dt = -t^2 d((1 - t) / t)) so that it approximates least squares in t.
+double fit_bar_projective(
+    const std::array<BarFrame, kBarCount>& bars,
+    const std::array<std::array<Vec2, markers::kMaxDotsPerBar>, kBarCount>& dots,
+    const std::array<int, kBarCount>& counts) {
+  double saa = 0, sab = 0;
+  for (int i = 0; i < kBarCount; ++i) {
+    const BarFrame& f = bars[i];
+    for (int j = 0; j < counts[i]; ++j) {
+      const double u =
+          (markers::dot_center_units(i, counts[i], j).x - markers::bar_rect_units(0).x0) /
+          markers::kBarWidthUnits;
+      const double t = std::clamp(
+          ((dots[i][j] - f.origin).dot(f.axis) - f.s_lo) / (f.s_hi - f.s_lo), 0.02, 0.98);
+      const double w = t * t * t * t, a = (1 - u) / u, b = (1 - t) / t;
+      saa += w * a * a, sab += w * a * b;
+    }
+  }
+  const double limit = std::sqrt(kMaxBarScaleRatio);
+  return saa > 0 ? std::clamp(sab / saa, 1.0 / limit, limit) : 1.0;
+}
+
 }  // namespace
 
 struct MarkerDetector::Impl {
@@ -427,8 +503,10 @@ void MarkerDetector::Impl::identify(const RegionGraph& g, const GreyImageView& i
 // threshold (the mean of a window several units wide, mostly paper) sits too close to the paper's
 // grey. Here each such region's box is thresholded again at the middle between the ink and the
 // paper grey measured in the box itself (its 5th and 95th percentiles), which is where a
-// symmetric blur puts a printed edge, and read by the same topology and checks. Nothing changes
-// for a frame whose markers were all read in the first pass.
+// symmetric blur puts a printed edge, and read by the same topology and checks; then by the
+// further tries of retry_box() (no median; a local mean over two units; the frame's own
+// threshold) for foreshortened and defocused markers. Nothing changes for a frame whose markers
+// were all read in the first pass.
 void MarkerDetector::Impl::second_pass(const GreyImageView& image) {
   auto box_of = [&](std::int32_t id) {
     const RegionShape shape = frame_graph.shape(id);
@@ -475,49 +553,11 @@ void MarkerDetector::Impl::retry_box(const GreyImageView& image, const PixelBox&
                                      const PixelBox& inside) {
   const int x0 = box.x, y0 = box.y, x1 = box.x + box.width - 1, y1 = box.y + box.height - 1;
   const GreyImageView crop{image.row(y0) + x0, x1 - x0 + 1, y1 - y0 + 1, image.stride};
-  std::array<std::uint32_t, 256> histogram{};
-  for (int y = 0; y < crop.height; ++y) {
-    const std::uint8_t* row = crop.row(y);
-    for (int x = 0; x < crop.width; ++x)
-      ++histogram[row[x]];
-  }
-  const std::uint32_t total = static_cast<std::uint32_t>(crop.width) * crop.height;
-  auto percentile = [&](std::uint32_t rank) {
-    std::uint32_t seen = 0;
-    for (int v = 0; v < 256; ++v)
-      if ((seen += histogram[v]) > rank) return v;
-    return 255;
-  };
-  const int ink = percentile(total / 20), paper = percentile(total - total / 20 - 1);
-  if (paper - ink < 2 * options.min_contrast) return;
-  const int keep = std::max(2, (paper - ink) / 10);
   bool any = false;
-  for (const double fraction : kSecondPassLevels) {
-    if (any) break;
-    const int level = ink + static_cast<int>(std::lround(fraction * (paper - ink)));
-    crop_binary.resize(crop.width, crop.height);
-    crop_decisive.resize(crop.width, crop.height);
-    for (int y = 0; y < crop.height; ++y) {
-      const std::uint8_t* row = crop.row(y);
-      std::uint64_t* bits = crop_binary.row(y);
-      std::uint64_t* sure = crop_decisive.row(y);
-      for (int word = 0; word < crop_binary.words_per_row(); ++word) {
-        std::uint64_t light = 0, decided = 0;
-        const int end = std::min(64, crop.width - 64 * word);
-        for (int b = 0; b < end; ++b) {
-          const int v = row[64 * word + b];
-          light |= std::uint64_t{v > level} << b;
-          decided |= std::uint64_t{std::abs(v - level) > keep} << b;
-        }
-        bits[word] = light, sure[word] = decided;
-      }
-    }
-    const BitImage* crop_bits = &crop_binary;
-    if (options.median) {
-      median.apply(crop_binary, crop_filtered, &crop_decisive);
-      crop_bits = &crop_filtered;
-    }
-    crop_graph.build(*crop_bits);
+  // Reads the crop's binary image; markers centred in `inside` that are not known yet join
+  // `found`.
+  auto read = [&](const BitImage& bits) {
+    crop_graph.build(bits);
     ++stats.second_pass_regions;
     identify(crop_graph, crop, crop_found, nullptr);
     for (DetectedMarker m : crop_found) {
@@ -542,7 +582,79 @@ void MarkerDetector::Impl::retry_box(const GreyImageView& image, const PixelBox&
       found.push_back(m);
       any = true;
     }
+  };
+  crop_binary.resize(crop.width, crop.height);
+  crop_decisive.resize(crop.width, crop.height);
+  std::array<std::uint32_t, 256> histogram{};
+  for (int y = 0; y < crop.height; ++y) {
+    const std::uint8_t* row = crop.row(y);
+    for (int x = 0; x < crop.width; ++x)
+      ++histogram[row[x]];
   }
+  const std::uint32_t total = static_cast<std::uint32_t>(crop.width) * crop.height;
+  auto percentile = [&](std::uint32_t rank) {
+    std::uint32_t seen = 0;
+    for (int v = 0; v < 256; ++v)
+      if ((seen += histogram[v]) > rank) return v;
+    return 255;
+  };
+  const int ink = percentile(total / 20), paper = percentile(total - total / 20 - 1);
+  if (paper - ink < 2 * options.min_contrast) return;
+  const int keep = std::max(2, (paper - ink) / 10);
+  for (const SecondPassTry& attempt : kSecondPassTries) {
+    if (any) break;
+    const int level = ink + static_cast<int>(std::lround(attempt.level * (paper - ink)));
+    for (int y = 0; y < crop.height; ++y) {
+      const std::uint8_t* row = crop.row(y);
+      std::uint64_t* bits = crop_binary.row(y);
+      std::uint64_t* sure = crop_decisive.row(y);
+      for (int word = 0; word < crop_binary.words_per_row(); ++word) {
+        std::uint64_t light = 0, decided = 0;
+        const int end = std::min(64, crop.width - 64 * word);
+        for (int b = 0; b < end; ++b) {
+          const int v = row[64 * word + b];
+          light |= std::uint64_t{v > level} << b;
+          decided |= std::uint64_t{std::abs(v - level) > keep} << b;
+        }
+        bits[word] = light, sure[word] = decided;
+      }
+    }
+    if (options.median && attempt.median) {
+      median.apply(crop_binary, crop_filtered, &crop_decisive);
+      read(crop_filtered);
+    } else {
+      read(crop_binary);
+    }
+  }
+  // Then a local mean over about two units of the marker the box holds (its 17 units at most the
+  // box's longer side): under defocus of a unit or so a bar's gaps and dots keep a fifth of their
+  // contrast, around a level that drifts across the box with the local density of ink, so no
+  // single level of the box separates them, while a window of one period of the bar pattern does.
+  if (!any) {
+    const int radius =
+        std::max(2, static_cast<int>(std::lround(std::max(inside.width, inside.height) /
+                                                 markers::kMarkerHeightUnits)));
+    threshold.apply(crop, radius, 0.0, options.threshold.flat_offset, crop_binary, &crop_decisive,
+                    keep);
+    if (options.median) {
+      median.apply(crop_binary, crop_filtered, &crop_decisive);
+      read(crop_filtered);
+    }
+    if (!any) read(crop_binary);
+  }
+  // Last the frame's own threshold without the median.
+  if (any || !options.median) return;
+  for (int y = 0; y < crop.height; ++y) {
+    std::uint64_t* bits = crop_binary.row(y);
+    for (int word = 0; word < crop_binary.words_per_row(); ++word) {
+      std::uint64_t light = 0;
+      const int end = std::min(64, crop.width - 64 * word);
+      for (int b = 0; b < end; ++b)
+        light |= std::uint64_t{binary.get(x0 + 64 * word + b, y0 + y)} << b;
+      bits[word] = light;
+    }
+  }
+  read(crop_binary);
 }
 
 int DetectionStats::*MarkerDetector::Impl::evaluate(
@@ -665,13 +777,31 @@ int DetectionStats::*MarkerDetector::Impl::evaluate(
     bar_grey += 0.25 * region_mean_grey(graph, bar_ids[i], image, 4);
   if ((bar_grey - body_grey) * side < options.min_contrast) return &S::low_contrast;
 
-  // Dots: order each bar's dots along v_perp (front) or -v_perp (back), refine their centres and
-  // check each against the place the marker's geometry predicts.
-  out.dot_count = 0;
-  double squared_residuals = 0;
+  // Each bar's own frame: its step to the neighbouring bars (ey_i) and its long axis from its own
+  // shape (ex_i), so that a marker whose scale changes from bar to bar (strong foreshortening,
+  // perspective, a bend across the bars) is measured in the units where each dot lies, not in
+  // the marker's mean frame. A bar whose shape does not give an axis keeps the mean one.
+  std::array<Vec2, kBarCount> bar_ex, bar_ey;
+  for (int i = 0; i < kBarCount; ++i) {
+    bar_ey[i] = i == 0               ? (b[1] - b[0]) * 0.25
+                : i == kBarCount - 1 ? (b[3] - b[2]) * 0.25
+                                     : (b[i + 1] - b[i - 1]) * 0.125;
+    const Eigen2 own = eigen(bar_moments[order[i]].covariance() - Sym2::outer(bar_ey[i]) * 0.75);
+    bar_ex[i] = ex;
+    if (own.max_value <= 0 || own.min_value > 0.3 * own.max_value) continue;
+    Vec2 e = own.max_vector * std::sqrt(own.max_value * 12.0 / 121.0);
+    if (e.dot(ex) < 0) e = e * -1.0;
+    if (std::abs(e.cross(bar_ey[i])) > 0.25 * unit_area) bar_ex[i] = e;
+  }
+
+  // Dots: order each bar's dots along v_perp (front) or -v_perp (back) and refine their centres.
+  std::array<BarFrame, kBarCount> bars;
+  std::array<std::array<Vec2, markers::kMaxDotsPerBar>, kBarCount> refined{};
+  std::array<int, kBarCount> n_of{};
   for (int i = 0; i < kBarCount; ++i) {
     const std::int32_t bar = bar_ids[order[i]];
     const int n = graph.region(bar).child_count;
+    n_of[i] = n;
     std::array<std::pair<double, int>, markers::kMaxDotsPerBar> sorted{};
     std::array<Vec2, markers::kMaxDotsPerBar> dot_centroids{};
     std::array<std::int32_t, markers::kMaxDotsPerBar> dot_ids{};
@@ -691,16 +821,25 @@ int DetectionStats::*MarkerDetector::Impl::evaluate(
       const int slot = sorted[j].second;
       const double dot_ratio = graph.region(dot_ids[slot]).area_px / unit_area;
       if (dot_ratio < 0.05 || dot_ratio > 3.0) return &S::marker_size;
-      const Vec2 binary_center = dot_centroids[slot];
-      const Vec2 c = refined_dot_center(image, binary_center, ex, ey, side, bar_grey);
-      const Vec2 predicted = b[i] + ex * (markers::dot_center_units(i, n, j).x - 6.5);
-      // Residual in marker units along the marker's own axes, so that foreshortening does not
-      // shrink an error across the tilt: a merged or missing dot is off by a whole unit.
-      const Vec2 e = c - predicted;
-      const double r = Vec2{e.cross(ey), ex.cross(e)}.norm() / unit_area;
+      refined[i][j] = refined_dot_center(image, dot_centroids[slot], ex, ey, side, bar_grey);
+    }
+    bars[i] = bar_frame(b[i], bar_ex[i], bar_ey[i]);
+  }
+  // The dots' places along the bars: each bar's own ends (local x = 1 and 12) and one
+  // projective scale change along the bars shared by the whole marker (see BarFrame).
+  const double q = fit_bar_projective(bars, refined, n_of);
+  out.dot_count = 0;
+  double squared_residuals = 0;
+  for (int i = 0; i < kBarCount; ++i) {
+    bars[i].q = q;
+    for (int j = 0; j < n_of[i]; ++j) {
+      // Residual in marker units along the bar's own axes at the dot, so that foreshortening
+      // does not shrink an error across the tilt: a merged or missing dot is off by a whole unit.
+      const double r =
+          bars[i].residual_units(refined[i][j], markers::dot_center_units(i, n_of[i], j).x).norm();
       if (r > 1.6 * options.max_dot_residual) return &S::dot_place;
       squared_residuals += r * r;
-      out.dot_storage[out.dot_count++] = {i, j, to_point(c)};
+      out.dot_storage[out.dot_count++] = {i, j, to_point(refined[i][j])};
     }
   }
   const double rms = std::sqrt(squared_residuals / out.dot_count);
@@ -724,10 +863,10 @@ int DetectionStats::*MarkerDetector::Impl::evaluate(
     };
     // An empty place: the darkest of five points along the bar within half a unit, which allows
     // for the frame's error where blur has shortened the bars.
-    auto darkest = [&](Vec2 p) {
+    auto darkest = [&](const BarFrame& bar, double x) {
       double most = -1e9;
       for (const double t : {-0.5, -0.25, 0.0, 0.25, 0.5}) {
-        const double g = grey_at(image, p + ex * t);
+        const double g = grey_at(image, bar.at(x + t));
         if (g < 0) return 1e9;
         most = std::max(most, side * (bar_grey - g));
       }
@@ -745,7 +884,7 @@ int DetectionStats::*MarkerDetector::Impl::evaluate(
         bool used = false;
         for (int j = 0; j < n; ++j)
           used = used || std::abs(markers::dot_center_units(i, n, j).x - x) < 0.1;
-        if (!used && darkest(b[i] + ex * (x - 6.5)) > kMaxEmptyPlaceDarkness * dot_darkness)
+        if (!used && darkest(bars[i], x) > kMaxEmptyPlaceDarkness * dot_darkness)
           return &S::dot_slots;
       }
     }
