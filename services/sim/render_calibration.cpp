@@ -69,6 +69,7 @@ CalibrationRenderSummary render_calibration(const CalibrationRenderJob& job) {
   options.rate_hz = 1.0;
   options.frame_count = static_cast<std::int64_t>(placements.size());
   options.with_truth = false;
+  options.live_motion = false;  // stills: no motion from one placement to the next
   std::optional<sim::MeshRenderer> renderer;
   for (const geometry::PinholeCamera& camera : rig.cameras()) {
     sim::SyntheticCameraSource source(feed, "calibration board", layout, camera, options, renderer);

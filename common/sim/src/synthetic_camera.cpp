@@ -154,7 +154,7 @@ std::optional<camera::Frame> SyntheticCameraSource::next() {
     const std::uint32_t seed = synthetic_frame_seed(options_.seed, camera_.id(), k);
     if (options_.exposure) {
       // A scenario is known at any time; a live feed's motion is what its last two states show.
-      if (!timed_feed_) recent_.push(*world);
+      if (!timed_feed_ && options_.live_motion) recent_.push(*world);
       const WorldFeed recent = [this](double t_s) { return recent_.at(t_s); };
       const WorldFeed* over_time = timed_feed_ ? &feed_ : recent_.has_motion() ? &recent : nullptr;
       const double t_s = timed_feed_ ? static_cast<double>(k) / rate_hz_ : world->time_s;

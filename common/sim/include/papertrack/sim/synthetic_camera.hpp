@@ -66,6 +66,10 @@ struct SyntheticCameraOptions {
   /// Integrate the camera's exposure and blur by its depth of field (camera.optics(),
   /// plan_exposure()); false renders instants in perfect focus, as before issue 15.
   bool exposure = true;
+  /// A feed (the WorldFeed constructor) whose states follow one another in time: the exposure's
+  /// motion is what its last two states show (RecentWorld). False: each state is a still (the
+  /// calibration board's placements), filmed without motion.
+  bool live_motion = true;
   /// The renderer's build options, when the source builds its own renderer.
   RenderOptions render;
 };
