@@ -28,6 +28,7 @@
 
 #include "papertrack/cli/args.hpp"
 #include "papertrack/stats/percentile.hpp"
+#include "support/machine_load.hpp"
 #include "support/standby_system.hpp"
 
 using namespace papertrack;
@@ -105,13 +106,6 @@ std::string span_cells(const Span& s) {
   return cells;
 }
 
-std::string load_average() {
-  std::ifstream in("/proc/loadavg");
-  std::string one;
-  in >> one;
-  return one;
-}
-
 testing::StandbySystemOptions base_options(const cli::Args& args, const fs::path& out) {
   testing::StandbySystemOptions o;
   o.domain = args.integer("--domain", 229, 0, dds::kMaxDomainId);
@@ -135,7 +129,7 @@ void soak(const cli::Args& args, const fs::path& out, double minutes, double win
   testing::StandbySystem system(base_options(args, out / "soak"));
   wait_until_tracking(system, out / "soak");
   std::printf("\n## Soak: %.0f min, windows of %.0f s (load average %s)\n\n", minutes, window_s,
-              load_average().c_str());
+              testing::load_average().c_str());
   std::printf(
       "| window | Paper3D samples | longest gap (ms) | gaps > 500 ms | age at arrival p50 / p90 / "
       "p99 / max (ms) | surface RMS median / p90 (mm) | resident memory, all services (MB) |\n"
@@ -369,7 +363,7 @@ int main(int argc, char** argv) {
     fs::create_directories(out);
     std::printf("# endurance: %s model, %s Hz cameras, load average %s\n",
                 args.value("--model").value_or("physics").c_str(),
-                args.value("--rate").value_or("15").c_str(), load_average().c_str());
+                args.value("--rate").value_or("15").c_str(), testing::load_average().c_str());
     if (minutes > 0) soak(args, out, minutes, window_s);
     if (faults.empty()) return 0;
     print_fault_header();
@@ -393,7 +387,7 @@ int main(int argc, char** argv) {
       else
         flap(args, out, fault_s);
     }
-    std::printf("# load average at the end %s\n", load_average().c_str());
+    std::printf("# load average at the end %s\n", testing::load_average().c_str());
     return 0;
   });
 }

@@ -19,6 +19,7 @@
 
 #include "papertrack/cli/args.hpp"
 #include "papertrack/stats/percentile.hpp"
+#include "support/machine_load.hpp"
 #include "support/standby_system.hpp"
 
 using namespace papertrack;
@@ -43,14 +44,6 @@ void print(const Row& r) {
       stat(r.switch_ms, 1.0), stat(r.takeover_ms, 0.5), stat(r.first_rms_mm, 0.5),
       stat(r.first_rms_mm, 0.9), stat(r.before_mm, 0.5), stat(r.before_mm, 0.9), r.missed);
   std::fflush(stdout);
-}
-
-// The machine's load average over the last minute (the figures depend on it: 2 shared cores).
-std::string load_average() {
-  std::ifstream in("/proc/loadavg");
-  std::string one;
-  in >> one;
-  return one;
 }
 
 }  // namespace
@@ -90,7 +83,7 @@ int main(int argc, char** argv) {
     if (primary == 0) throw std::runtime_error("no steady Paper3D; logs in " + o.log_dir.string());
     std::printf("# %s model, %s Hz cameras, %s; the primary is %016llx; load average %s\n",
                 o.model.c_str(), o.rate_hz.c_str(), o.hosts ? "four namespace hosts" : "loopback",
-                static_cast<unsigned long long>(primary), load_average().c_str());
+                static_cast<unsigned long long>(primary), testing::load_average().c_str());
 
     // A quiet spell first: owner changes without a fault.
     if (quiet_s > 0) {
@@ -126,7 +119,7 @@ int main(int argc, char** argv) {
       }
       print(row);
     }
-    std::printf("# load average at the end %s\n", load_average().c_str());
+    std::printf("# load average at the end %s\n", testing::load_average().c_str());
     return 0;
   });
 }

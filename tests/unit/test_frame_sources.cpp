@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 #include <thread>
+#include <utility>
 
 #include "papertrack/camera/frame_source.hpp"
 #include "papertrack/camera/image_folder_source.hpp"
@@ -455,6 +456,23 @@ TEST_P(SyntheticTruth, ProjectsWhereTheDetectorFindsTheDots) {
 // cam0 looks straight down; cam1 is tilted by 20 degrees.
 INSTANTIATE_TEST_SUITE_P(DefaultRig, SyntheticTruth, ::testing::Values("cam0", "cam1"));
 
+/// The time at which the scenario's sheet moves the most in `camera`'s image over one exposure
+/// (its motion, px: the motion kernel times the sub-frames), sampled every 0.1 s.
+std::pair<double, double> fastest_moment(const std::shared_ptr<const sim::Scenario>& scenario,
+                                         const geometry::PinholeCamera& camera,
+                                         const sim::FrameEffects& effects) {
+  const sim::WorldFeed feed = [&](double t) -> std::optional<sim::WorldState> {
+    return scenario->at(t);
+  };
+  double t = 0, motion = 0;
+  for (double at = 0.1; at < scenario->duration_s(); at += 0.1) {
+    const sim::Exposure e = sim::plan_exposure(&feed, at, scenario->at(at), camera, effects);
+    const double m = e.effects.motion_blur_px.norm() * static_cast<double>(e.sub_frames.size());
+    if (m > motion) t = at, motion = m;
+  }
+  return {t, motion};
+}
+
 // Issue 15: a scenario's frame is the camera's exposure centred on its time. A still sheet is
 // one render in focus (the table's distance); a moving one is smeared along its image motion
 // and the frame differs from the instant; a live feed, which only knows the present, is asked
@@ -476,12 +494,7 @@ TEST(SyntheticCamera, ExposureIntegratesAMovingSheet) {
   EXPECT_EQ(still.effects.motion_blur_px.norm(), 0.0);
   EXPECT_LT(still.effects.defocus_radius_px, 0.1);  // focused on the table
   // The slide moves the sheet across the table: its fastest moment.
-  double t = 0, motion = 0;
-  for (double at = 0.1; at < slide->duration_s(); at += 0.1) {
-    const sim::Exposure e = sim::plan_exposure(&feed, at, slide->at(at), *cam, effects);
-    const double m = e.effects.motion_blur_px.norm() * static_cast<double>(e.sub_frames.size());
-    if (m > motion) t = at, motion = m;
-  }
+  const auto [t, motion] = fastest_moment(slide, *cam, effects);
   ASSERT_GT(motion, 0.5) << "the slide never moves";
   const sim::Exposure moving = sim::plan_exposure(&feed, t, slide->at(t), *cam, effects);
   const sim::Exposure live = sim::plan_exposure(nullptr, t, slide->at(t), *cam, effects);
@@ -518,12 +531,7 @@ TEST(SyntheticCamera, ALiveFeedsFramesIntegrateItsMotion) {
     return slide->at(t);
   };
   const sim::FrameEffects effects = sim::typical_camera_effects();
-  double t = 0, motion = 0;
-  for (double at = 0.1; at < slide->duration_s(); at += 0.1) {
-    const sim::Exposure e = sim::plan_exposure(&timed, at, slide->at(at), *cam, effects);
-    const double m = e.effects.motion_blur_px.norm() * static_cast<double>(e.sub_frames.size());
-    if (m > motion) t = at, motion = m;
-  }
+  const auto [t, motion] = fastest_moment(slide, *cam, effects);
   ASSERT_GT(motion, 0.5) << "the slide never moves";
   // Two frames of a feed 1/30 s apart, ending at t.
   int calls = 0;
