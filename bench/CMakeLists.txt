@@ -58,15 +58,21 @@ target_compile_options(pickup_eval PRIVATE ${PAPERTRACK_WARNINGS})
 target_link_libraries(pickup_eval PRIVATE papertrack_all papertrack::trials opencv_imgcodecs
                       nlohmann_json::nlohmann_json)
 
-# The hot standby's failover over real processes (docs/benchmarks.md, "Hot standby"): the system
-# and the subscriber of tests/support/standby_system.hpp, shared with tests/integration/test_standby.
-add_executable(standby_failover standby_failover.cpp)
-target_compile_options(standby_failover PRIVATE ${PAPERTRACK_WARNINGS})
-target_link_libraries(standby_failover PRIVATE papertrack_all)
-target_include_directories(standby_failover PRIVATE ${PROJECT_SOURCE_DIR}/tests)
-target_compile_definitions(standby_failover PRIVATE
-  PAPERTRACK_BINARY_DIR="${PROJECT_BINARY_DIR}" PAPERTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_dependencies(standby_failover papertrack-sim papertrack-capture papertrack-modeller)
+# A harness that runs the tracking system of tests/support/standby_system.hpp (the services of
+# this build, as real processes) and measures it with its own subscriber.
+function(papertrack_system_harness name)
+  add_executable(${name} ${name}.cpp)
+  target_compile_options(${name} PRIVATE ${PAPERTRACK_WARNINGS})
+  target_link_libraries(${name} PRIVATE papertrack_all)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+  target_compile_definitions(${name} PRIVATE
+    PAPERTRACK_BINARY_DIR="${PROJECT_BINARY_DIR}" PAPERTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(${name} papertrack-sim papertrack-capture papertrack-modeller)
+endfunction()
+
+# The hot standby's failover over real processes (docs/benchmarks.md, "Hot standby"), the system
+# shared with tests/integration/test_standby.
+papertrack_system_harness(standby_failover)
 
 # The paper models on random still sheets, first frame and settled (docs/accuracy.md, "Random
 # scenes").
@@ -75,14 +81,8 @@ target_compile_options(random_model_accuracy PRIVATE ${PAPERTRACK_WARNINGS})
 target_link_libraries(random_model_accuracy PRIVATE papertrack_all papertrack::tracking)
 
 # Endurance and faults over real processes (docs/reliability.md, "Endurance and faults"): the
-# system of tests/support/standby_system.hpp, soaked and faulted, measured by its own subscriber.
-add_executable(endurance endurance.cpp)
-target_compile_options(endurance PRIVATE ${PAPERTRACK_WARNINGS})
-target_link_libraries(endurance PRIVATE papertrack_all)
-target_include_directories(endurance PRIVATE ${PROJECT_SOURCE_DIR}/tests)
-target_compile_definitions(endurance PRIVATE
-  PAPERTRACK_BINARY_DIR="${PROJECT_BINARY_DIR}" PAPERTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_dependencies(endurance papertrack-sim papertrack-capture papertrack-modeller)
+# same system, soaked and faulted.
+papertrack_system_harness(endurance)
 
 # The detector against the viewing angle (docs/accuracy.md, "Markers seen obliquely").
 add_executable(view_angle_accuracy view_angle_accuracy.cpp)

@@ -151,7 +151,6 @@ void soak(const cli::Args& args, const fs::path& out, double minutes, double win
     long total = 0;
     for (const auto& [name, kb] : rss)
       total += kb;
-    // Older arrivals are not needed again: keep the copy short on a long soak.
     const Span s = span_of(system.watch().arrivals(), from_ns, dds::now_ns());
     std::printf("| %d | %s | %.1f |\n", w + 1, span_cells(s).c_str(),
                 static_cast<double>(total) / 1024.0);
@@ -239,9 +238,8 @@ std::optional<double> first_arrival_after(const testing::Paper3DWatch& watch, st
                                           std::chrono::milliseconds timeout, Wanted wanted) {
   const auto end = std::chrono::steady_clock::now() + timeout;
   do {
-    for (const auto& a : watch.arrivals())
-      if (a.arrival_ns >= after_ns && wanted(a))
-        return 1e-6 * static_cast<double>(a.arrival_ns - after_ns);
+    for (const auto& a : watch.arrivals_since(after_ns))
+      if (wanted(a)) return 1e-6 * static_cast<double>(a.arrival_ns - after_ns);
     std::this_thread::sleep_for(20ms);
   } while (std::chrono::steady_clock::now() < end);
   return std::nullopt;
@@ -270,36 +268,57 @@ void stop_camera(testing::StandbySystem& system, double seconds) {
               memory_change(before, rss_of_services(system)));
 }
 
-void kill_modeller(testing::StandbySystem& system, double seconds) {
-  const std::int64_t from = dds::now_ns();
-  std::vector<double> back_ms;
-  int missed = 0;
+/// How often a fault repeated for a while was recovered from, and how soon.
+struct Recoveries {
+  std::vector<double> back_ms;  // per repetition: the fault's start (or its undoing) to Paper3D
+  int missed = 0;               // repetitions with no Paper3D back within 15 s
+
+  std::string describe(const std::string& what) const {
+    char text[200];
+    std::snprintf(text, sizeof text,
+                  "%zu %s: Paper3D back after median %.0f ms, max %.0f ms; %d "
+                  "not back",
+                  back_ms.size(), what.c_str(), percentile_or_nan(back_ms, 0.5),
+                  percentile_or_nan(back_ms, 1.0), missed);
+    return text;
+  }
+};
+
+/// `fault` on the primary over and over for `seconds`: held for `held`, undone without waiting
+/// (recover: the restart, the link back), then the first Paper3D `back` accepts (given the owner
+/// before the fault), timed from the fault's start or from its undoing; `pause` between.
+template <class Back>
+Recoveries repeat_fault(testing::StandbySystem& system, testing::Fault fault, double seconds,
+                        std::chrono::milliseconds held, bool from_start,
+                        std::chrono::milliseconds pause, Back back) {
+  Recoveries r;
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
   while (std::chrono::steady_clock::now() < end) {
     const std::uint64_t owner = system.watch().owner();
-    process::ChildProcess* modeller = system.supervisor().child("modeller");
-    if (modeller == nullptr) throw std::runtime_error("the modeller is not running");
-    const std::int64_t killed = dds::now_ns();
-    modeller->signal(SIGKILL);
-    modeller->wait_for(3s);
-    system.supervisor().restart("modeller");
-    // Back: the first sample of another incarnation than the killed one.
-    const auto back = first_arrival_after(system.watch(), killed, 15000ms,
-                                          [&](const auto& a) { return a.incarnation != owner; });
-    if (back)
-      back_ms.push_back(*back);
+    const std::int64_t started = dds::now_ns();
+    const auto f = system.fault(fault, held);
+    const std::int64_t undone = dds::now_ns();
+    system.recover(fault, f, 0ms);  // no wait for a steady owner: the wait is below
+    const auto delay = first_arrival_after(system.watch(), from_start ? started : undone, 15000ms,
+                                           [&](const auto& a) { return back(a, owner); });
+    if (delay)
+      r.back_ms.push_back(*delay);
     else
-      ++missed;
-    std::this_thread::sleep_for(5s);
+      ++r.missed;
+    std::this_thread::sleep_for(pause);
   }
+  return r;
+}
+
+void kill_modeller(testing::StandbySystem& system, double seconds) {
+  const std::int64_t from = dds::now_ns();
+  // Back: the first sample of another incarnation than the killed one, timed from the kill.
+  const Recoveries r =
+      repeat_fault(system, testing::Fault::kKill, seconds, 0ms, true, 5s,
+                   [](const auto& a, std::uint64_t killed) { return a.incarnation != killed; });
   const Span s = span_of(system.watch().arrivals(), from, dds::now_ns());
-  char recovery[160];
-  std::snprintf(recovery, sizeof recovery,
-                "%zu kills: the restarted modeller's first Paper3D after median %.0f ms, max %.0f "
-                "ms; %d not back",
-                back_ms.size(), percentile_or_nan(back_ms, 0.5), percentile_or_nan(back_ms, 1.0),
-                missed);
-  print_fault("modeller SIGKILLed every 5 s, restarted", seconds, s, recovery, "-");
+  print_fault("modeller SIGKILLed every 5 s, restarted", seconds, s,
+              r.describe("kills (from the kill)"), "-");
 }
 
 void flap(const cli::Args& args, const fs::path& out, double seconds) {
@@ -310,28 +329,12 @@ void flap(const cli::Args& args, const fs::path& out, double seconds) {
   std::this_thread::sleep_for(5s);
   const auto before = rss_of_services(system);
   const std::int64_t from = dds::now_ns();
-  std::vector<double> back_ms;
-  int missed = 0;
-  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-  while (std::chrono::steady_clock::now() < end) {
-    const auto f = system.fault(testing::Fault::kCut, 2000ms);
-    const std::int64_t restored = dds::now_ns();
-    system.recover(testing::Fault::kCut, f, 0ms);  // the link back; the wait is below
-    const auto back =
-        first_arrival_after(system.watch(), restored, 15000ms, [](const auto&) { return true; });
-    if (back)
-      back_ms.push_back(*back);
-    else
-      ++missed;
-    std::this_thread::sleep_for(2s);
-  }
+  // Back: any sample after the link is back (the modeller was never restarted).
+  const Recoveries r = repeat_fault(system, testing::Fault::kCut, seconds, 2000ms, false, 2s,
+                                    [](const auto&, std::uint64_t) { return true; });
   const Span s = span_of(system.watch().arrivals(), from, dds::now_ns());
-  char recovery[160];
-  std::snprintf(recovery, sizeof recovery,
-                "%zu cuts of 2 s: Paper3D back after median %.0f ms, max %.0f ms; %d not back",
-                back_ms.size(), percentile_or_nan(back_ms, 0.5), percentile_or_nan(back_ms, 1.0),
-                missed);
-  print_fault("the modeller's link down 2 s / up 2 s", seconds, s, recovery,
+  print_fault("the modeller's link down 2 s / up 2 s", seconds, s,
+              r.describe("cuts of 2 s (from the link back)"),
               memory_change(before, rss_of_services(system)));
 }
 

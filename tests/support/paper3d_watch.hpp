@@ -96,6 +96,14 @@ class Paper3DWatch {
     std::lock_guard lock(mutex_);
     return arrivals_;
   }
+  /// The arrivals at or after from_ns (a poll's copy stays short on a long run).
+  std::vector<Paper3DArrival> arrivals_since(std::int64_t from_ns) const {
+    std::lock_guard lock(mutex_);
+    const auto first =
+        std::partition_point(arrivals_.begin(), arrivals_.end(),
+                             [&](const Paper3DArrival& a) { return a.arrival_ns < from_ns; });
+    return {first, arrivals_.end()};
+  }
   std::size_t count() const {
     std::lock_guard lock(mutex_);
     return arrivals_.size();

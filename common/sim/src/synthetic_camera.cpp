@@ -143,6 +143,13 @@ Exposure plan_exposure(const WorldFeed* feed, double t_s, const WorldState& midd
   return e;
 }
 
+Exposure plan_live_exposure(RecentWorld& recent, const WorldState& now,
+                            const geometry::PinholeCamera& camera, const FrameEffects& base) {
+  recent.push(now);
+  const WorldFeed motion = [&recent](double t_s) { return recent.at(t_s); };
+  return plan_exposure(recent.has_motion() ? &motion : nullptr, now.time_s, now, camera, base);
+}
+
 std::optional<camera::Frame> SyntheticCameraSource::next() {
   if (options_.frame_count > 0 && next_frame_ >= options_.frame_count) return std::nullopt;
   const std::int64_t k = next_frame_;
@@ -154,11 +161,12 @@ std::optional<camera::Frame> SyntheticCameraSource::next() {
     const std::uint32_t seed = synthetic_frame_seed(options_.seed, camera_.id(), k);
     if (options_.exposure) {
       // A scenario is known at any time; a live feed's motion is what its last two states show.
-      if (!timed_feed_ && options_.live_motion) recent_.push(*world);
-      const WorldFeed recent = [this](double t_s) { return recent_.at(t_s); };
-      const WorldFeed* over_time = timed_feed_ ? &feed_ : recent_.has_motion() ? &recent : nullptr;
-      const double t_s = timed_feed_ ? static_cast<double>(k) / rate_hz_ : world->time_s;
-      const Exposure exposure = plan_exposure(over_time, t_s, *world, camera_, options_.effects);
+      const Exposure exposure =
+          timed_feed_ ? plan_exposure(&feed_, static_cast<double>(k) / rate_hz_, *world, camera_,
+                                      options_.effects)
+          : options_.live_motion
+              ? plan_live_exposure(recent_, *world, camera_, options_.effects)
+              : plan_exposure(nullptr, world->time_s, *world, camera_, options_.effects);
       frame.grey = renderer_.render_exposure(exposure.sub_frames, camera_, exposure.effects, seed);
     } else {
       frame.grey = renderer_.render(*world, camera_, options_.effects, seed);

@@ -8,7 +8,6 @@
 #include "papertrack/evaluation/true_paper_state.hpp"
 #include "papertrack/robot_sim/robot_world.hpp"
 #include "papertrack/sim/mesh_render.hpp"
-#include "papertrack/sim/recent_world.hpp"
 #include "papertrack/sim/synthetic_camera.hpp"
 #include "papertrack/stats/cpu_time.hpp"
 #include "papertrack/tracking/tracker.hpp"
@@ -54,10 +53,7 @@ class TrackedCameras {
     const std::uint32_t seed = sim::synthetic_frame_seed(seed_, camera.id(), frame);
     cv::Mat image;
     if (exposure_) {
-      recent_.push(world);
-      const sim::WorldFeed recent = [this](double t_s) { return recent_.at(t_s); };
-      const sim::Exposure e = sim::plan_exposure(recent_.has_motion() ? &recent : nullptr,
-                                                 world.time_s, world, camera, effects_);
+      const sim::Exposure e = sim::plan_live_exposure(recent_, world, camera, effects_);
       image = renderer_.render_exposure(e.sub_frames, camera, e.effects, seed);
     } else {
       image = renderer_.render(world, camera, effects_, seed);

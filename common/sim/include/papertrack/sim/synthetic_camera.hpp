@@ -48,6 +48,11 @@ struct Exposure {
 /// the camera's defocus disc at the sheet's mean depth (PinholeCamera::defocus_radius_px).
 Exposure plan_exposure(const WorldFeed* feed, double t_s, const WorldState& middle,
                        const geometry::PinholeCamera& camera, const FrameEffects& base);
+/// The exposure of a live feed's newest state `now` (a feed that knows only the present): `now`
+/// goes into `recent`, and the exposure is centred on now.time_s with the motion the last two
+/// states show (an instant until there are two).
+Exposure plan_live_exposure(RecentWorld& recent, const WorldState& now,
+                            const geometry::PinholeCamera& camera, const FrameEffects& base);
 
 struct SyntheticCameraOptions {
   /// Noise seed; frame k uses synthetic_frame_seed(seed, camera id, k).
