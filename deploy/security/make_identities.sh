@@ -6,11 +6,16 @@
 # <Security> section naming that role's files. Everything goes to OUTDIR; nothing else is written.
 #
 # Usage: make_identities.sh [--days N] [--test-identities] OUTDIR
+#        make_identities.sh --revoke NAME OUTDIR
 #   --days N            validity of the CAs, certificates and permissions (default 30)
 #   --test-identities   also make the identities the tests refuse: "expired" (a capture whose
 #                       certificate expired in 2020) and "untrusted" (a capture whose certificate
 #                       is signed by a CA nobody trusts) and "forged" (the capture's own identity
-#                       with permissions to publish everything, signed by a CA of its own)
+#                       with permissions to publish everything, signed by a CA of its own), and
+#                       "revoked" (a capture whose certificate is on the revocation list)
+#   --revoke NAME       revoke the certificate OUTDIR/NAME/cert.pem (made here before) and rewrite
+#                       the identity CA's revocation list; nothing else changes. Cyclone reads the
+#                       list when a participant is created: restart every process afterwards
 # Afterwards: papertrack-<service> --config OUTDIR/<role>.xml (roles: capture modeller task robot
 # monitor demo), or CYCLONEDDS_URI=file://OUTDIR/<role>.xml.
 # The plugins (libdds_security_{auth,ac,crypto}.so) are looked up beside Cyclone's libddsc (and in
@@ -28,6 +33,7 @@ fail() {
 
 days=30
 test_identities=0
+revoke_name=""
 outdir=""
 while [[ $# -gt 0 ]]; do
   case "$1" in
@@ -37,6 +43,11 @@ while [[ $# -gt 0 ]]; do
       shift 2
       ;;
     --test-identities) test_identities=1; shift ;;
+    --revoke)
+      [[ $# -ge 2 && "$2" =~ ^[A-Za-z0-9_-]+$ ]] || fail "--revoke needs the name of an identity (its folder in OUTDIR)"
+      revoke_name="$2"
+      shift 2
+      ;;
     -h | --help) usage ;;
     -*) fail "unknown option $1" ;;
     *)
@@ -74,6 +85,7 @@ find_plugin_dir() {
 plugin_dir="$(find_plugin_dir)" ||
   fail "Cyclone's security plugins (libdds_security_auth.so, _ac, _crypto) not found beside libddsc; set PAPERTRACK_DDS_SECURITY_LIB_DIR"
 
+[[ -z "$revoke_name" || -d "$outdir" ]] || fail "--revoke: no folder $outdir"
 mkdir -p "$outdir"
 out="$(cd "$outdir" && pwd)"
 work="$out/ca"
@@ -91,7 +103,9 @@ dir = $1
 database = \$dir/index.txt
 new_certs_dir = \$dir/issued
 serial = \$dir/serial
+crlnumber = \$dir/crlnumber
 default_md = sha256
+default_crl_days = $days
 policy = any_policy
 unique_subject = no
 copy_extensions = none
@@ -105,6 +119,7 @@ EOF
   mkdir -p "$1/issued"
   : >"$1/index.txt"
   echo 01 >"$1/serial"
+  echo 01 >"$1/crlnumber"
 }
 
 make_ca() { # $1 = folder, $2 = common name
@@ -130,6 +145,19 @@ make_identity() {
   rm -f "$2/request.csr"
 }
 
+# $1 = CA folder: its certificate revocation list, from its index (every certificate it revoked so
+# far; none at first), valid --days like everything else (an expired list fails every check).
+write_crl() {
+  openssl ca -batch -config "$1/openssl.cnf" -gencrl -cert "$1/cert.pem" -keyfile "$1/key.pem" \
+    -out "$1/crl.pem" 2>/dev/null || fail "openssl ca could not write the revocation list of $1"
+}
+# $1 = CA folder, $2 = identity folder: the identity's certificate revoked (the CRL is written
+# afterwards).
+revoke() {
+  openssl ca -batch -config "$1/openssl.cnf" -revoke "$2/cert.pem" -cert "$1/cert.pem" \
+    -keyfile "$1/key.pem" 2>/dev/null || fail "openssl ca could not revoke $2/cert.pem"
+}
+
 subject_of() { openssl x509 -noout -subject -nameopt RFC2253 -in "$1" | sed 's/^subject=//'; }
 
 # $1 = XML document, $2 = signed output (S/MIME, what Cyclone's access control reads), optional
@@ -138,6 +166,15 @@ sign() {
   local ca="${3:-$work/permissions}"
   openssl smime -sign -text -in "$1" -out "$2" -signer "$ca/cert.pem" -inkey "$ca/key.pem"
 }
+
+if [[ -n "$revoke_name" ]]; then
+  [[ -r "$work/identity/openssl.cnf" && -r "$out/$revoke_name/cert.pem" ]] ||
+    fail "$out has no identity $revoke_name of this script (no ca/identity/ or $revoke_name/cert.pem)"
+  revoke "$work/identity" "$out/$revoke_name"
+  write_crl "$work/identity"
+  echo "make_identities.sh: $revoke_name revoked; $work/identity/crl.pem rewritten (restart every process to apply it)"
+  exit 0
+fi
 
 make_ca "$work/identity" "papertrack test identity CA"
 make_ca "$work/permissions" "papertrack test permissions CA"
@@ -244,12 +281,15 @@ EOF
 }
 
 # $1 = role (its folder in OUTDIR), $2 = identity CA certificate the participant trusts, optional
-# $3 = permissions CA certificate and $4 = governance (default: the deployment's). The loopback
-# configuration with a <Security> section before </Domain>.
+# $3 = permissions CA certificate, $4 = governance and $5 = the revocation list of the identity CA
+# it trusts (default: the deployment's). The loopback configuration with a <Security> section
+# before </Domain>. Cyclone checks every certificate (its own and each remote participant's)
+# against the revocation list, read when the participant is created.
 write_config() {
   local dir="$out/$1"
   local permissions_ca="${3:-$work/permissions/cert.pem}"
   local governance="${4:-$out/governance.p7s}"
+  local crl="${5:-$work/identity/crl.pem}"
   local security
   security="    <Security>
       <Authentication>
@@ -257,6 +297,7 @@ write_config() {
         <IdentityCA>file:$2</IdentityCA>
         <IdentityCertificate>file:$dir/cert.pem</IdentityCertificate>
         <PrivateKey>file:$dir/key.pem</PrivateKey>
+        <CRL>file:$crl</CRL>
       </Authentication>
       <AccessControl>
         <Library path=\"$plugin_dir/libdds_security_ac.so\" initFunction=\"init_access_control\" finalizeFunction=\"finalize_access_control\"/>
@@ -310,7 +351,17 @@ if [[ $test_identities -eq 1 ]]; then
   make_ca "$work/untrusted" "papertrack untrusted CA"
   make_identity "$work/untrusted" "$out/untrusted" "papertrack-untrusted"
   write_permissions "$out/untrusted" "${publishes[capture]}" "${subscribes[capture]}"
-  write_config untrusted "$work/untrusted/cert.pem"
+  write_crl "$work/untrusted"
+  write_config untrusted "$work/untrusted/cert.pem" "" "" "$work/untrusted/crl.pem"
+  # A capture whose certificate the identity CA revoked (valid dates and permissions: only the
+  # revocation list says no). revoked.xml names the list like every role; revoked-nocrl.xml is
+  # the configuration its holder would write without it, so that its own participant starts and
+  # the others must refuse it.
+  make_identity "$work/identity" "$out/revoked" "papertrack-revoked"
+  write_permissions "$out/revoked" "${publishes[capture]}" "${subscribes[capture]}"
+  revoke "$work/identity" "$out/revoked"
+  write_config revoked "$work/identity/cert.pem"
+  grep -v '<CRL>' "$out/revoked.xml" >"$out/revoked-nocrl.xml"
   # The capture's own identity (a stolen key) with permissions it wrote itself, to publish
   # everything, signed by a CA of its own (which also signs its copy of the governance, as its
   # local check needs): it starts and creates any writer; the others check its permissions
@@ -322,4 +373,5 @@ if [[ $test_identities -eq 1 ]]; then
   sign "$out/governance.xml" "$out/forged/governance.p7s" "$work/forged"
   write_config forged "$work/identity/cert.pem" "$work/forged/cert.pem" "$out/forged/governance.p7s"
 fi
+write_crl "$work/identity"
 echo "make_identities.sh: identities, governance and permissions in $out (valid $days days; plugins in $plugin_dir)"

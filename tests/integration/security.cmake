@@ -1,5 +1,6 @@
 # DDS Security with real processes over loopback DDS (label "integration", docs/security.md):
-# identities refused or limited by their permissions, and the secured demo. Domain ids 141-145.
+# identities refused (expired, untrusted, revoked) or limited by their permissions, and the secured
+# demo. Domain ids 141-147 (148 kept for the revocation tests, unused).
 # The identities are made once by the fixture test security_identities
 # (deploy/security/make_identities.sh --test-identities), which every test requires.
 set(security_dir ${PROJECT_BINARY_DIR}/test_scratch/security_identities)

@@ -2,7 +2,8 @@
 // deploy/security/make_identities.sh --test-identities (the fixture test security_identities,
 // in SECURITY_DIR), Cyclone's own plugins. Every process a test starts is owned by a
 // ChildProcess (stopped by its destructor, also when an assertion fails); every monitor run is
-// bounded by --duration and timeout(1). Domain ids 141-145, one per test.
+// bounded by --duration and timeout(1). Domain ids 141-147, one per test (146 and 147: the
+// revoked certificates; 148 is kept for them and unused).
 
 #include <gtest/gtest.h>
 
@@ -41,16 +42,23 @@ std::string read_file(const fs::path& path) {
   return ss.str();
 }
 
-/// dds_test_writer as `role`, writing `topic` (Paper2D: camera `id`; RobotCommand: robot `id`).
-ChildProcess writer(int domain, const std::string& role, const std::string& topic,
-                    const std::string& id, const fs::path& dir) {
-  const std::string name = "writer-" + role + "-" + topic + "-" + id;
+/// dds_test_writer with the configuration `config`, writing `topic` (Paper2D: camera `id`;
+/// RobotCommand: robot `id`); its output in dir/writer-LABEL-TOPIC-ID.{out,err}.
+ChildProcess writer_with(int domain, const std::string& label, const std::string& config,
+                         const std::string& topic, const std::string& id, const fs::path& dir) {
+  const std::string name = "writer-" + label + "-" + topic + "-" + id;
   return ChildProcess::spawn(
       {{WRITER_PROGRAM, "--domain", std::to_string(domain), "--topic", topic, "--rate", "20",
-        "--camera", id, "--duration", "60", "--config", config_of(role)},
+        "--camera", id, "--duration", "60", "--config", config},
        {{"CYCLONEDDS_URI", ""}},
        dir / (name + ".out"),
        dir / (name + ".err")});
+}
+
+/// dds_test_writer as `role`.
+ChildProcess writer(int domain, const std::string& role, const std::string& topic,
+                    const std::string& id, const fs::path& dir) {
+  return writer_with(domain, role, config_of(role), topic, id, dir);
 }
 
 /// A writer that DDS Security refuses exits at once: its status and stderr.
@@ -62,19 +70,32 @@ std::pair<std::optional<int>, std::string> refused_writer(int domain, const std:
   return {status, read_file(dir / ("writer-" + role + "-" + topic + "-sim.err"))};
 }
 
+/// The secured domain's world: papertrack-sim run as the robot role, writing WorldState at 30 Hz.
+ChildProcess secured_sim(int domain, const fs::path& dir) {
+  return ChildProcess::spawn({{SIM_PROGRAM, "run", "--scenario", "flat", "--loop", "--domain",
+                               std::to_string(domain), "--config", config_of("robot")},
+                              {{"CYCLONEDDS_URI", ""}},
+                              dir / "sim.out",
+                              dir / "sim.err"});
+}
+
 /// `papertrack-monitor hz TOPIC --json` as `role` for `duration_s`, started now (runs beside the
 /// caller); finish() waits for it and parses its summary.
 struct MonitorRun {
   MonitorRun(int domain, const std::string& role, const std::string& topic, double duration_s,
              const fs::path& dir)
-      : out(dir / ("monitor-" + role + "-" + topic + ".out")),
-        err(dir / ("monitor-" + role + "-" + topic + ".err")),
-        child(ChildProcess::spawn({{"timeout", "60", MONITOR_PROGRAM, "hz", topic, "--json",
-                                    "--duration", std::to_string(duration_s), "--domain",
-                                    std::to_string(domain), "--config", config_of(role)},
-                                   {{"CYCLONEDDS_URI", ""}},
-                                   out,
-                                   err})) {}
+      : MonitorRun(domain, role, config_of(role), topic, duration_s, dir) {}
+  /// With the configuration `config`; output in dir/monitor-LABEL-TOPIC.{out,err}.
+  MonitorRun(int domain, const std::string& label, const std::string& config,
+             const std::string& topic, double duration_s, const fs::path& dir)
+      : out(dir / ("monitor-" + label + "-" + topic + ".out")),
+        err(dir / ("monitor-" + label + "-" + topic + ".err")),
+        child(ChildProcess::spawn(
+            {{"timeout", "60", MONITOR_PROGRAM, "hz", topic, "--json", "--duration",
+              std::to_string(duration_s), "--domain", std::to_string(domain), "--config", config},
+             {{"CYCLONEDDS_URI", ""}},
+             out,
+             err})) {}
   json finish() {
     const auto status = child.wait_for(70s);
     EXPECT_EQ(status, 0) << read_file(err);
@@ -108,12 +129,7 @@ long commands_acted_on(const fs::path& sim_out) {
 TEST(Security, UnauthenticatedParticipantSeesNothingAndCannotWrite) {
   constexpr int kDomain = 141;
   const auto dir = scratch_dir("unauthenticated");
-  // The secured domain: the simulator (robot role) writes WorldState at 30 Hz.
-  auto sim = ChildProcess::spawn({{SIM_PROGRAM, "run", "--scenario", "flat", "--loop", "--domain",
-                                   std::to_string(kDomain), "--config", config_of("robot")},
-                                  {{"CYCLONEDDS_URI", ""}},
-                                  dir / "sim.out",
-                                  dir / "sim.err"});
+  auto sim = secured_sim(kDomain, dir);
   // A plain participant writes Paper3D into it.
   auto intruder = writer(kDomain, "insecure", "Paper3D", "x", dir);
   MonitorRun secured_world(kDomain, "monitor", "WorldState", kWindow_s, dir);
@@ -209,6 +225,74 @@ TEST(Security, ExpiredOrUntrustedCertificateIsRefused) {
   ASSERT_TRUE(summary.contains("per_instance")) << summary;
   EXPECT_TRUE(summary["per_instance"].contains("cam0")) << summary;
   EXPECT_FALSE(summary["per_instance"].contains("untrusted")) << summary;
+}
+
+TEST(Security, RevokedCertificateIsRefused) {
+  constexpr int kDomain = 146;
+  const auto dir = scratch_dir("revoked");
+  // Its own configuration names the revocation list: the participant is not even created.
+  const auto [status, err] = refused_writer(kDomain, "revoked", "Paper2D", dir);
+  EXPECT_EQ(status, 1);
+  EXPECT_NE(err.find("certificate revoked"), std::string::npos) << err;
+  // Its holder leaves the list out (revoked-nocrl.xml): it runs, and every participant that
+  // reads the list refuses it. The secured domain: the simulator's WorldState and a capture's
+  // Paper2D.
+  auto sim = secured_sim(kDomain, dir);
+  auto revoked = writer(kDomain, "revoked-nocrl", "Paper2D", "revoked", dir);
+  auto capture = writer(kDomain, "capture", "Paper2D", "cam0", dir);
+  MonitorRun paper2d(kDomain, "monitor", "Paper2D", kWindow_s, dir);
+  MonitorRun revoked_world(kDomain, "revoked-nocrl", "WorldState", kWindow_s, dir);
+  // The control: the same reader with a certificate that is not revoked (the capture's; the
+  // revoked one has the capture's permissions).
+  MonitorRun capture_world(kDomain, "capture", "WorldState", kWindow_s, dir);
+  const json summary = paper2d.finish();
+  EXPECT_TRUE(revoked.running()) << "the revoked writer must have been running";
+  ASSERT_TRUE(summary.contains("per_instance")) << summary;
+  EXPECT_TRUE(summary["per_instance"].contains("cam0")) << summary;
+  EXPECT_FALSE(summary["per_instance"].contains("revoked")) << summary;
+  const json seen = revoked_world.finish();
+  EXPECT_EQ(samples(seen), 0) << seen;
+  EXPECT_EQ(seen.value("writers", -1), 0) << seen;
+  const json control = capture_world.finish();
+  EXPECT_GT(samples(control), 10) << control;
+}
+
+TEST(Security, RevocationReachesOnlyParticipantsCreatedAfterIt) {
+  constexpr int kDomain = 147;
+  const auto dir = scratch_dir("revoked-while-running");
+  // Identities of its own: revoking one must not change the other tests' revocation list.
+  const fs::path ids = dir / "identities";
+  const std::string script =
+      std::string(PAPERTRACK_SOURCE_DIR) + "/deploy/security/make_identities.sh";
+  const ProgramResult made = run_program("bash", {script, ids.string()}, dir);
+  ASSERT_EQ(made.exit_code, 0) << made.err;
+  const auto config = [&](const std::string& role) { return (ids / (role + ".xml")).string(); };
+  auto capture = writer_with(kDomain, "capture", config("capture"), "Paper2D", "cam0", dir);
+  auto modeller = writer_with(kDomain, "modeller", config("modeller"), "Paper3D", "x", dir);
+  // Runs across the revocation: 20 s, the revocation 8 s in.
+  constexpr double kAcross_s = 20.0;
+  MonitorRun running(kDomain, "running", config("monitor"), "Paper2D", kAcross_s, dir);
+  std::this_thread::sleep_for(std::chrono::duration<double>(kWindow_s));
+  const ProgramResult revoked =
+      run_program("bash", {script, "--revoke", "capture", ids.string()}, dir);
+  ASSERT_EQ(revoked.exit_code, 0) << revoked.err;
+  // Created after the revocation: they read the new list.
+  MonitorRun later(kDomain, "later", config("monitor"), "Paper2D", kWindow_s, dir);
+  MonitorRun later_control(kDomain, "later", config("monitor"), "Paper3D", kWindow_s, dir);
+  // The capture restarted (its configuration names the list): refused at creation.
+  auto restarted = writer_with(kDomain, "restarted", config("capture"), "Paper2D", "cam1", dir);
+  EXPECT_EQ(restarted.wait_for(10s), 1);
+  const std::string restarted_err = read_file(dir / "writer-restarted-Paper2D-cam1.err");
+  EXPECT_NE(restarted_err.find("certificate revoked"), std::string::npos) << restarted_err;
+  const json after = later.finish();
+  EXPECT_EQ(samples(after), 0) << after;
+  EXPECT_GT(samples(later_control.finish()), 5);
+  // The monitor that was running keeps the list it read at its start, and with it the
+  // authenticated capture: its samples went on arriving after the revocation (at 20 Hz, at most
+  // 160 in the 8 s before it; 20 Hz for most of 20 s after a handshake of up to 6.4 s).
+  const json across = running.finish();
+  EXPECT_TRUE(capture.running());
+  EXPECT_GT(samples(across), 200) << across;
 }
 
 TEST(Security, SecuredDemoTracks) {
