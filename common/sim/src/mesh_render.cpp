@@ -74,29 +74,51 @@ const MeshRenderer::RayTable& MeshRenderer::rays_for(const geometry::PinholeCame
 
 cv::Mat MeshRenderer::render(const WorldState& world, const geometry::PinholeCamera& camera,
                              const FrameEffects& effects, std::uint32_t seed) {
-  return render_impl<std::uint8_t>(world, camera, effects, seed);
+  cv::Mat out;
+  render_impl<std::uint8_t>(world, camera, effects, seed, out);
+  return out;
+}
+
+void MeshRenderer::render(const WorldState& world, const geometry::PinholeCamera& camera,
+                          const FrameEffects& effects, std::uint32_t seed, cv::Mat& out) {
+  render_impl<std::uint8_t>(world, camera, effects, seed, out);
 }
 
 cv::Mat MeshRenderer::render_f32(const WorldState& world, const geometry::PinholeCamera& camera,
                                  const FrameEffects& effects, std::uint32_t seed) {
-  return render_impl<float>(world, camera, effects, seed);
+  cv::Mat out;
+  render_impl<float>(world, camera, effects, seed, out);
+  return out;
 }
 
 cv::Mat MeshRenderer::render_exposure(std::span<const WorldState> sub_frames,
                                       const geometry::PinholeCamera& camera,
                                       const FrameEffects& effects, std::uint32_t seed) {
+  cv::Mat out;
+  render_exposure(sub_frames, camera, effects, seed, out);
+  return out;
+}
+
+void MeshRenderer::render_exposure(std::span<const WorldState> sub_frames,
+                                   const geometry::PinholeCamera& camera,
+                                   const FrameEffects& effects, std::uint32_t seed, cv::Mat& out) {
   if (sub_frames.empty())
     throw std::invalid_argument("MeshRenderer: an exposure needs at least one sub-frame");
-  if (sub_frames.size() == 1) return render(sub_frames.front(), camera, effects, seed);
+  if (sub_frames.size() == 1) return render(sub_frames.front(), camera, effects, seed, out);
   FrameEffects quiet = effects;
   quiet.noise_sigma_grey = 0;
   quiet.shot_noise_gain = 0;
-  cv::Mat sum = render_f32(sub_frames.front(), camera, quiet, seed);
-  for (std::size_t i = 1; i < sub_frames.size(); ++i)
-    sum += render_f32(sub_frames[i], camera, quiet, seed);
+  if (!scratch_) scratch_ = std::make_unique<Scratch>();  // moved from
+  cv::Mat& sum = scratch_->exposure_sum;
+  cv::Mat& sub_frame = scratch_->sub_frame;
+  render_impl<float>(sub_frames.front(), camera, quiet, seed, sum);
+  for (std::size_t i = 1; i < sub_frames.size(); ++i) {
+    render_impl<float>(sub_frames[i], camera, quiet, seed, sub_frame);
+    sum += sub_frame;
+  }
   sum *= 1.0 / static_cast<double>(sub_frames.size());
   // The sensor integrates the light of the whole exposure: its noise comes once.
-  cv::Mat out(sum.size(), CV_8UC1);
+  out.create(sum.size(), CV_8UC1);
   const std::uint32_t key = detail::noise_key(seed);
   const float read2 = static_cast<float>(effects.noise_sigma_grey * effects.noise_sigma_grey);
   const float shot = static_cast<float>(effects.shot_noise_gain);
@@ -104,12 +126,11 @@ cv::Mat MeshRenderer::render_exposure(std::span<const WorldState> sub_frames,
     detail::add_noise_row(sum.ptr<float>(y), sum.cols, key,
                           static_cast<std::uint32_t>(y) * static_cast<std::uint32_t>(sum.cols),
                           read2, shot, out.ptr<std::uint8_t>(y));
-  return out;
 }
 
 template <class Out>
-cv::Mat MeshRenderer::render_impl(const WorldState& world, const geometry::PinholeCamera& camera,
-                                  const FrameEffects& effects, std::uint32_t seed) {
+void MeshRenderer::render_impl(const WorldState& world, const geometry::PinholeCamera& camera,
+                               const FrameEffects& effects, std::uint32_t seed, cv::Mat& out) {
   detail::check_world(world, textures_->spec);
   detail::check_effects(effects);
   const RayTable& rays = rays_for(camera);
@@ -175,7 +196,7 @@ cv::Mat MeshRenderer::render_impl(const WorldState& world, const geometry::Pinho
   }
 
   // The sensor: noise on every pixel, then rounding (for 8-bit output).
-  cv::Mat out(size, cv::DataType<Out>::type);
+  out.create(size, cv::DataType<Out>::type);
   const std::uint32_t key = detail::noise_key(seed);
   const float read2 = static_cast<float>(effects.noise_sigma_grey * effects.noise_sigma_grey);
   const float shot = static_cast<float>(effects.shot_noise_gain);
@@ -192,7 +213,6 @@ cv::Mat MeshRenderer::render_impl(const WorldState& world, const geometry::Pinho
                           static_cast<std::uint32_t>(y) * static_cast<std::uint32_t>(size.width),
                           read2, shot, out.ptr<Out>(y));
   }
-  return out;
 }
 
 }  // namespace papertrack::sim

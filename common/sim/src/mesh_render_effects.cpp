@@ -19,7 +19,7 @@ void illumination_gains(const IlluminationGradient& g, cv::Size size, std::vecto
 // reads.
 cv::Mat blur(Frame& f, const FrameEffects& effects, const cv::Rect& scene, int radius) {
   const double sigma = effects.blur_sigma_px;
-  cv::Mat out;
+  cv::Mat out = f.s.blurred(scene);  // of the output's size and type: OpenCV writes into it
   const double defocus = effects.defocus_radius_px >= 0.1 ? effects.defocus_radius_px : 0.0;
   if (effects.motion_blur_px.norm() > 1e-3 || defocus > 0) {
     // The exposure's mean over the motion (centred) of the defocus disc, spread by the optics.

@@ -181,6 +181,12 @@ struct MeshRenderer::Scratch {
   cv::Mat depth;  // CV_32FC1, 1 / depth of what the pixel centre sees (0: the table)
   cv::Mat id;     // CV_32SC1: a triangle slot or kFirstCapsule - capsule, where depth > 0
   cv::Mat flag;   // CV_8UC1, re-sampled edge pixels; all zero between renders
+  // CV_32FC1, the blurred scene box (a view of it each frame: the box's size changes, the
+  // buffer does not, so a frame allocates no image).
+  cv::Mat blurred;
+  // CV_32FC1, render_exposure's sum and each sub-frame. Allocated with the others, never on a
+  // frame: pages untouched (no exposure of several sub-frames yet) take no resident memory.
+  cv::Mat exposure_sum, sub_frame;
   std::vector<float> column_gain, row_gain, row;
   std::vector<detail::Vertex> vertices;
   std::vector<detail::Triangle> triangles;
@@ -205,6 +211,9 @@ struct MeshRenderer::Scratch {
     depth.create(s, CV_32FC1);
     id.create(s, CV_32SC1);
     flag = cv::Mat::zeros(s, CV_8UC1);
+    blurred.create(s, CV_32FC1);
+    exposure_sum.create(s, CV_32FC1);
+    sub_frame.create(s, CV_32FC1);
   }
 };
 

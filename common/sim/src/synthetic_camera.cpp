@@ -157,6 +157,7 @@ std::optional<camera::Frame> SyntheticCameraSource::next() {
   std::optional<WorldState> world = feed_(static_cast<double>(k) / rate_hz_);
   if (!world) return std::nullopt;
   camera::Frame frame;
+  frame.grey = free_frame_buffer();
   try {
     const std::uint32_t seed = synthetic_frame_seed(options_.seed, camera_.id(), k);
     if (options_.exposure) {
@@ -167,9 +168,9 @@ std::optional<camera::Frame> SyntheticCameraSource::next() {
           : options_.live_motion
               ? plan_live_exposure(recent_, *world, camera_, options_.effects)
               : plan_exposure(nullptr, world->time_s, *world, camera_, options_.effects);
-      frame.grey = renderer_.render_exposure(exposure.sub_frames, camera_, exposure.effects, seed);
+      renderer_.render_exposure(exposure.sub_frames, camera_, exposure.effects, seed, frame.grey);
     } else {
-      frame.grey = renderer_.render(*world, camera_, options_.effects, seed);
+      renderer_.render(*world, camera_, options_.effects, seed, frame.grey);
     }
     if (options_.with_truth)
       last_truth_ = compute_ground_truth(*world, layout_, {camera_}, options_.truth);
@@ -187,6 +188,15 @@ std::optional<camera::Frame> SyntheticCameraSource::next() {
   last_world_ = std::move(world);
   ++next_frame_;
   return frame;
+}
+
+cv::Mat SyntheticCameraSource::free_frame_buffer() {
+  // A buffer that only the pool holds (its frame was dropped) is free: no frame shows it any
+  // more. cv::Mat counts its holders atomically, and nobody else can take a new one of it.
+  for (const cv::Mat& buffer : frame_buffers_)
+    if (buffer.u != nullptr && CV_XADD(&buffer.u->refcount, 0) == 1) return buffer;
+  frame_buffers_.emplace_back(camera_.height_px(), camera_.width_px(), CV_8UC1);
+  return frame_buffers_.back();
 }
 
 std::string SyntheticCameraSource::describe() const {

@@ -110,6 +110,11 @@ class MeshRenderer {
   /// effects are out of range.
   cv::Mat render(const WorldState& world, const geometry::PinholeCamera& camera,
                  const FrameEffects& effects, std::uint32_t seed);
+  /// The same into `out`: created as CV_8UC1 of the camera's size, its memory reused when it
+  /// already is one (a frame source's own buffer: no image allocated per frame). `out` must not
+  /// share its memory with an image anybody still reads.
+  void render(const WorldState& world, const geometry::PinholeCamera& camera,
+              const FrameEffects& effects, std::uint32_t seed, cv::Mat& out);
   /// The same frame before rounding: CV_32FC1 grey levels.
   cv::Mat render_f32(const WorldState& world, const geometry::PinholeCamera& camera,
                      const FrameEffects& effects, std::uint32_t seed);
@@ -120,6 +125,10 @@ class MeshRenderer {
   cv::Mat render_exposure(std::span<const WorldState> sub_frames,
                           const geometry::PinholeCamera& camera, const FrameEffects& effects,
                           std::uint32_t seed);
+  /// The same into `out`, as render(..., out).
+  void render_exposure(std::span<const WorldState> sub_frames,
+                       const geometry::PinholeCamera& camera, const FrameEffects& effects,
+                       std::uint32_t seed, cv::Mat& out);
 
   const RenderOptions& options() const { return options_; }
   const markers::SheetSpec& sheet() const;
@@ -132,8 +141,8 @@ class MeshRenderer {
 
  private:
   template <class Out>
-  cv::Mat render_impl(const WorldState& world, const geometry::PinholeCamera& camera,
-                      const FrameEffects& effects, std::uint32_t seed);
+  void render_impl(const WorldState& world, const geometry::PinholeCamera& camera,
+                   const FrameEffects& effects, std::uint32_t seed, cv::Mat& out);
   const RayTable& rays_for(const geometry::PinholeCamera& camera);
 
   RenderOptions options_;

@@ -100,9 +100,12 @@ class SyntheticCameraSource final : public camera::FrameSource {
                         std::optional<MeshRenderer> renderer = std::nullopt);
 
   /// Renders the next frame (CV_8UC1 of the camera's size; Frame::stream_time_s is the world's
-  /// time_s, capture_time_s the end of the render: its read-out). Nothing after frame_count frames
-  /// or when the feed ends. Throws camera::FrameSourceError when the world cannot be rendered (a
-  /// malformed state from a live feed, a sheet of another size than the layout's).
+  /// time_s, capture_time_s the end of the render: its read-out), into a buffer of the source's
+  /// own that no earlier frame still holds (a frame's image stays its own while any copy of it
+  /// lives; once all are gone its buffer is reused: no image allocated per frame). Nothing after
+  /// frame_count frames or when the feed ends. Throws camera::FrameSourceError when the world
+  /// cannot be rendered (a malformed state from a live feed, a sheet of another size than the
+  /// layout's).
   std::optional<camera::Frame> next() override;
   /// "synthetic:<scenario or feed name> (camera cam0, 1280x960, 15 Hz, seed 1, unpaced)".
   std::string describe() const override;
@@ -134,6 +137,10 @@ class SyntheticCameraSource final : public camera::FrameSource {
   camera::Pacer pacer_;
   std::optional<FrameTruth> last_truth_;
   std::optional<WorldState> last_world_;
+  /// The frames' images; as many as were ever held at once (three behind a ReadAheadSource: the
+  /// consumer's, the one read ahead, the one being rendered).
+  std::vector<cv::Mat> frame_buffers_;
+  cv::Mat free_frame_buffer();
 };
 
 }  // namespace papertrack::sim
