@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # Makes a DDS Security test deployment for papertrack (docs/security.md): a short-lived test
 # identity CA and permissions CA, one identity (key + certificate) per service role, the signed
-# governance document, one signed permissions document per role, and one Cyclone DDS
-# configuration per role: the project's loopback configuration (deploy/dds/loopback.xml) with a
-# <Security> section naming that role's files. Everything goes to OUTDIR; nothing else is written.
+# governance document, one signed permissions document per role, the identity CA's certificate
+# revocation list, and one Cyclone DDS configuration per role: the project's loopback
+# configuration (deploy/dds/loopback.xml) with a <Security> section naming that role's files and
+# the revocation list. Everything goes to OUTDIR; nothing else is written.
 #
 # Usage: make_identities.sh [--days N] [--test-identities] OUTDIR
 #        make_identities.sh --revoke NAME OUTDIR
