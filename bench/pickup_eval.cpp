@@ -21,6 +21,7 @@
 #include <numbers>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <regex>
 #include <sstream>
 #include <string>
@@ -28,9 +29,12 @@
 #include <vector>
 
 #include "papertrack/cli/args.hpp"
+#include "papertrack/evaluation/model_error.hpp"
 #include "papertrack/geometry/default_rig.hpp"
 #include "papertrack/models/make_model.hpp"
 #include "papertrack/process/child_process.hpp"
+#include "papertrack/robot/task_state.hpp"
+#include "papertrack/robot_sim/robot_world.hpp"
 #include "papertrack/robot_sim/sheet_start.hpp"
 #include "papertrack/stats/percentile.hpp"
 #include "papertrack/trials/pickup_trial.hpp"
@@ -47,10 +51,14 @@ constexpr const char* kUsage =
     "                   [--papertrack PROGRAM] [--dds-domain D] [--max-world-s S]\n"
     "                   [--markdown FILE] [--plot FILE] [--out DIR]\n"
     "                   [--save-rows FILE] [--load-rows FILE,...] [--instant-cameras]\n"
+    "                   [--rig DIR] [--hold-errors]\n"
     "Seeded pick-up trials: N per source in one process (seeds S..S+N-1), then N per model\n"
     "through the services over loopback DDS (papertrack demo --task pickup). In process the\n"
     "cameras integrate their 10 ms exposure and depth of field; --instant-cameras films instants\n"
-    "in perfect focus (as before issue 15).\n";
+    "in perfect focus (as before issue 15). --rig DIR: the cameras of this calibration folder\n"
+    "(e.g. deploy/rig/pickup) instead of the default rig, in process and over DDS.\n"
+    "--hold-errors: on stderr, twice a second while a tracked trial holds the sheet, the model's\n"
+    "error and that of the seen and hidden markers' centres.\n";
 
 /// One trial's outcome, from either way of running it.
 struct Row {
@@ -95,7 +103,7 @@ Row row_of(const trials::TrialResult& r, const std::string& source) {
 /// In-process trials of every source, `jobs` at a time.
 std::vector<Row> run_in_process(const std::vector<std::string>& sources, int trials,
                                 int oracle_trials, std::uint32_t first_seed, int jobs,
-                                double max_world_s, bool camera_exposure,
+                                double max_world_s, bool camera_exposure, bool hold_errors,
                                 const geometry::CameraRig& rig,
                                 const markers::SheetLayout& layout) {
   struct Job {
@@ -121,6 +129,24 @@ std::vector<Row> run_in_process(const std::vector<std::string>& sources, int tri
       } else {
         options.model = *models::model_kind_from_name(queue[i].source);
       }
+      // --hold-errors: what the tracked model got wrong while the sheet was held, twice a second.
+      double next_report_s = 0.0;
+      if (hold_errors && queue[i].source != "oracle")
+        options.observe = [&, seed = queue[i].seed](const trials::TrialOptions::Moment& m) {
+          const std::string path = robot::path_string(m.controller.state());
+          if (!m.model || path.find("attempt/hold") == std::string::npos) return;
+          if (m.world.time_s() < next_report_s) return;
+          next_report_s = m.world.time_s() + 0.5;
+          const evaluation::ModelError e =
+              evaluation::model_error(*m.model, m.world.sheet_mesh(), layout);
+          const std::lock_guard lock(print);
+          std::fprintf(stderr,
+                       "%s seed %u, %.1f s: model %.1f mm RMS (max %.1f); marker centres: %d "
+                       "seen %.1f mm RMS, %d hidden %.1f mm; %d markers in the cameras\n",
+                       queue[i].source.c_str(), seed, m.world.time_s(), e.surface_rms_mm,
+                       e.surface_max_mm, e.seen_markers, e.seen_center_rms_mm, e.hidden_markers,
+                       e.hidden_center_rms_mm, m.markers_seen);
+        };
       rows[i] = row_of(trials::run_pickup_trial(options, rig, layout), queue[i].source);
       const std::lock_guard lock(print);
       std::fprintf(stderr, "[%zu/%zu] %s seed %u: %s (%.1f s world, %.1f s CPU)%s%s\n", i + 1,
@@ -139,8 +165,8 @@ std::vector<Row> run_in_process(const std::vector<std::string>& sources, int tri
 
 /// One trial through the services: `papertrack demo --task pickup`, its --result file read.
 Row run_over_dds(const fs::path& papertrack, const std::string& model, std::uint32_t seed,
-                 int domain, const fs::path& out_dir, const geometry::CameraRig& rig,
-                 const markers::SheetLayout& layout) {
+                 int domain, const fs::path& out_dir, const std::optional<std::string>& rig_folder,
+                 const geometry::CameraRig& rig, const markers::SheetLayout& layout) {
   const fs::path dir = out_dir / ("dds_" + model + "_" + std::to_string(seed));
   fs::create_directories(dir);
   const fs::path result_file = dir / "result.json";
@@ -161,6 +187,7 @@ Row run_over_dds(const fs::path& papertrack, const std::string& model, std::uint
                 "--result",
                 result_file.string(),
                 "--quiet"};
+  if (rig_folder) spawn.argv.insert(spawn.argv.end(), {"--rig", *rig_folder});
   spawn.stdout_path = dir / "demo.log";
   spawn.stderr_path = dir / "demo.log";
   const auto start = std::chrono::steady_clock::now();
@@ -450,9 +477,12 @@ int run(const cli::Args& args, const std::string& command) {
   const fs::path out_dir = args.value("--out").value_or("out/pickup_eval");
 
   const markers::SheetLayout layout = markers::SheetLayout::make({});
-  const geometry::CameraRig rig = geometry::make_default_rig(15.0);
-  std::vector<Row> rows = run_in_process(sources, trials, oracle_trials, first_seed, jobs,
-                                         max_world_s, !args.has("--instant-cameras"), rig, layout);
+  const std::optional<std::string> rig_folder = args.value("--rig");
+  const geometry::CameraRig rig =
+      rig_folder ? geometry::load_rig(*rig_folder) : geometry::make_default_rig(15.0);
+  std::vector<Row> rows =
+      run_in_process(sources, trials, oracle_trials, first_seed, jobs, max_world_s,
+                     !args.has("--instant-cameras"), args.has("--hold-errors"), rig, layout);
 
   if (dds_trials > 0) {
     std::optional<fs::path> program;
@@ -471,7 +501,8 @@ int run(const cli::Args& args, const std::string& command) {
     for (const auto& model : dds_models) {
       for (int k = 0; k < dds_trials; ++k) {
         const auto seed = first_seed + static_cast<std::uint32_t>(k);
-        rows.push_back(run_over_dds(*program, model, seed, domain, out_dir, rig, layout));
+        rows.push_back(
+            run_over_dds(*program, model, seed, domain, out_dir, rig_folder, rig, layout));
         const Row& r = rows.back();
         std::fprintf(stderr, "DDS %s seed %u: %s (%.0f s wall)%s%s\n", model.c_str(), seed,
                      r.success ? "success" : "failed", r.cost_s, r.success ? "" : ": ",
@@ -521,8 +552,8 @@ int main(int argc, char** argv) {
         argc, argv,
         {"--trials", "--oracle-trials", "--sources", "--first-seed", "--jobs", "--dds-trials",
          "--dds-models", "--papertrack", "--dds-domain", "--max-world-s", "--markdown", "--plot",
-         "--out", "--save-rows", "--load-rows"},
-        {"--instant-cameras"});
+         "--out", "--save-rows", "--load-rows", "--rig"},
+        {"--instant-cameras", "--hold-errors"});
     return papertrack::run(args, command);
   });
 }

@@ -54,6 +54,7 @@ constexpr const char* kUsage =
     "  --bend-radius-mm R  bend the sheet about generators to radius R mm (default: flat)\n"
     "  --pickup-seeds N    instead: the pick-up's hanging sheet, oracle trials of seeds 1..N\n"
     "                      1 s into the hold, the five cameras of the default rig\n"
+    "  --rig DIR           with --pickup-seeds: this calibration folder's cameras instead\n"
     "  --details           on stderr: every false id and the detector's rejection counts\n";
 
 constexpr double kPi = 3.14159265358979323846;
@@ -79,7 +80,7 @@ double percent(int n, int of) {
 
 int main(int argc, char** argv) {
   return cli::run_main("view_angle_accuracy", [&] {
-    const cli::Args args(argc, argv, {"--frames", "--bend-radius-mm", "--pickup-seeds"},
+    const cli::Args args(argc, argv, {"--frames", "--bend-radius-mm", "--pickup-seeds", "--rig"},
                          {"--details"});
     if (args.help()) {
       std::cout << kUsage;
@@ -153,7 +154,8 @@ int main(int argc, char** argv) {
     int frame_index = 0;
     // The pick-up's hanging sheet: the oracle trial of each seed (the robot's physics; the
     // controller fed the true sheet) observed 1 s into the hold, seen by the default rig.
-    const geometry::CameraRig rig = geometry::make_default_rig();
+    const geometry::CameraRig rig = args.value("--rig") ? geometry::load_rig(*args.value("--rig"))
+                                                        : geometry::make_default_rig();
     for (int seed = 1; seed <= pickup_seeds; ++seed) {
       trials::TrialOptions options;
       options.seed = static_cast<std::uint32_t>(seed);

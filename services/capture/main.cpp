@@ -308,8 +308,9 @@ int run(const CaptureOptions& o) {
   if (o.synthetic() && !o.scenario) live.emplace(publishing.participant, o.dds.partitions);
   const std::unique_ptr<camera::FrameSource> source =
       open_source(o, setup, live ? &*live : nullptr, stop);
-  std::printf("papertrack-capture %s: %s -> DDS domain %d (%s)\n", o.camera_id.c_str(),
-              source->describe().c_str(), o.dds.domain_id,
+  std::printf("papertrack-capture %s: %s, calibration of %s -> DDS domain %d (%s)\n",
+              o.camera_id.c_str(), source->describe().c_str(),
+              o.rig_folder ? o.rig_folder->c_str() : "the built-in default rig", o.dds.domain_id,
               o.dds.domain_config().description.c_str());
   std::fflush(stdout);
 

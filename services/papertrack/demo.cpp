@@ -27,7 +27,7 @@ namespace fs = std::filesystem;
 /// supervised services.
 struct DemoSystem {
   explicit DemoSystem(const DemoOptions& options)
-      : rig(service::load_rig(std::nullopt)),
+      : rig(service::load_rig(options.rig_folder)),
         layout(service::load_layout(std::nullopt)),
         participant(
             dds::Participant::create(options.dds_for("demo").domain_config(), "papertrack demo")),

@@ -37,6 +37,10 @@ DemoOptions parse_demo_options(const cli::Args& args) {
       static_cast<std::uint32_t>(args.integer("--seed", 1, 0, std::numeric_limits<int>::max()));
   args.number("--rate", 15.0, 0.5, 60.0);
   o.rate_hz = args.value("--rate").value_or(o.rate_hz);
+  if (const auto rig = args.value("--rig")) {
+    if (rig->empty()) throw cli::UsageError("--rig needs a folder");
+    o.rig_folder = *rig;
+  }
   o.hands = args.has("--hands");
   if (args.has("--hide")) {
     args.number("--hide", 0.0, 0.0, 1.0);

@@ -14,9 +14,9 @@
 namespace papertrack::demo {
 
 inline const std::set<std::string, std::less<>> kDemoFlags = {
-    "--out",  "--duration", "--scenario",         "--seed",      "--model",   "--rate",
-    "--hide", "--domain",   "--config",           "--partition", "--max-age", "--preload",
-    "--task", "--result",   "--stop-after-state", "--secure-dir"};
+    "--out",  "--duration", "--scenario",         "--seed",       "--model",   "--rate",
+    "--hide", "--domain",   "--config",           "--partition",  "--max-age", "--preload",
+    "--task", "--result",   "--stop-after-state", "--secure-dir", "--rig"};
 inline const std::set<std::string, std::less<>> kDemoSwitches = {"--hands", "--quiet", "--standby",
                                                                  "--secure"};
 
@@ -31,7 +31,9 @@ struct DemoOptions {
   std::string model = "physics";
   std::uint32_t seed = 1;
   std::string rate_hz = "15";  // checked, passed on to the captures as given
-  bool hands = false;          // tracking: the scenario's hands
+  /// The world's and the captures' calibration folder (--rig); none: the built-in default rig.
+  std::optional<std::string> rig_folder;
+  bool hands = false;  // tracking: the scenario's hands
   std::optional<std::string> hide;
   std::optional<std::string> max_age_s;
   /// Cameras that replay their first N frames (tracking only): the model is then not judged.

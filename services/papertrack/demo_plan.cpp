@@ -22,15 +22,20 @@ std::vector<process::ServiceSpec> demo_services(const DemoOptions& options,
     if (options.hands) sim_args.push_back("--hands");
     if (options.hide) sim_args.insert(sim_args.end(), {"--hide", *options.hide});
   }
+  // The world films with the cameras the captures are calibrated as.
+  std::vector<std::string> rig_args;
+  if (options.rig_folder) rig_args = {"--rig", *options.rig_folder};
+  sim_args.insert(sim_args.end(), rig_args.begin(), rig_args.end());
   services.push_back({"sim", "local", "papertrack-sim", with_dds(sim_args, "robot"),
                       process::RestartPolicy::kOnFailure});
-  for (const auto& camera : rig.cameras())
-    services.push_back(
-        {"capture-" + camera.id(), "local", "papertrack-capture",
-         with_dds({"--camera", camera.id(), "--source", "synthetic", "--rate", options.rate_hz,
-                   "--seed", seed, "--preload", std::to_string(options.preload)},
-                  "capture"),
-         process::RestartPolicy::kOnFailure});
+  for (const auto& camera : rig.cameras()) {
+    std::vector<std::string> capture_args{
+        "--camera",      camera.id(), "--source", "synthetic", "--rate",
+        options.rate_hz, "--seed",    seed,       "--preload", std::to_string(options.preload)};
+    capture_args.insert(capture_args.end(), rig_args.begin(), rig_args.end());
+    services.push_back({"capture-" + camera.id(), "local", "papertrack-capture",
+                        with_dds(capture_args, "capture"), process::RestartPolicy::kOnFailure});
+  }
   std::vector<std::string> modeller_args{"--model", options.model};
   if (options.max_age_s)
     modeller_args.insert(modeller_args.end(), {"--max-age", *options.max_age_s});

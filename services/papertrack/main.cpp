@@ -15,11 +15,12 @@ using namespace papertrack;
 
 constexpr std::string_view kUsage =
     R"(Usage: papertrack demo [--duration S] [--scenario NAME] [--seed N] [--model KIND] [--rate HZ]
-                       [--hands] [--hide F] [--max-age S] [--preload N] [--out DIR]
+                       [--hands] [--hide F] [--max-age S] [--preload N] [--rig DIR] [--out DIR]
                        [--domain N] [--config FILE] [--partition P] [--quiet] [--standby]
                        [--secure [--secure-dir DIR]]
        papertrack demo --task pickup [--seed N] [--model KIND] [--duration S] [--rate HZ]
-                       [--max-age S] [--result FILE] [--stop-after-state PATH] [--out DIR]
+                       [--max-age S] [--result FILE] [--stop-after-state PATH] [--rig DIR]
+                       [--out DIR]
                        [--domain N] [--config FILE] [--partition P] [--quiet] [--standby]
                        [--secure [--secure-dir DIR]]
        papertrack launch FILE [--host NAME] [--duration S] [--log-dir DIR]
@@ -35,7 +36,9 @@ configuration (nothing leaves the machine). --preload N: the cameras render thei
 and replay them back and forth (frames that cost this host nothing, to measure the pipeline
 alone; the model is then not judged against the truth). --standby: a second modeller, the hot
 standby (Paper3D ownership strength 50 against the first's 100), tracks all along and takes over
-when the first dies. --secure: DDS Security, every process with its role's identity and
+when the first dies. --rig DIR: the cameras of this calibration folder instead of the default
+rig, for the world and the captures (deploy/rig/pickup sees the sheet held up; docs/rig.md).
+--secure: DDS Security, every process with its role's identity and
 permissions (deploy/security/make_identities.sh into DIR/security, or --secure-dir DIR;
 docs/security.md). Exit status 0 when the model tracked.
 demo --task pickup closes the loop: papertrack-sim run --robot --seed N (two hands and a sheet

@@ -21,11 +21,14 @@ namespace pg = papertrack::geometry;
 namespace pm = papertrack::markers;
 
 constexpr const char* kUsage =
-    "Usage: papertrack-rig make --out DIR [--fps 15|30]\n"
+    "Usage: papertrack-rig make --out DIR [--design default|pickup] [--fps 15|30]\n"
     "       papertrack-rig check DIR\n"
-    "make   writes the default rig (five cameras, docs/rig.md) to DIR: cam0.yaml .. cam4.yaml\n"
+    "make   writes a designed rig (five cameras, docs/rig.md) to DIR: cam0.yaml .. cam4.yaml\n"
     "       and rig.yaml; the files are the same on every run.\n"
     "  --out DIR    output folder (created; must not hold other cameras' files)\n"
+    "  --design D   default: the ceiling rig over the table (deploy/rig/default); pickup: cam0\n"
+    "               over the table and four cameras on the space a held sheet hangs in\n"
+    "               (deploy/rig/pickup)\n"
     "  --fps N      frame rate the cameras run at, 15 or 30 (default 15)\n"
     "check  loads the rig in DIR and reports, for an A4 sheet with the standard 5 x 6 markers\n"
     "       lying anywhere in the rig's workspace (rig.yaml), how many cameras see it whole and\n"
@@ -61,10 +64,14 @@ int make(const cli::Args& args) {
   if (fps != 15 && fps != 30) {
     throw cli::UsageError("--fps must be 15 or 30, got " + *args.value("--fps"));
   }
-  const pg::CameraRig rig = pg::make_default_rig(fps);
+  const std::string design = args.value("--design").value_or("default");
+  if (design != "default" && design != "pickup")
+    throw cli::UsageError("--design must be default or pickup, got '" + design + "'");
+  const pg::CameraRig rig =
+      design == "pickup" ? pg::make_pickup_rig(fps) : pg::make_default_rig(fps);
   pg::save_rig(rig, out);
-  std::cout << "papertrack-rig: wrote " << rig.size() << " cameras at " << fps << " Hz to " << out
-            << '\n';
+  std::cout << "papertrack-rig: wrote the " << design << " rig, " << rig.size() << " cameras at "
+            << fps << " Hz, to " << out << '\n';
   return 0;
 }
 
@@ -111,7 +118,7 @@ int check(const cli::Args& args) {
 
 int main(int argc, char** argv) {
   return cli::run_main("papertrack-rig", [&] {
-    const cli::Args args(argc, argv, {"--out", "--fps"});
+    const cli::Args args(argc, argv, {"--out", "--fps", "--design"});
     if (args.help()) {
       std::cout << kUsage;
       return 0;

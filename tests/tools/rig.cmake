@@ -1,4 +1,4 @@
-# papertrack-rig: the default rig it writes (identical to deploy/rig/default), its check report,
+# papertrack-rig: the rigs it writes (identical to deploy/rig/default and deploy/rig/pickup), its check report,
 # and its answers to bad command lines. The runner script lives in tools/rig/.
 
 set(rig_runner ${CMAKE_CURRENT_LIST_DIR}/rig/run_rig.cmake)
@@ -18,10 +18,19 @@ function(rig_tool_test name)
 endfunction()
 
 # The committed default rig is exactly what the generator writes.
-rig_tool_test(make_default RC 0 STDOUT "wrote 5 cameras at 15 Hz" CLEAN ${rig_out}/default
-              SAME_AS ${rig_committed} FILES ${rig_out}/default ARGS make --out ${rig_out}/default)
-rig_tool_test(make_30hz RC 0 STDOUT "wrote 5 cameras at 30 Hz" CLEAN ${rig_out}/fast
+rig_tool_test(make_default RC 0 STDOUT "wrote the default rig, 5 cameras at 15 Hz"
+              CLEAN ${rig_out}/default SAME_AS ${rig_committed} FILES ${rig_out}/default
+              ARGS make --out ${rig_out}/default)
+rig_tool_test(make_30hz RC 0 STDOUT "wrote the default rig, 5 cameras at 30 Hz" CLEAN ${rig_out}/fast
               ARGS make --out=${rig_out}/fast --fps 30)
+# ... and so is the pick-up rig (deploy/rig/pickup).
+rig_tool_test(make_pickup RC 0 STDOUT "wrote the pickup rig, 5 cameras at 15 Hz"
+              CLEAN ${rig_out}/pickup SAME_AS ${PROJECT_SOURCE_DIR}/deploy/rig/pickup
+              FILES ${rig_out}/pickup ARGS make --design pickup --out ${rig_out}/pickup)
+rig_tool_test(check_pickup RC 0 STDOUT "cam4 +sees"
+              ARGS check ${PROJECT_SOURCE_DIR}/deploy/rig/pickup)
+rig_tool_test(make_unknown_design RC 2 STDERR "--design must be default or pickup, got 'ring'"
+              ARGS make --out ${rig_out}/x --design ring)
 rig_tool_test(check_default RC 0 STDOUT "fewest cameras seeing a sheet whole: [2-5]"
               ARGS check ${rig_committed})
 rig_tool_test(help RC 0 STDOUT "Usage: papertrack-rig make --out DIR" ARGS --help)

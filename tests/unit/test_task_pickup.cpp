@@ -19,6 +19,9 @@ using Rig = testing::ScriptedPickup;
 
 TEST(PickupController, PicksTheSheetUpThroughEveryStateInOrder) {
   Rig rig;
+  ASSERT_TRUE(rig.run_until("attempt/handover", 40.0))
+      << robot::path_string(rig.controller.state());
+  const Eigen::Isometry3d pinched = rig.hand(HandSide::kLeft).world_T_wrist;
   ASSERT_TRUE(rig.run_until("succeeded", 40.0)) << robot::path_string(rig.controller.state());
   EXPECT_EQ(rig.leaves(), testing::kPickupPath);
   const robot::TaskState& status = rig.controller.state();
@@ -51,12 +54,32 @@ TEST(PickupController, PicksTheSheetUpThroughEveryStateInOrder) {
   const Eigen::Vector3d ridge_top_far = testing::sheet_point_m(
       rig.placement, {}, testing::raised_cosine_ridge(148.5, 150.0, 0.03), {0.0, 148.5});
   const Eigen::Vector3d across_sheet = (ridge_top_near - ridge_top_far).normalized();
-  EXPECT_NEAR(std::abs(left.world_T_wrist.linear().col(0).dot(across_sheet)), 0.0, 1e-6);
-  // Lifted: the pinch at the lift height, the right hand open and away.
+  EXPECT_NEAR(std::abs(pinched.linear().col(0).dot(across_sheet)), 0.0, 1e-6);
+  // Lifted: the pinch at the lift height, carried to where the cameras see it and turned so that
+  // the hanging faces face along the configured yaw (the fingers close across them, along wrist
+  // x); the right hand open and away.
   EXPECT_NEAR(left.world_T_wrist.translation().z() - rig.config.left_hand.finger_length_m,
               rig.config.lift_height_m, 0.006);
+  EXPECT_NEAR(left.world_T_wrist.translation().x(), rig.config.present_x_m, 0.006);
+  EXPECT_NEAR(left.world_T_wrist.translation().y(), rig.config.present_y_m, 0.006);
+  const Eigen::Vector3d faces(std::cos(rig.config.present_face_yaw_rad),
+                              std::sin(rig.config.present_face_yaw_rad), 0.0);
+  EXPECT_NEAR(std::abs(left.world_T_wrist.linear().col(0).dot(faces)), 1.0, 1e-6);
+  EXPECT_NEAR(left.world_T_wrist.linear().col(2).dot(pinched.linear().col(2)), 1.0, 1e-9);
   EXPECT_TRUE(left.holding);
   EXPECT_GT(rig.hand(HandSide::kRight).finger_opening_m, rig.config.bulge_open_m - 0.005);
+}
+
+TEST(PickupController, WithoutPresentingTheLiftIsStraightUp) {
+  PickupConfig config;
+  config.present_sheet = false;
+  Rig rig(config);
+  ASSERT_TRUE(rig.run_until("attempt/lift", 40.0)) << robot::path_string(rig.controller.state());
+  const Eigen::Isometry3d pinched = rig.hand(HandSide::kLeft).world_T_wrist;
+  ASSERT_TRUE(rig.run_until("succeeded", 40.0)) << robot::path_string(rig.controller.state());
+  const Eigen::Isometry3d& held = rig.hand(HandSide::kLeft).world_T_wrist;
+  EXPECT_NEAR((held.translation() - pinched.translation()).head<2>().norm(), 0.0, 1e-6);
+  EXPECT_TRUE(held.linear().isApprox(pinched.linear(), 1e-9));
 }
 
 TEST(PickupController, RightHandAlignsWithTheSheetAndSpreadsAlongItsLongAxis) {
@@ -290,7 +313,7 @@ TEST(PickupController, EveryStateFailsIntoItsRetry) {
       {"attempt/handover", stuck, "recover", "hand-over timed out after 4.00 s"},
       {"attempt/handover", [](Rig& r) { r.pinch_holds = false; }, "recover",
        "pinch slipped during the hand-over"},
-      {"attempt/lift", stuck, "recover", "lift timed out after 8.00 s"},
+      {"attempt/lift", stuck, "recover", "lift timed out after 12.00 s"},
       {"attempt/lift", [](Rig& r) { r.pinch_holds = false; }, "recover",
        "pinch slipped while lifting"},
   };
@@ -299,7 +322,7 @@ TEST(PickupController, EveryStateFailsIntoItsRetry) {
     Rig rig;
     ASSERT_TRUE(rig.run_until(c.state, 40.0));
     c.breaks(rig);
-    ASSERT_TRUE(rig.run_until(c.to, 10.0));
+    ASSERT_TRUE(rig.run_until(c.to, 15.0));  // beyond the longest timeout (the lift's)
     EXPECT_EQ(rig.last().from_path.substr(rig.last().from_path.size() - std::strlen(c.state)),
               c.state);
     EXPECT_EQ(rig.last().state.reason, std::string(c.reason) + " (retry 1 of 3)");

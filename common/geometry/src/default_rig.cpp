@@ -1,5 +1,6 @@
 #include "papertrack/geometry/default_rig.hpp"
 
+#include <array>
 #include <cmath>
 #include <numbers>
 
@@ -20,6 +21,14 @@ CameraIntrinsics lens(double fx, double fy, double cx, double cy, Distortion dis
   k.width_px = 1280;
   k.height_px = 960;
   return k;
+}
+
+CameraRig rig_of(const std::vector<CameraMount>& mounts, double frame_rate_hz) {
+  std::vector<PinholeCamera> cameras;
+  for (const CameraMount& mount : mounts) {
+    cameras.emplace_back(mount.id, mount.intrinsics, mount.world_T_camera(), frame_rate_hz);
+  }
+  return CameraRig(std::move(cameras), default_workspace());
 }
 
 }  // namespace
@@ -69,11 +78,43 @@ Workspace default_workspace() {
 }
 
 CameraRig make_default_rig(double frame_rate_hz) {
-  std::vector<PinholeCamera> cameras;
-  for (const CameraMount& mount : default_rig_mounts()) {
-    cameras.emplace_back(mount.id, mount.intrinsics, mount.world_T_camera(), frame_rate_hz);
+  return rig_of(default_rig_mounts(), frame_rate_hz);
+}
+
+CameraMount aimed_mount(std::string id, const Eigen::Vector3d& position_m,
+                        const Eigen::Vector3d& target_m, CameraIntrinsics intrinsics) {
+  const Eigen::Vector3d d = target_m - position_m;
+  const double degrees = 180.0 / std::numbers::pi;
+  return CameraMount{std::move(id),
+                     position_m,
+                     std::atan2(d.y(), d.x()) * degrees,
+                     std::atan2(d.head<2>().norm(), -d.z()) * degrees,
+                     0.0,
+                     intrinsics};
+}
+
+Eigen::Vector3d pickup_hold_point_m() {
+  return {0.0, 0.0, 0.28};
+}
+
+std::vector<CameraMount> pickup_rig_mounts() {
+  // Measured with pickup_eval --rig (docs/pickup.md): cameras at the sides (+-y) alone saw each
+  // hanging face from one direction, and a marker seen once on a bent sheet gives its depth to
+  // several mm; from the diagonals each face is seen twice.
+  std::vector<CameraMount> mounts = default_rig_mounts();
+  const Eigen::Vector3d hold = pickup_hold_point_m();
+  const std::array<Eigen::Vector3d, 4> corners = {
+      Eigen::Vector3d{0.35, 0.50, 0.60}, Eigen::Vector3d{-0.35, -0.50, 0.60},
+      Eigen::Vector3d{-0.35, 0.50, 0.60}, Eigen::Vector3d{0.35, -0.50, 0.60}};
+  for (std::size_t k = 0; k < corners.size(); ++k) {
+    CameraMount& m = mounts[k + 1];
+    m = aimed_mount(m.id, corners[k], hold, m.intrinsics);
   }
-  return CameraRig(std::move(cameras), default_workspace());
+  return mounts;
+}
+
+CameraRig make_pickup_rig(double frame_rate_hz) {
+  return rig_of(pickup_rig_mounts(), frame_rate_hz);
 }
 
 }  // namespace papertrack::geometry

@@ -694,6 +694,15 @@ Lift::Lift(my_context ctx) : Node(ctx, "lift") {
   sheet_start_top_m = mc.sheet_top_m();
   HandCommand c = *mc.targets[index_of(HandSide::kLeft)];
   c.world_T_wrist_target.translation().z() = cfg().lift_height_m + cfg().left_hand.finger_length_m;
+  if (cfg().present_sheet) {
+    // Carry the sheet to where the cameras see its hanging faces, turned so that they face them.
+    c.world_T_wrist_target.translation().x() = cfg().present_x_m;
+    c.world_T_wrist_target.translation().y() = cfg().present_y_m;
+    const Eigen::Matrix3d r = mc.hand(HandSide::kLeft)->world_T_wrist.linear();
+    const double across = std::atan2(r(1, 0), r(0, 0));  // the fingers close along wrist x
+    const double turn = std::remainder(cfg().present_face_yaw_rad - across, std::numbers::pi);
+    c.world_T_wrist_target.linear() = Eigen::AngleAxisd(turn, Eigen::Vector3d::UnitZ()) * r;
+  }
   c.max_speed_m_s = cfg().lift_speed_m_s;
   mc.command(c);
 }
@@ -712,7 +721,9 @@ sc::result Lift::react(const EvPaper&) {
 sc::result Lift::react(const EvRobot&) {
   Machine& mc = m();
   if (!mc.holding(HandSide::kLeft)) return retry<Recover>("pinch slipped while lifting");
-  if (mc.at_target(HandSide::kLeft)) return to<Hold>("lifted to " + mm(cfg().lift_height_m));
+  if (mc.at_target(HandSide::kLeft))
+    return to<Hold>("lifted to " + mm(cfg().lift_height_m) +
+                    (cfg().present_sheet ? " where the cameras see it" : ""));
   return discard_event();
 }
 sc::result Lift::react(const EvTick&) {
@@ -785,6 +796,11 @@ void PickupConfig::validate() const {
   positive(bulge_close_s, "bulge_close_s");
   positive(min_bulge_height_m, "min_bulge_height_m");
   positive(hold_s, "hold_s");
+  for (const auto& [v, name] :
+       {std::pair{present_x_m, "present_x_m"}, std::pair{present_y_m, "present_y_m"},
+        std::pair{present_face_yaw_rad, "present_face_yaw_rad"}})
+    if (!std::isfinite(v))
+      throw std::invalid_argument(std::string("PickupConfig: ") + name + " must be finite");
   positive(reach_tolerance_m, "reach_tolerance_m");
   positive(opening_tolerance_m, "opening_tolerance_m");
   positive(command_period_s, "command_period_s");

@@ -40,7 +40,7 @@ if(SAME_AS)
                             "${FILES}/${name}" RESULT_VARIABLE differs)
     if(differs)
       message(FATAL_ERROR "${FILES}/${name} differs from ${SAME_AS}/${name}: regenerate with "
-                          "papertrack-rig make --out deploy/rig/default (docs/rig.md)")
+                          "papertrack-rig make [--design D] --out deploy/rig/D (docs/rig.md)")
     endif()
   endforeach()
 endif()

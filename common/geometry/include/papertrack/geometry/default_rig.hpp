@@ -42,4 +42,20 @@ Workspace default_workspace();
 /// The default rig at 15 or 30 Hz (any rate > 0 is accepted; those two are what the cameras do).
 CameraRig make_default_rig(double frame_rate_hz = 15.0);
 
+/// A mount at position_m whose optical axis passes through target_m, horizon level (roll 0).
+CameraMount aimed_mount(std::string id, const Eigen::Vector3d& position_m,
+                        const Eigen::Vector3d& target_m, CameraIntrinsics intrinsics);
+
+/// Where the pick-up rig's four outer cameras look: the held sheet's middle when the task
+/// controller presents it (task::PickupConfig::present_*, docs/task.md), metres.
+Eigen::Vector3d pickup_hold_point_m();
+
+/// The pick-up rig (deploy/rig/pickup, docs/rig.md): the default rig's cam0 straight down over
+/// the table, and cam1-cam4 (the default lenses) 0.6 m high at the four diagonals of the
+/// workspace's middle, aimed at pickup_hold_point_m(), so that a sheet held up by one hand is
+/// seen on both hanging faces by two cameras each. The ceiling rig sees such a sheet nearly edge
+/// on (docs/pickup.md); this one trades table coverage for that view.
+std::vector<CameraMount> pickup_rig_mounts();
+CameraRig make_pickup_rig(double frame_rate_hz = 15.0);
+
 }  // namespace papertrack::geometry

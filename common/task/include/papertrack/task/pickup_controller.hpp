@@ -76,6 +76,12 @@ struct PickupConfig {
   double handover_speed_m_s = 0.03;
   double lift_height_m = 0.42;  // the pinch this high: the sheet's lowest point > 0.1 m
   double lift_speed_m_s = 0.08;
+  // Where the lift carries the pinch (x, y), and the world yaw the held sheet's hanging faces are
+  // turned to face: the default rig's cam3 and cam4 look along +-y (docs/task.md).
+  bool present_sheet = true;
+  double present_x_m = 0.0;
+  double present_y_m = 0.0;
+  double present_face_yaw_rad = 1.5707963267948966;
   double follow_fraction = 0.5;    // the sheet's top rises at least this share of the hand's
   double follow_slack_m = 0.02;    // ... less this slack
   double hold_tolerance_m = 0.05;  // the sheet's top within this below the pinch
@@ -99,7 +105,7 @@ struct PickupConfig {
   double descend_timeout_s = 4.0;
   double pinch_timeout_s = 2.0;
   double handover_timeout_s = 4.0;
-  double lift_timeout_s = 8.0;
+  double lift_timeout_s = 12.0;  // up 0.3 m and across the workspace at lift_speed_m_s
   double retreat_timeout_s = 6.0;
 
   int max_retries = 3;
