@@ -269,10 +269,11 @@ int main(int argc, char** argv) {
             stderr,
             "candidates %d: too_small %d bar_order %d bar_spacing %d bar_shape %d "
             "marker_size %d low_contrast %d dot_place %d dot_slots %d; second pass %d regions, "
-            "%d markers\n",
+            "%d markers; deblurred %d regions, %d markers\n",
             rejected.candidates, rejected.too_small, rejected.bar_order, rejected.bar_spacing,
             rejected.bar_shape, rejected.marker_size, rejected.low_contrast, rejected.dot_place,
-            rejected.dot_slots, rejected.second_pass_regions, rejected.second_pass_accepted);
+            rejected.dot_slots, rejected.second_pass_regions, rejected.second_pass_accepted,
+            rejected.deblurred_regions, rejected.deblurred_accepted);
       std::printf("| %s | %s | %d of %d | %.1f %% | %d | %.3f px | %.3f px | %+.3f px |\n",
                   kind_name(row.kind), level_name(row).c_str(), s.found, s.expected,
                   s.found_percent(), s.false_ids, s.rms_along(), s.rms_across(), s.bias_along());

@@ -1,6 +1,6 @@
 papertrack_library(vision
   SOURCES src/local_threshold.cpp src/median_filter.cpp src/region_graph.cpp
-          src/marker_detector.cpp src/overlay.cpp
+          src/marker_detector.cpp src/motion_deblur.cpp src/overlay.cpp
   DEPS papertrack::markers opencv_core Eigen3::Eigen
   PRIVATE_DEPS opencv_imgproc)
 # The hot loops are the product: optimise them fully even in RelWithDebInfo builds.

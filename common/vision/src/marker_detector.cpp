@@ -8,7 +8,9 @@
 #include <stdexcept>
 
 #include "papertrack/vision/local_threshold.hpp"
+#include "papertrack/vision/mat_view.hpp"
 #include "papertrack/vision/median_filter.hpp"
+#include "papertrack/vision/motion_deblur.hpp"
 #include "papertrack/vision/region_graph.hpp"
 
 namespace papertrack::vision {
@@ -29,6 +31,9 @@ using Clock = std::chrono::steady_clock;
 constexpr double kMaxEmptyPlaceDarkness = 0.3;
 // A region holding more children than two markers' bars might be several merged markers.
 constexpr int kMaxRetryChildren = 2 * kBarCount + 4;
+// The Wiener filter's noise-to-signal power ratio for a deblurred box: it caps the gain at the
+// blur's near-zero frequencies (at most 1 / (2 sqrt(K))), where only noise would be amplified.
+constexpr double kDeblurNoiseToSignal = 0.02;
 
 // An axis-aligned pixel box.
 struct PixelBox {
@@ -51,6 +56,24 @@ struct SecondPassTry {
 };
 constexpr std::array<SecondPassTry, 5> kSecondPassTries{
     {{0.5, true}, {0.4, true}, {0.6, true}, {0.5, false}, {0.6, false}}};
+
+// The ink and paper greys of a box: its 5th and 95th percentiles.
+std::pair<int, int> ink_and_paper(const GreyImageView& crop) {
+  std::array<std::uint32_t, 256> histogram{};
+  for (int y = 0; y < crop.height; ++y) {
+    const std::uint8_t* row = crop.row(y);
+    for (int x = 0; x < crop.width; ++x)
+      ++histogram[row[x]];
+  }
+  const std::uint32_t total = static_cast<std::uint32_t>(crop.width) * crop.height;
+  auto percentile = [&](std::uint32_t rank) {
+    std::uint32_t seen = 0;
+    for (int v = 0; v < 256; ++v)
+      if ((seen += histogram[v]) > rank) return v;
+    return 255;
+  };
+  return {percentile(total / 20), percentile(total - total / 20 - 1)};
+}
 
 double ms_since(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
@@ -417,6 +440,8 @@ struct MarkerDetector::Impl {
   // The second pass's own buffers: one crop at a time.
   BitImage crop_binary, crop_decisive, crop_filtered;
   RegionGraph crop_graph;
+  DeblurBuffers deblur_buffers;
+  cv::Mat deblurred;
   std::vector<DetectedMarker> crop_found;
   std::vector<std::int32_t> accepted_roots, retry_roots;
   std::vector<DetectedMarker> found;
@@ -428,9 +453,18 @@ struct MarkerDetector::Impl {
   void identify(const RegionGraph& g, const GreyImageView& image, std::vector<DetectedMarker>& out,
                 std::vector<std::int32_t>* retry);
   void second_pass(const GreyImageView& image);
-  /// Thresholds `box` of the image by its own contrast and reads it; markers centred in
-  /// `inside` that are not known yet join `found`.
+  /// Thresholds `box` of the image by its own contrast and reads it, then by the frame's
+  /// threshold, then deblurred; markers centred in `inside` that are not known yet join `found`.
   void retry_box(const GreyImageView& image, const PixelBox& box, const PixelBox& inside);
+  // The tries of retry_box() on `crop` (the pixels of `box`, or an image of its size made from
+  // them); each is true when it added a marker.
+  bool read_crop(const BitImage& bits, const GreyImageView& crop, const PixelBox& box,
+                 const PixelBox& inside);
+  bool read_by_own_contrast(const GreyImageView& crop, int ink, int paper, const PixelBox& box,
+                            const PixelBox& inside);
+  bool read_by_frame_threshold(const GreyImageView& crop, const PixelBox& box,
+                               const PixelBox& inside);
+  bool read_deblurred(const GreyImageView& crop, const PixelBox& box, const PixelBox& inside);
   /// The counter of the check that failed, or &DetectionStats::accepted.
   int DetectionStats::*evaluate(const RegionGraph& g, const GreyImageView& image, std::int32_t root,
                                 const std::array<std::int32_t, kBarCount>& bars,
@@ -549,60 +583,43 @@ void MarkerDetector::Impl::second_pass(const GreyImageView& image) {
   }
 }
 
-void MarkerDetector::Impl::retry_box(const GreyImageView& image, const PixelBox& box,
-                                     const PixelBox& inside) {
-  const int x0 = box.x, y0 = box.y, x1 = box.x + box.width - 1, y1 = box.y + box.height - 1;
-  const GreyImageView crop{image.row(y0) + x0, x1 - x0 + 1, y1 - y0 + 1, image.stride};
+bool MarkerDetector::Impl::read_crop(const BitImage& bits, const GreyImageView& crop,
+                                     const PixelBox& box, const PixelBox& inside) {
+  crop_graph.build(bits);
+  ++stats.second_pass_regions;
+  identify(crop_graph, crop, crop_found, nullptr);
   bool any = false;
-  // Reads the crop's binary image; markers centred in `inside` that are not known yet join
-  // `found`.
-  auto read = [&](const BitImage& bits) {
-    crop_graph.build(bits);
-    ++stats.second_pass_regions;
-    identify(crop_graph, crop, crop_found, nullptr);
-    for (DetectedMarker m : crop_found) {
-      auto shift = [&](Point2& p) { p.x += x0, p.y += y0; };
-      shift(m.center_px);
-      for (Point2& b : m.bars_px)
-        shift(b);
-      for (int k = 0; k < m.dot_count; ++k)
-        shift(m.dot_storage[k].center_px);
-      // A marker of this region (not of a neighbour the margin let in), once.
-      if (m.center_px.x < inside.x || m.center_px.x >= inside.x + inside.width ||
-          m.center_px.y < inside.y || m.center_px.y >= inside.y + inside.height)
-        continue;
-      const double size =
-          (Vec2{m.bars_px[0].x, m.bars_px[0].y} - Vec2{m.bars_px[3].x, m.bars_px[3].y}).norm();
-      const bool seen = std::any_of(found.begin(), found.end(), [&](const DetectedMarker& o) {
-        return o.id == m.id && std::hypot(o.center_px.x - m.center_px.x,
-                                          o.center_px.y - m.center_px.y) < 0.5 * size;
-      });
-      if (seen) continue;
-      ++stats.second_pass_accepted;
-      found.push_back(m);
-      any = true;
-    }
-  };
+  for (DetectedMarker m : crop_found) {
+    auto shift = [&](Point2& p) { p.x += box.x, p.y += box.y; };
+    shift(m.center_px);
+    for (Point2& b : m.bars_px)
+      shift(b);
+    for (int k = 0; k < m.dot_count; ++k)
+      shift(m.dot_storage[k].center_px);
+    // A marker of this region (not of a neighbour the margin let in), once.
+    if (m.center_px.x < inside.x || m.center_px.x >= inside.x + inside.width ||
+        m.center_px.y < inside.y || m.center_px.y >= inside.y + inside.height)
+      continue;
+    const double size =
+        (Vec2{m.bars_px[0].x, m.bars_px[0].y} - Vec2{m.bars_px[3].x, m.bars_px[3].y}).norm();
+    const bool seen = std::any_of(found.begin(), found.end(), [&](const DetectedMarker& o) {
+      return o.id == m.id &&
+             std::hypot(o.center_px.x - m.center_px.x, o.center_px.y - m.center_px.y) < 0.5 * size;
+    });
+    if (seen) continue;
+    ++stats.second_pass_accepted;
+    found.push_back(m);
+    any = true;
+  }
+  return any;
+}
+
+bool MarkerDetector::Impl::read_by_own_contrast(const GreyImageView& crop, int ink, int paper,
+                                                const PixelBox& box, const PixelBox& inside) {
   crop_binary.resize(crop.width, crop.height);
   crop_decisive.resize(crop.width, crop.height);
-  std::array<std::uint32_t, 256> histogram{};
-  for (int y = 0; y < crop.height; ++y) {
-    const std::uint8_t* row = crop.row(y);
-    for (int x = 0; x < crop.width; ++x)
-      ++histogram[row[x]];
-  }
-  const std::uint32_t total = static_cast<std::uint32_t>(crop.width) * crop.height;
-  auto percentile = [&](std::uint32_t rank) {
-    std::uint32_t seen = 0;
-    for (int v = 0; v < 256; ++v)
-      if ((seen += histogram[v]) > rank) return v;
-    return 255;
-  };
-  const int ink = percentile(total / 20), paper = percentile(total - total / 20 - 1);
-  if (paper - ink < 2 * options.min_contrast) return;
   const int keep = std::max(2, (paper - ink) / 10);
   for (const SecondPassTry& attempt : kSecondPassTries) {
-    if (any) break;
     const int level = ink + static_cast<int>(std::lround(attempt.level * (paper - ink)));
     for (int y = 0; y < crop.height; ++y) {
       const std::uint8_t* row = crop.row(y);
@@ -621,40 +638,67 @@ void MarkerDetector::Impl::retry_box(const GreyImageView& image, const PixelBox&
     }
     if (options.median && attempt.median) {
       median.apply(crop_binary, crop_filtered, &crop_decisive);
-      read(crop_filtered);
-    } else {
-      read(crop_binary);
+      if (read_crop(crop_filtered, crop, box, inside)) return true;
+    } else if (read_crop(crop_binary, crop, box, inside)) {
+      return true;
     }
   }
   // Then a local mean over about two units of the marker the box holds (its 17 units at most the
   // box's longer side): under defocus of a unit or so a bar's gaps and dots keep a fifth of their
   // contrast, around a level that drifts across the box with the local density of ink, so no
   // single level of the box separates them, while a window of one period of the bar pattern does.
-  if (!any) {
-    const int radius =
-        std::max(2, static_cast<int>(std::lround(std::max(inside.width, inside.height) /
-                                                 markers::kMarkerHeightUnits)));
-    threshold.apply(crop, radius, 0.0, options.threshold.flat_offset, crop_binary, &crop_decisive,
-                    keep);
-    if (options.median) {
-      median.apply(crop_binary, crop_filtered, &crop_decisive);
-      read(crop_filtered);
-    }
-    if (!any) read(crop_binary);
+  const int radius =
+      std::max(2, static_cast<int>(std::lround(std::max(inside.width, inside.height) /
+                                               markers::kMarkerHeightUnits)));
+  threshold.apply(crop, radius, 0.0, options.threshold.flat_offset, crop_binary, &crop_decisive,
+                  keep);
+  if (options.median) {
+    median.apply(crop_binary, crop_filtered, &crop_decisive);
+    if (read_crop(crop_filtered, crop, box, inside)) return true;
   }
-  // Last the frame's own threshold without the median.
-  if (any || !options.median) return;
+  return read_crop(crop_binary, crop, box, inside);
+}
+
+bool MarkerDetector::Impl::read_by_frame_threshold(const GreyImageView& crop, const PixelBox& box,
+                                                   const PixelBox& inside) {
+  crop_binary.resize(crop.width, crop.height);
   for (int y = 0; y < crop.height; ++y) {
     std::uint64_t* bits = crop_binary.row(y);
     for (int word = 0; word < crop_binary.words_per_row(); ++word) {
       std::uint64_t light = 0;
       const int end = std::min(64, crop.width - 64 * word);
       for (int b = 0; b < end; ++b)
-        light |= std::uint64_t{binary.get(x0 + 64 * word + b, y0 + y)} << b;
+        light |= std::uint64_t{binary.get(box.x + 64 * word + b, box.y + y)} << b;
       bits[word] = light;
     }
   }
-  read(crop_binary);
+  return read_crop(crop_binary, crop, box, inside);
+}
+
+bool MarkerDetector::Impl::read_deblurred(const GreyImageView& crop, const PixelBox& box,
+                                          const PixelBox& inside) {
+  const std::optional<LinearBlur> blur = estimate_linear_blur(crop);
+  if (!blur) return false;
+  ++stats.deblurred_regions;
+  deblur(crop, *blur, kDeblurNoiseToSignal, deblur_buffers, deblurred);
+  const GreyImageView sharper = view_of(deblurred);
+  const auto [ink, paper] = ink_and_paper(sharper);
+  const bool any = paper - ink >= 2 * options.min_contrast &&
+                   read_by_own_contrast(sharper, ink, paper, box, inside);
+  stats.deblurred_accepted += any;
+  return any;
+}
+
+void MarkerDetector::Impl::retry_box(const GreyImageView& image, const PixelBox& box,
+                                     const PixelBox& inside) {
+  const GreyImageView crop{image.row(box.y) + box.x, box.width, box.height, image.stride};
+  // A box without a marker's contrast is not tried at all.
+  const auto [ink, paper] = ink_and_paper(crop);
+  if (paper - ink < 2 * options.min_contrast) return;
+  if (read_by_own_contrast(crop, ink, paper, box, inside)) return;
+  // The frame's own threshold without the median.
+  if (options.median && read_by_frame_threshold(crop, box, inside)) return;
+  read_deblurred(crop, box, inside);
 }
 
 int DetectionStats::*MarkerDetector::Impl::evaluate(

@@ -94,6 +94,10 @@ struct DetectionStats {
   /// contrast (blurred markers), and the markers found that way (also counted in `accepted`).
   int second_pass_regions = 0;
   int second_pass_accepted = 0;
+  /// Of those, regions that no threshold could read and whose own spectrum showed a linear
+  /// motion blur: deconvolved and read again (motion_deblur.hpp), and the markers found that way.
+  int deblurred_regions = 0;
+  int deblurred_accepted = 0;
 
   /// Sums the counts of several calls (benches report them per row).
   DetectionStats& operator+=(const DetectionStats& o) {
@@ -102,6 +106,7 @@ struct DetectionStats {
     bar_shape += o.bar_shape, marker_size += o.marker_size, low_contrast += o.low_contrast;
     dot_place += o.dot_place, dot_slots += o.dot_slots;
     second_pass_regions += o.second_pass_regions, second_pass_accepted += o.second_pass_accepted;
+    deblurred_regions += o.deblurred_regions, deblurred_accepted += o.deblurred_accepted;
     return *this;
   }
 };
