@@ -464,7 +464,8 @@ struct MarkerDetector::Impl {
                             const PixelBox& inside);
   bool read_by_frame_threshold(const GreyImageView& crop, const PixelBox& box,
                                const PixelBox& inside);
-  bool read_deblurred(const GreyImageView& crop, const PixelBox& box, const PixelBox& inside);
+  bool read_deblurred(const GreyImageView& image, const GreyImageView& crop, const PixelBox& box,
+                      const PixelBox& inside);
   /// The counter of the check that failed, or &DetectionStats::accepted.
   int DetectionStats::*evaluate(const RegionGraph& g, const GreyImageView& image, std::int32_t root,
                                 const std::array<std::int32_t, kBarCount>& bars,
@@ -675,9 +676,13 @@ bool MarkerDetector::Impl::read_by_frame_threshold(const GreyImageView& crop, co
   return read_crop(crop_binary, crop, box, inside);
 }
 
-bool MarkerDetector::Impl::read_deblurred(const GreyImageView& crop, const PixelBox& box,
-                                          const PixelBox& inside) {
-  const std::optional<LinearBlur> blur = estimate_linear_blur(crop);
+bool MarkerDetector::Impl::read_deblurred(const GreyImageView& image, const GreyImageView& crop,
+                                          const PixelBox& box, const PixelBox& inside) {
+  // The blur is measured on the box and half its size around it: the whole frame moved alike, and
+  // a marker's box alone holds too few of the spectrum's samples to place the notch.
+  const PixelBox around = grown(box, std::max(box.width, box.height) / 2, image);
+  const std::optional<LinearBlur> blur = estimate_linear_blur(
+      {image.row(around.y) + around.x, around.width, around.height, image.stride});
   if (!blur) return false;
   ++stats.deblurred_regions;
   deblur(crop, *blur, kDeblurNoiseToSignal, deblur_buffers, deblurred);
@@ -698,7 +703,7 @@ void MarkerDetector::Impl::retry_box(const GreyImageView& image, const PixelBox&
   if (read_by_own_contrast(crop, ink, paper, box, inside)) return;
   // The frame's own threshold without the median.
   if (options.median && read_by_frame_threshold(crop, box, inside)) return;
-  read_deblurred(crop, box, inside);
+  read_deblurred(image, crop, box, inside);
 }
 
 int DetectionStats::*MarkerDetector::Impl::evaluate(

@@ -100,10 +100,25 @@ std::optional<LinearBlur> estimate_linear_blur(const GreyImageView& image,
     if (bin + w > last_bin) return -1e9;
     return std::min(log_power(k, bin - w), log_power(k, bin + w)) - log_power(k, bin);
   };
+  // A blur weakens the gradients along itself: only directions on the weaker side of the
+  // image's structure tensor are searched. A marker's bars and dots are periodic across the
+  // motion too, and the gaps of that comb can notch the spectrum as deeply as a short blur.
+  double jxx = 0, jxy = 0, jyy = 0;
+  for (int y = 1; y + 1 < image.height; ++y)
+    for (int x = 1; x + 1 < image.width; ++x) {
+      const double gx = image.row(y)[x + 1] - image.row(y)[x - 1];
+      const double gy = image.row(y + 1)[x] - image.row(y - 1)[x];
+      jxx += gx * gx, jxy += gx * gy, jyy += gy * gy;
+    }
+  auto weak_side = [&](int k) {
+    const double c = cos_k[(k + kDirections) % kDirections],
+                 s = sin_k[(k + kDirections) % kDirections];
+    return c * c * jxx + 2 * c * s * jxy + s * s * jyy <= 0.5 * (jxx + jyy);
+  };
   double best = -1e9;
   int best_k = 0, best_bin = 0;
   for (int k = 0; k < kDirections; ++k)
-    for (int bin = first_bin; bin <= end_bin; ++bin) {
+    for (int bin = first_bin; bin <= end_bin && weak_side(k); ++bin) {
       const double here = log_power(k, bin);
       if (here > log_power(k, bin - 1) || here > log_power(k, bin + 1)) continue;
       if (const double d = depth(k, bin); d > best) best = d, best_k = k, best_bin = bin;
