@@ -1,6 +1,7 @@
 #pragma once
 // Comparing detections with the ground truth of a synthetic frame.
 
+#include <array>
 #include <map>
 #include <opencv2/core.hpp>
 #include <span>
@@ -64,6 +65,23 @@ inline DetectionScore score(std::span<const vision::DetectedMarker> found,
   }
   s.dot_rms_px = s.dots ? std::sqrt(sq / s.dots) : 0;
   return s;
+}
+
+// The image direction of the markers' own axis (bar to bar), averaged over the sheet: each bar's
+// dots are centred on the axis whatever their count (markers.md), so the mean of the bottom
+// bar's dots minus that of the highest bar with dots points along it.
+inline cv::Vec2d marker_axis(const std::vector<sim::PlanarMarkerTruth>& truth) {
+  cv::Vec2d sum(0, 0);
+  for (const auto& t : truth) {
+    std::array<cv::Vec2d, markers::kBarCount> mean{};
+    std::array<int, markers::kBarCount> n{};
+    for (const auto& d : t.dots)
+      mean[d.bar] += cv::Vec2d(d.center_px.x, d.center_px.y), ++n[d.bar];
+    const int top = n[0] ? 0 : n[1] ? 1 : 2;
+    const cv::Vec2d axis = mean[3] / n[3] - mean[top] / n[top];
+    sum += axis / cv::norm(axis);
+  }
+  return sum / cv::norm(sum);
 }
 
 inline std::ostream& operator<<(std::ostream& os, const DetectionScore& s) {

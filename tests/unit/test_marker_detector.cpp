@@ -2,11 +2,13 @@
 // that hold no marker at all.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cstdio>
 #include <numbers>
 #include <opencv2/imgproc.hpp>
 #include <random>
 #include <set>
+#include <string>
 #include <tuple>
 
 #include "papertrack/markers/sheet_layout.hpp"
@@ -157,14 +159,44 @@ INSTANTIATE_TEST_SUITE_P(
                       EffectsCase{"light", 0, 0, 2, 45}, EffectsCase{"all", 1.0, 8, 2, 60}),
     [](const ::testing::TestParamInfo<EffectsCase>& p) { return std::string(p.param.name); });
 
+// Blurred frames scored together: markers found, and the dots' offsets along the blur.
+struct BlurScore {
+  int expected = 0, found = 0, dots = 0;
+  double along_sum = 0;
+
+  // Detects `frame` and checks that it reads no marker wrongly: no wrong id or face, every
+  // reported marker within 2 px of its own centre (not another's place). `context` names the
+  // frame in failures.
+  void add(const Frame& frame, Face face, cv::Vec2d blur_direction, const std::string& context) {
+    vision::MarkerDetector detector;
+    const auto markers = detector.detect(view_of(frame.image));
+    const testing::DetectionScore s = score(markers, frame.truth, face, 1.5);
+    EXPECT_EQ(s.wrong_ids, 0) << context << ": " << s;
+    EXPECT_EQ(s.wrong_face, 0) << context << ": " << s;
+    EXPECT_LT(s.center_max_px, 2.0) << context << ": " << s;
+    expected += s.expected;
+    found += s.found_expected;
+    for (const auto& m : markers)
+      for (const auto& t : frame.truth)
+        if (t.id == m.id)
+          for (const auto& d : m.dots())
+            for (const auto& td : t.dots)
+              if (td.bar == d.bar && td.index == d.index) {
+                along_sum += (d.center_px.x - td.center_px.x) * blur_direction[0] +
+                             (d.center_px.y - td.center_px.y) * blur_direction[1];
+                ++dots;
+              }
+  }
+  double mean_along() const { return dots ? along_sum / dots : 0.0; }
+};
+
 // Issue 15: 6 px of linear motion blur (the sheet lifted at tens of cm/s in a 10 ms exposure)
 // in eight directions, 60 px markers, front and back: markers whose dots the blur merged with
 // each other or with the bars are read by the second pass; none is ever read as another marker
 // (a wrong id, or a right one at another marker's place); dot centres are not moved along the
 // blur. Before the second pass and the empty-place check: 49 % found, 35 false ids in 16 frames.
 TEST(MarkerDetector, SixPixelsOfMotionBlurInAnyDirection) {
-  int expected = 0, found = 0, dots = 0;
-  double along_sum = 0;
+  BlurScore total;
   for (int k = 0; k < 8; ++k) {
     const double direction = k * std::numbers::pi / 4 + 0.3;
     const Face face = k % 2 ? Face::kBack : Face::kFront;
@@ -178,31 +210,47 @@ TEST(MarkerDetector, SixPixelsOfMotionBlurInAnyDirection) {
     scene.effects.motion_blur_px = {6 * std::cos(direction), 6 * std::sin(direction)};
     scene.effects.noise_sigma_grey = 2;
     scene.effects.noise_seed = 20u + static_cast<std::uint32_t>(k);
-    const Frame frame = render(scene);
-    vision::MarkerDetector detector;
-    const auto markers = detector.detect(view_of(frame.image));
-    const testing::DetectionScore s = score(markers, frame.truth, face, 1.5);
-    EXPECT_EQ(s.wrong_ids, 0) << "direction " << k << ": " << s;
-    EXPECT_EQ(s.wrong_face, 0) << "direction " << k << ": " << s;
-    EXPECT_LT(s.center_max_px, 2.0) << "direction " << k << ": " << s;  // not another's place
-    expected += s.expected;
-    found += s.found_expected;
-    for (const auto& m : markers)
-      for (const auto& t : frame.truth)
-        if (t.id == m.id)
-          for (const auto& d : m.dots())
-            for (const auto& td : t.dots)
-              if (td.bar == d.bar && td.index == d.index) {
-                along_sum += (d.center_px.x - td.center_px.x) * std::cos(direction) +
-                             (d.center_px.y - td.center_px.y) * std::sin(direction);
-                ++dots;
-              }
+    total.add(render(scene), face, {std::cos(direction), std::sin(direction)},
+              "direction " + std::to_string(k));
   }
-  std::printf("6 px motion blur, 8 directions: %d of %d found, dot mean along %+.4f px\n", found,
-              expected, dots ? along_sum / dots : 0.0);
-  EXPECT_GE(found, 0.9 * expected);
-  ASSERT_GT(dots, 0);
-  EXPECT_LT(std::abs(along_sum / dots), 0.05);
+  std::printf("6 px motion blur, 8 directions: %d of %d found, dot mean along %+.4f px\n",
+              total.found, total.expected, total.mean_along());
+  EXPECT_GE(total.found, 0.9 * total.expected);
+  ASSERT_GT(total.dots, 0);
+  EXPECT_LT(std::abs(total.mean_along()), 0.05);
+}
+
+// Issue 15: 6 px of motion blur along the markers' own axis (bar to bar), the case the
+// thresholds cannot read: each dot column becomes a square wave of a 2-unit period smeared by a
+// box of nearly that period, with 5-25 % of its contrast left. The second pass measures the
+// blur on the box's surroundings and deconvolves the box (MotionDeblur). Eight views, 55-58 px
+// markers, 4-32 degrees of tilt; never another marker's id or place; dot centres not moved along
+// the blur. Before the deblurring: 197 of 240 found; with it 227. Front faces only: on a back
+// face blurred along its axis the white A's one-unit ends fade into the black paper, no region
+// encloses the marker and no box of it reaches the second pass (docs/accuracy.md).
+TEST(MarkerDetector, SixPixelsOfMotionBlurAlongTheMarkersAxis) {
+  BlurScore total;
+  for (int k = 0; k < 8; ++k) {
+    Scene scene;
+    scene.view.face = Face::kFront;
+    scene.view.in_plane_deg = 17 + 43 * k;
+    scene.view.tilt_deg = 4 + 4 * k;
+    scene.view.tilt_axis_deg = 25 * k;
+    scene.min_marker_px = 55 + k % 4;
+    scene.effects.blur_sigma_px = 0.6;
+    scene.effects.noise_sigma_grey = 1;
+    scene.effects.noise_seed = 60u + static_cast<std::uint32_t>(k);
+    const cv::Vec2d axis = testing::marker_axis(render(scene).truth);
+    scene.effects.motion_blur_px = {6 * axis[0], 6 * axis[1]};
+    total.add(render(scene), Face::kFront, axis, "view " + std::to_string(k));
+  }
+  std::printf(
+      "6 px motion blur along the markers' axis, 8 views: %d of %d found, dot mean along "
+      "%+.4f px\n",
+      total.found, total.expected, total.mean_along());
+  EXPECT_GE(total.found, 0.92 * total.expected);
+  ASSERT_GT(total.dots, 0);
+  EXPECT_LT(std::abs(total.mean_along()), 0.05);
 }
 
 // Issue 15: defocus, a disc of 3 px radius (about one marker unit on 60 px markers), in eight

@@ -34,6 +34,8 @@ constexpr int kMaxRetryChildren = 2 * kBarCount + 4;
 // The Wiener filter's noise-to-signal power ratio for a deblurred box: it caps the gain at the
 // blur's near-zero frequencies (at most 1 / (2 sqrt(K))), where only noise would be amplified.
 constexpr double kDeblurNoiseToSignal = 0.02;
+// The side of the square on which a box's blur is measured (estimate_linear_blur()).
+constexpr int kBlurWindowPx = 128;
 
 // An axis-aligned pixel box.
 struct PixelBox {
@@ -440,8 +442,14 @@ struct MarkerDetector::Impl {
   // The second pass's own buffers: one crop at a time.
   BitImage crop_binary, crop_decisive, crop_filtered;
   RegionGraph crop_graph;
-  DeblurBuffers deblur_buffers;
+  MotionDeblur motion_deblur;
   cv::Mat deblurred;
+  // The blurs measured in this frame, by window (read_deblurred()).
+  struct BlurWindow {
+    int x, y;
+    std::optional<LinearBlur> blur;
+  };
+  std::vector<BlurWindow> blur_windows;
   std::vector<DetectedMarker> crop_found;
   std::vector<std::int32_t> accepted_roots, retry_roots;
   std::vector<DetectedMarker> found;
@@ -464,8 +472,7 @@ struct MarkerDetector::Impl {
                             const PixelBox& inside);
   bool read_by_frame_threshold(const GreyImageView& crop, const PixelBox& box,
                                const PixelBox& inside);
-  bool read_deblurred(const GreyImageView& image, const GreyImageView& crop, const PixelBox& box,
-                      const PixelBox& inside);
+  bool read_deblurred(const GreyImageView& image, const PixelBox& box, const PixelBox& inside);
   /// The counter of the check that failed, or &DetectionStats::accepted.
   int DetectionStats::*evaluate(const RegionGraph& g, const GreyImageView& image, std::int32_t root,
                                 const std::array<std::int32_t, kBarCount>& bars,
@@ -676,17 +683,38 @@ bool MarkerDetector::Impl::read_by_frame_threshold(const GreyImageView& crop, co
   return read_crop(crop_binary, crop, box, inside);
 }
 
-bool MarkerDetector::Impl::read_deblurred(const GreyImageView& image, const GreyImageView& crop,
-                                          const PixelBox& box, const PixelBox& inside) {
-  // The blur is measured on the box and half its size around it: the whole frame moved alike, and
-  // a marker's box alone holds too few of the spectrum's samples to place the notch.
-  const PixelBox around = grown(box, std::max(box.width, box.height) / 2, image);
-  const std::optional<LinearBlur> blur = estimate_linear_blur(
-      {image.row(around.y) + around.x, around.width, around.height, image.stride});
+bool MarkerDetector::Impl::read_deblurred(const GreyImageView& image, const PixelBox& box,
+                                          const PixelBox& inside) {
+  // The blur is measured on a square of fixed size about the box, whatever the box's size (one
+  // cost per box): a box of one small marker alone holds too few of the spectrum's samples to
+  // place the notch, and the pixels around it moved alike. The square's corner is snapped to a
+  // grid of a quarter of its side, so that the many overlapping boxes of a hard frame (a region,
+  // its children, its neighbours) share one measurement.
+  const int side = std::min({kBlurWindowPx, image.width, image.height});
+  const int step = side / 4;
+  auto snapped = [&](int centre, int size) {
+    return std::clamp((centre - side / 2 + step / 2) / step * step, 0, size - side);
+  };
+  const int wx = snapped(box.x + box.width / 2, image.width);
+  const int wy = snapped(box.y + box.height / 2, image.height);
+  auto known = std::find_if(blur_windows.begin(), blur_windows.end(),
+                            [&](const BlurWindow& w) { return w.x == wx && w.y == wy; });
+  if (known == blur_windows.end()) {
+    blur_windows.push_back(
+        {wx, wy, motion_deblur.estimate({image.row(wy) + wx, side, side, image.stride})});
+    known = blur_windows.end() - 1;
+  }
+  const std::optional<LinearBlur> blur = known->blur;
   if (!blur) return false;
   ++stats.deblurred_regions;
-  deblur(crop, *blur, kDeblurNoiseToSignal, deblur_buffers, deblurred);
-  const GreyImageView sharper = view_of(deblurred);
+  // Deconvolved with the frame's pixels around the box, as far as the blur reaches twice, so
+  // that the ringing where the image ends (extended by its edge pixels, unlike the scene) falls
+  // outside the box: on a back face it would join the white markers to the box's edge.
+  const PixelBox wide = grown(box, 2 * static_cast<int>(std::ceil(blur->length_px())) + 4, image);
+  motion_deblur.deblur({image.row(wide.y) + wide.x, wide.width, wide.height, image.stride}, *blur,
+                       kDeblurNoiseToSignal, deblurred);
+  const GreyImageView sharper{deblurred.ptr(box.y - wide.y) + (box.x - wide.x), box.width,
+                              box.height, static_cast<std::ptrdiff_t>(deblurred.step)};
   const auto [ink, paper] = ink_and_paper(sharper);
   const bool any = paper - ink >= 2 * options.min_contrast &&
                    read_by_own_contrast(sharper, ink, paper, box, inside);
@@ -703,7 +731,7 @@ void MarkerDetector::Impl::retry_box(const GreyImageView& image, const PixelBox&
   if (read_by_own_contrast(crop, ink, paper, box, inside)) return;
   // The frame's own threshold without the median.
   if (options.median && read_by_frame_threshold(crop, box, inside)) return;
-  read_deblurred(image, crop, box, inside);
+  read_deblurred(image, box, inside);
 }
 
 int DetectionStats::*MarkerDetector::Impl::evaluate(
@@ -985,6 +1013,7 @@ std::span<const DetectedMarker> MarkerDetector::detect(const GreyImageView& imag
   const auto t3 = Clock::now();
   d.times.regions_ms = std::chrono::duration<double, std::milli>(t3 - t2).count();
   d.stats = {};
+  d.blur_windows.clear();
   d.identify(d.frame_graph, image, d.found, &d.retry_roots);
   d.second_pass(image);
   d.times.identify_ms = ms_since(t3);
@@ -1008,9 +1037,11 @@ std::size_t MarkerDetector::working_memory_bytes() const {
          d.decisive.capacity_bytes() + d.filtered.capacity_bytes() +
          d.frame_graph.capacity_bytes() + d.crop_binary.capacity_bytes() +
          d.crop_decisive.capacity_bytes() + d.crop_filtered.capacity_bytes() +
-         d.crop_graph.capacity_bytes() +
+         d.crop_graph.capacity_bytes() + d.motion_deblur.capacity_bytes() +
+         d.deblurred.total() * d.deblurred.elemSize() +
          (d.found.capacity() + d.crop_found.capacity()) * sizeof(DetectedMarker) +
-         (d.accepted_roots.capacity() + d.retry_roots.capacity()) * sizeof(std::int32_t);
+         (d.accepted_roots.capacity() + d.retry_roots.capacity()) * sizeof(std::int32_t) +
+         d.blur_windows.capacity() * sizeof(Impl::BlurWindow);
 }
 
 }  // namespace papertrack::vision
