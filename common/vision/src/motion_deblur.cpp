@@ -108,6 +108,7 @@ void MotionDeblur::directional_profiles(int bins,
   profile_.assign(static_cast<std::size_t>(kBlurDirections) * bins, 0.0);
   count_.assign(profile_.size(), 0);
   const float reach = static_cast<float>(bins) - 0.5f;
+  const float fx_step = half > 1 ? fx_[1] : 1.0f;
   for (int k = 0; k < kBlurDirections; ++k) {
     if (!searched[k]) continue;
     const auto c = static_cast<float>(std::cos(direction_angle(k)));
@@ -115,11 +116,14 @@ void MotionDeblur::directional_profiles(int bins,
     double* profile = profile_.data() + static_cast<std::size_t>(k) * bins;
     int* count = count_.data() + static_cast<std::size_t>(k) * bins;
     for (int v = 0; v < ny; ++v) {
+      // Only the disk within the last bin's reach: no component along any direction exceeds
+      // the frequency's own size.
+      const float across = reach * reach - fy_[v] * fy_[v];
+      if (across <= 0) continue;
+      const int end = std::min(half, static_cast<int>(std::sqrt(across) / fx_step) + 1);
       const float* power = power_.data() + static_cast<std::size_t>(v) * half;
-      for (int u = 0; u < half; ++u) {
-        const float along = std::abs(fx_[u] * c + fy_[v] * s);
-        if (along >= reach) continue;
-        const int bin = static_cast<int>(along + 0.5f);
+      for (int u = 0; u < end; ++u) {
+        const int bin = static_cast<int>(std::abs(fx_[u] * c + fy_[v] * s) + 0.5f);
         profile[bin] += power[u];
         ++count[bin];
       }
@@ -194,12 +198,22 @@ void MotionDeblur::deblur(const GreyImageView& image, const LinearBlur& blur,
                      cv::BORDER_REPLICATE);
   extended_.convertTo(padded_, CV_32F);
   cv::dft(padded_, spectrum_, cv::DFT_COMPLEX_OUTPUT);
+  // The filter depends on the frequency's component along the motion only (at most 1 / sqrt(2)
+  // cycles per pixel): tabulated once, read by linear interpolation.
+  constexpr int kGainSteps = 1024;
+  gain_.resize(kGainSteps + 2);
+  for (int i = 0; i < kGainSteps + 2; ++i) {
+    const double h = box_transfer(length, static_cast<double>(i) / kGainSteps);
+    gain_[i] = static_cast<float>(h / (h * h + noise_to_signal));
+  }
   for (int v = 0; v < ny; ++v) {
     const double fy = frequency(v, ny);
     cv::Vec2f* row = spectrum_.ptr<cv::Vec2f>(v);
     for (int u = 0; u < nx; ++u) {
-      const double h = box_transfer(length, frequency(u, nx) * cx + fy * cy);
-      row[u] *= static_cast<float>(h / (h * h + noise_to_signal));
+      const double at = std::abs(frequency(u, nx) * cx + fy * cy) * kGainSteps;
+      const int i = static_cast<int>(at);
+      const auto t = static_cast<float>(at - i);
+      row[u] *= gain_[i] + t * (gain_[i + 1] - gain_[i]);
     }
   }
   cv::dft(spectrum_, restored_, cv::DFT_INVERSE | cv::DFT_REAL_OUTPUT | cv::DFT_SCALE);
@@ -211,7 +225,7 @@ std::size_t MotionDeblur::capacity_bytes() const {
   return bytes(windowed_) + bytes(spectrum_) + bytes(extended_) + bytes(padded_) +
          bytes(restored_) +
          (hann_x_.capacity() + hann_y_.capacity() + power_.capacity() + fx_.capacity() +
-          fy_.capacity()) *
+          fy_.capacity() + gain_.capacity()) *
              sizeof(float) +
          profile_.capacity() * sizeof(double) + count_.capacity() * sizeof(int);
 }

@@ -59,7 +59,7 @@ class MotionDeblur {
   void directional_profiles(int bins, const std::array<bool, kBlurDirections>& searched);
 
   cv::Mat windowed_, spectrum_, extended_, padded_, restored_;
-  std::vector<float> hann_x_, hann_y_, power_, fx_, fy_;
+  std::vector<float> hann_x_, hann_y_, power_, fx_, fy_, gain_;
   std::vector<double> profile_;
   std::vector<int> count_;
 };
