@@ -48,7 +48,7 @@ constexpr const char* kUsage =
     "  --plot FILE       also draw found % and dot error RMS against each effect into a PNG\n"
     "  --save-frames DIR write the first frame of every row as PNG\n"
     "  --details       on stderr: every false id (code, place, nearest true marker) and\n"
-    "                    the detector's counts per row (rejections, second pass)\n";
+    "                    the detector's counts per row (rejections, second pass, deblurring)\n";
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kOpticsSigmaPx = 0.6;

@@ -26,7 +26,9 @@ inline constexpr int kBlurDirections = 36;
 
 /// What MotionDeblur::estimate() accepts.
 struct BlurSearch {
-  double min_length_px = 3.0;  // shorter blurs are left to the thresholds
+  /// Shorter blurs are left to the thresholds, which read every marker at 3 px
+  /// (docs/accuracy.md); searching them too finds more false notches in sharp frames.
+  double min_length_px = 4.0;
   double max_length_px = 12.0;
   /// How far (natural log of power) the notch must lie below the spectrum on both sides of it.
   /// Not a proof of blur: a marker's own comb of bars and dots notches a sharp image's spectrum
