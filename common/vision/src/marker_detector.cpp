@@ -34,7 +34,7 @@ constexpr int kMaxRetryChildren = 2 * kBarCount + 4;
 // The Wiener filter's noise-to-signal power ratio for a deblurred box: it caps the gain at the
 // blur's near-zero frequencies (at most 1 / (2 sqrt(K))), where only noise would be amplified.
 constexpr double kDeblurNoiseToSignal = 0.02;
-// The side of the square on which a box's blur is measured (estimate_linear_blur()).
+// The side of the square on which a box's blur is measured (MotionDeblur::estimate()).
 constexpr int kBlurWindowPx = 128;
 
 // An axis-aligned pixel box.
