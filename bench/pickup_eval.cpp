@@ -381,8 +381,8 @@ workspace within the hands' reach with all four corners inside. The same seeds a
 source, so rows compare the same starts.
 
 - **In one process** (`trials::run_pickup_trial`, common/trials): the simulated robot and its
-  sheet (docs/robot_sim.md), the five default cameras rendered with their usual effects at 15 Hz,
-  the detector, the tracker (`--model`) and `task::PickupController`, stepped on the world's
+  sheet (docs/robot_sim.md), the five cameras of the rig (`--rig`, else the default rig) rendered
+  with their usual effects at 15 Hz, the detector, the tracker (`--model`) and `task::PickupController`, stepped on the world's
   clock faster than real time; Paper3D reaches the controller 60 ms after capture and RobotState
   at 30 Hz, as the services do.
 - **Over DDS** (`papertrack demo --task pickup --seed S --model M`): the same libraries as real
