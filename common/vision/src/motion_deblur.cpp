@@ -59,6 +59,12 @@ double LinearBlur::length_px() const {
   return std::hypot(dx_px, dy_px);
 }
 
+cv::Mat MotionDeblur::Storage::matrix(int rows, int cols, int type) {
+  const std::size_t size = static_cast<std::size_t>(rows) * cols * CV_ELEM_SIZE(type);
+  if (bytes.size() < size) bytes.resize(size);
+  return cv::Mat(rows, cols, type, bytes.data());
+}
+
 void MotionDeblur::windowed_power(const GreyImageView& image) {
   const int nx = cv::getOptimalDFTSize(image.width), ny = cv::getOptimalDFTSize(image.height);
   // The image minus its mean under a Hann window, so that its borders (not periodic) add no
@@ -76,15 +82,16 @@ void MotionDeblur::windowed_power(const GreyImageView& image) {
       sum += image.row(y)[x];
   const auto mean =
       static_cast<float>(static_cast<double>(sum) / (double(image.width) * image.height));
-  windowed_.create(ny, nx, CV_32F);
-  windowed_.setTo(0);
+  cv::Mat windowed = windowed_.matrix(ny, nx, CV_32F);
+  windowed.setTo(0);
   for (int y = 0; y < image.height; ++y) {
-    float* out = windowed_.ptr<float>(y);
+    float* out = windowed.ptr<float>(y);
     const std::uint8_t* in = image.row(y);
     for (int x = 0; x < image.width; ++x)
       out[x] = (in[x] - mean) * hann_y_[y] * hann_x_[x];
   }
-  cv::dft(windowed_, spectrum_, cv::DFT_COMPLEX_OUTPUT);
+  cv::Mat spectrum = power_spectrum_.matrix(ny, nx, CV_32FC2);
+  cv::dft(windowed, spectrum, cv::DFT_COMPLEX_OUTPUT);
   // The power of the half plane fx >= 0 (a real image's is symmetric), with each sample's
   // frequency in units of the bins.
   const int n = std::min(nx, ny), half = nx / 2 + 1;
@@ -95,7 +102,7 @@ void MotionDeblur::windowed_power(const GreyImageView& image) {
     fx_[u] = static_cast<float>(frequency(u, nx) * n);
   for (int v = 0; v < ny; ++v) {
     fy_[v] = static_cast<float>(frequency(v, ny) * n);
-    const cv::Vec2f* row = spectrum_.ptr<cv::Vec2f>(v);
+    const cv::Vec2f* row = spectrum.ptr<cv::Vec2f>(v);
     for (int u = 0; u < half; ++u)
       power_[static_cast<std::size_t>(v) * half + u] =
           row[u][0] * row[u][0] + row[u][1] * row[u][1];
@@ -139,7 +146,7 @@ std::optional<LinearBlur> MotionDeblur::estimate(const GreyImageView& image,
   // Mean power per bin of the frequency's component along each searched direction, bins of
   // 1 / n cycles per pixel (n the coarser axis's size, so that every bin holds samples), up to
   // the shortest length's notch and a quarter beyond it.
-  const int n = std::min(windowed_.cols, windowed_.rows);
+  const int n = std::min(cv::getOptimalDFTSize(image.width), cv::getOptimalDFTSize(image.height));
   const int end_bin = std::min(n / 2 - 4, static_cast<int>(std::ceil(n / search.min_length_px)));
   const int bins = end_bin + std::max(2, end_bin / 4) + 2;
   directional_profiles(bins, weak);
@@ -194,10 +201,13 @@ void MotionDeblur::deblur(const GreyImageView& image, const LinearBlur& blur,
   const int ny = cv::getOptimalDFTSize(image.height + 2 * pad);
   const cv::Mat source(image.height, image.width, CV_8U, const_cast<std::uint8_t*>(image.data),
                        static_cast<std::size_t>(image.stride));
-  cv::copyMakeBorder(source, extended_, pad, ny - image.height - pad, pad, nx - image.width - pad,
+  cv::Mat extended = extended_.matrix(ny, nx, CV_8U), padded = padded_.matrix(ny, nx, CV_32F),
+          spectrum = spectrum_.matrix(ny, nx, CV_32FC2),
+          restored = restored_.matrix(ny, nx, CV_32F);
+  cv::copyMakeBorder(source, extended, pad, ny - image.height - pad, pad, nx - image.width - pad,
                      cv::BORDER_REPLICATE);
-  extended_.convertTo(padded_, CV_32F);
-  cv::dft(padded_, spectrum_, cv::DFT_COMPLEX_OUTPUT);
+  extended.convertTo(padded, CV_32F);
+  cv::dft(padded, spectrum, cv::DFT_COMPLEX_OUTPUT);
   // The filter depends on the frequency's component along the motion only (at most 1 / sqrt(2)
   // cycles per pixel): tabulated once, read by linear interpolation.
   constexpr int kGainSteps = 1024;
@@ -208,7 +218,7 @@ void MotionDeblur::deblur(const GreyImageView& image, const LinearBlur& blur,
   }
   for (int v = 0; v < ny; ++v) {
     const double fy = frequency(v, ny);
-    cv::Vec2f* row = spectrum_.ptr<cv::Vec2f>(v);
+    cv::Vec2f* row = spectrum.ptr<cv::Vec2f>(v);
     for (int u = 0; u < nx; ++u) {
       const double at = std::abs(frequency(u, nx) * cx + fy * cy) * kGainSteps;
       const int i = static_cast<int>(at);
@@ -216,14 +226,14 @@ void MotionDeblur::deblur(const GreyImageView& image, const LinearBlur& blur,
       row[u] *= gain_[i] + t * (gain_[i + 1] - gain_[i]);
     }
   }
-  cv::dft(spectrum_, restored_, cv::DFT_INVERSE | cv::DFT_REAL_OUTPUT | cv::DFT_SCALE);
-  restored_(cv::Rect(pad, pad, image.width, image.height)).convertTo(out, CV_8U);
+  cv::dft(spectrum, restored, cv::DFT_INVERSE | cv::DFT_REAL_OUTPUT | cv::DFT_SCALE);
+  restored(cv::Rect(pad, pad, image.width, image.height)).convertTo(out, CV_8U);
 }
 
 std::size_t MotionDeblur::capacity_bytes() const {
-  auto bytes = [](const cv::Mat& m) { return m.total() * m.elemSize(); };
-  return bytes(windowed_) + bytes(spectrum_) + bytes(extended_) + bytes(padded_) +
-         bytes(restored_) +
+  return windowed_.bytes.capacity() + power_spectrum_.bytes.capacity() +
+         extended_.bytes.capacity() + padded_.bytes.capacity() + spectrum_.bytes.capacity() +
+         restored_.bytes.capacity() +
          (hann_x_.capacity() + hann_y_.capacity() + power_.capacity() + fx_.capacity() +
           fy_.capacity() + gain_.capacity()) *
              sizeof(float) +

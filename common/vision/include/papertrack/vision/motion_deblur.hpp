@@ -60,7 +60,13 @@ class MotionDeblur {
   void windowed_power(const GreyImageView& image);
   void directional_profiles(int bins, const std::array<bool, kBlurDirections>& searched);
 
-  cv::Mat windowed_, spectrum_, extended_, padded_, restored_;
+  // Memory that grows to the largest box seen and never shrinks; a matrix of any smaller size is
+  // a view of it, so that boxes of changing sizes (every frame of a live feed) do not allocate.
+  struct Storage {
+    std::vector<unsigned char> bytes;
+    cv::Mat matrix(int rows, int cols, int type);
+  };
+  Storage windowed_, power_spectrum_, extended_, padded_, spectrum_, restored_;
   std::vector<float> hann_x_, hann_y_, power_, fx_, fy_, gain_;
   std::vector<double> profile_;
   std::vector<int> count_;
