@@ -5,9 +5,9 @@
 //   containment tree -> topological identification -> geometric ordering and checks -> markers
 //
 // One detector per camera: detect() reuses the buffers of the previous call, so after the first
-// frame of a given size it does not allocate (except where the second pass deblurs a box of a
-// size not seen before: its spectra are sized to the box). Not thread-safe; use one instance
-// per thread.
+// frame of a given size it does not allocate (except where the second pass deblurs a box larger
+// than any before: its spectra's storage grows to it, test_capture_allocations). Not
+// thread-safe; use one instance per thread.
 
 #include <array>
 #include <memory>
