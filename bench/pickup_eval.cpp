@@ -11,11 +11,14 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <deque>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <iterator>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <numbers>
@@ -31,7 +34,9 @@
 #include "papertrack/cli/args.hpp"
 #include "papertrack/evaluation/model_error.hpp"
 #include "papertrack/geometry/default_rig.hpp"
+#include "papertrack/models/isometric_model.hpp"
 #include "papertrack/models/make_model.hpp"
+#include "papertrack/models/surface_grid.hpp"
 #include "papertrack/process/child_process.hpp"
 #include "papertrack/robot/task_state.hpp"
 #include "papertrack/robot_sim/robot_world.hpp"
@@ -51,14 +56,16 @@ constexpr const char* kUsage =
     "                   [--papertrack PROGRAM] [--dds-domain D] [--max-world-s S]\n"
     "                   [--markdown FILE] [--plot FILE] [--out DIR]\n"
     "                   [--save-rows FILE] [--load-rows FILE,...] [--instant-cameras]\n"
-    "                   [--rig DIR] [--hold-errors]\n"
+    "                   [--rig DIR] [--hold-errors] [--hold-markers]\n"
     "Seeded pick-up trials: N per source in one process (seeds S..S+N-1), then N per model\n"
     "through the services over loopback DDS (papertrack demo --task pickup). In process the\n"
     "cameras integrate their 10 ms exposure and depth of field; --instant-cameras films instants\n"
     "in perfect focus (as before issue 15). --rig DIR: the cameras of this calibration folder\n"
     "(e.g. deploy/rig/pickup) instead of the default rig, in process and over DDS.\n"
     "--hold-errors: on stderr, twice a second while a tracked trial holds the sheet, the model's\n"
-    "error and that of the seen and hidden markers' centres.\n";
+    "error and that of the seen and hidden markers' centres; --hold-markers adds a line per seen\n"
+    "marker: its pose's source and cameras, its pose's and the model's centre error, the tilt of\n"
+    "its pose, and its dots' reprojection error (px) at the true sheet and at the model.\n";
 
 /// One trial's outcome, from either way of running it.
 struct Row {
@@ -100,11 +107,104 @@ Row row_of(const trials::TrialResult& r, const std::string& source) {
   return row;
 }
 
+/// --hold-markers: per marker of the tracker's last update, where its pose and the model put it
+/// against the true sheet, and its dots' rays' reprojection errors at the truth (the detection's
+/// error) and at the model (the fit's).
+void print_marker_errors(const tracking::PaperTracker& tracker, const models::PaperState& state,
+                         const sim::SheetMesh& truth,
+                         const std::function<const sim::SheetMesh&(std::size_t)>& filmed,
+                         const markers::SheetLayout& layout) {
+  const auto px_error = [](const models::DotRay& ray, const Eigen::Vector3d& point) {
+    const Eigen::Vector3d v = point - ray.origin_m;
+    return ray.focal_px * std::atan2(v.cross(ray.direction).norm(), v.dot(ray.direction));
+  };
+  std::map<int, std::pair<double, double>> truth_px2, filmed_px2, model_px2;  // sum px^2, count
+  std::map<int, std::string> cameras;
+  for (const models::DotRay& ray : tracker.last_rays()) {
+    const double t = px_error(ray, truth.point_m(ray.paper_mm.x(), ray.paper_mm.y()));
+    const double m = px_error(ray, models::surface_point_m(state.surface, ray.paper_mm));
+    truth_px2[ray.marker_id].first += t * t;
+    truth_px2[ray.marker_id].second += 1;
+    const double f =
+        px_error(ray, filmed(ray.camera_index).point_m(ray.paper_mm.x(), ray.paper_mm.y()));
+    filmed_px2[ray.marker_id].first += f * f;
+    filmed_px2[ray.marker_id].second += 1;
+    model_px2[ray.marker_id].first += m * m;
+    model_px2[ray.marker_id].second += 1;
+    std::string& c = cameras[ray.marker_id];
+    const std::string name = std::to_string(ray.camera_index);
+    if (c.find(name) == std::string::npos) c += name;
+  }
+  const auto rms = [](const std::pair<double, double>& s) {
+    return s.second > 0 ? std::sqrt(s.first / s.second) : 0.0;
+  };
+  if (const auto* iso = dynamic_cast<const models::IsometricModel*>(&tracker.model())) {
+    const models::IsometricSolveStats& st = iso->last_solve();
+    std::fprintf(stderr,
+                 "  isometric: %s%s, %d iterations, data %.2f px RMS, %d reseeded (%d rejected), "
+                 "%d nodes weakly held, %zu rays\n",
+                 st.warm ? "warm" : "cold", st.support_grew ? " (support grew)" : "", st.iterations,
+                 st.data_rms_px, st.markers_reseeded, st.reseeds_rejected, st.nodes_weakly_held,
+                 static_cast<std::size_t>(st.rays_used));
+  }
+  for (const estimation::MarkerPose& pose : tracker.last_poses()) {
+    const markers::PlacedMarker* placed = layout.find(pose.marker_id);
+    if (placed == nullptr) continue;
+    const double x = placed->center_mm.x, y = placed->center_mm.y;
+    const Eigen::Vector3d true_c = truth.point_m(x, y);
+    const Eigen::Vector3d true_z = -truth.front_normal(x, y);
+    const double tilt_deg =
+        std::acos(std::clamp(pose.world_T_marker.linear().col(2).dot(true_z), -1.0, 1.0)) * 180.0 /
+        std::numbers::pi;
+    double model_mm = NAN;
+    for (const models::MarkerState& ms : state.markers)
+      if (ms.id == pose.marker_id)
+        model_mm = (ms.world_T_marker.translation() - true_c).norm() * 1e3;
+    const double view_deg =
+        std::acos(std::abs(
+            true_z.dot((true_c - tracker.cameras()[pose.cameras_used.front()].position_world())
+                           .normalized()))) *
+        180.0 / std::numbers::pi;
+    std::fprintf(
+        stderr,
+        "  marker %2d (%.0f, %.0f mm): %s cams %s (rays %s), view %.0f deg; pose %.1f mm, "
+        "%.0f deg off; model %.1f mm; dots at truth %.2f px (when filmed %.2f), at model %.2f px\n",
+        pose.marker_id, x, y,
+        pose.source == estimation::PoseSource::kMultiView ? "multi " : "single",
+        [&] {
+          std::string s;
+          for (std::size_t c : pose.cameras_used)
+            s += std::to_string(c);
+          return s;
+        }()
+            .c_str(),
+        cameras[pose.marker_id].c_str(), view_deg, (pose.center_m() - true_c).norm() * 1e3,
+        tilt_deg, model_mm, rms(truth_px2[pose.marker_id]), rms(filmed_px2[pose.marker_id]),
+        rms(model_px2[pose.marker_id]));
+  }
+  // Markers with rays but no pose (refused by the estimator).
+  for (const auto& [id, sums] : model_px2) {
+    bool posed = false;
+    for (const estimation::MarkerPose& pose : tracker.last_poses())
+      posed = posed || pose.marker_id == id;
+    if (posed) continue;
+    double max_px = 0.0;
+    for (const models::DotRay& ray : tracker.last_rays())
+      if (ray.marker_id == id)
+        max_px =
+            std::max(max_px, px_error(ray, models::surface_point_m(state.surface, ray.paper_mm)));
+    std::fprintf(stderr,
+                 "  marker %2d: no pose, rays %s (%g): dots when filmed %.2f px, at model %.2f px "
+                 "(max %.1f)\n",
+                 id, cameras[id].c_str(), sums.second, rms(filmed_px2[id]), rms(sums), max_px);
+  }
+}
+
 /// In-process trials of every source, `jobs` at a time.
 std::vector<Row> run_in_process(const std::vector<std::string>& sources, int trials,
                                 int oracle_trials, std::uint32_t first_seed, int jobs,
                                 double max_world_s, bool camera_exposure, bool hold_errors,
-                                const geometry::CameraRig& rig,
+                                bool hold_markers, const geometry::CameraRig& rig,
                                 const markers::SheetLayout& layout) {
   struct Job {
     std::string source;
@@ -131,8 +231,16 @@ std::vector<Row> run_in_process(const std::vector<std::string>& sources, int tri
       }
       // --hold-errors: what the tracked model got wrong while the sheet was held, twice a second.
       double next_report_s = 0.0;
+      // The true sheets of the last few world steps, to compare rays with the sheet their camera
+      // filmed.
+      auto history = std::make_shared<std::deque<std::pair<double, sim::SheetMesh>>>();
       if (hold_errors && queue[i].source != "oracle")
-        options.observe = [&, seed = queue[i].seed](const trials::TrialOptions::Moment& m) {
+        options.observe = [&, history,
+                           seed = queue[i].seed](const trials::TrialOptions::Moment& m) {
+          if (hold_markers) {
+            history->emplace_back(m.world.time_s(), m.world.sheet_mesh());
+            if (history->size() > 12) history->pop_front();
+          }
           const std::string path = robot::path_string(m.controller.state());
           if (!m.model || path.find("attempt/hold") == std::string::npos) return;
           if (m.world.time_s() < next_report_s) return;
@@ -146,6 +254,22 @@ std::vector<Row> run_in_process(const std::vector<std::string>& sources, int tri
                        queue[i].source.c_str(), seed, m.world.time_s(), e.surface_rms_mm,
                        e.surface_max_mm, e.seen_markers, e.seen_center_rms_mm, e.hidden_markers,
                        e.hidden_center_rms_mm, m.markers_seen);
+          if (hold_markers && m.tracker != nullptr)
+            print_marker_errors(
+                *m.tracker, *m.model, m.world.sheet_mesh(),
+                [&](std::size_t c) -> const sim::SheetMesh& {
+                  // Camera c films at (k + c / n) periods (trials::run_pickup_trial), before the
+                  // step that precedes this moment.
+                  const double period_s = 1.0 / options.camera_rate_hz;
+                  const double n = static_cast<double>(rig.size());
+                  const double k = std::floor((m.world.time_s() - options.step_s) / period_s -
+                                              static_cast<double>(c) / n + 1e-9);
+                  const double filmed_s = (k + static_cast<double>(c) / n) * period_s;
+                  for (const auto& [t, mesh] : *history)
+                    if (t >= filmed_s - 1e-9) return mesh;
+                  return history->back().second;
+                },
+                layout);
         };
       rows[i] = row_of(trials::run_pickup_trial(options, rig, layout), queue[i].source);
       const std::lock_guard lock(print);
@@ -480,9 +604,10 @@ int run(const cli::Args& args, const std::string& command) {
   const std::optional<std::string> rig_folder = args.value("--rig");
   const geometry::CameraRig rig =
       rig_folder ? geometry::load_rig(*rig_folder) : geometry::make_default_rig(15.0);
-  std::vector<Row> rows =
-      run_in_process(sources, trials, oracle_trials, first_seed, jobs, max_world_s,
-                     !args.has("--instant-cameras"), args.has("--hold-errors"), rig, layout);
+  std::vector<Row> rows = run_in_process(sources, trials, oracle_trials, first_seed, jobs,
+                                         max_world_s, !args.has("--instant-cameras"),
+                                         args.has("--hold-errors") || args.has("--hold-markers"),
+                                         args.has("--hold-markers"), rig, layout);
 
   if (dds_trials > 0) {
     std::optional<fs::path> program;
@@ -553,7 +678,7 @@ int main(int argc, char** argv) {
         {"--trials", "--oracle-trials", "--sources", "--first-seed", "--jobs", "--dds-trials",
          "--dds-models", "--papertrack", "--dds-domain", "--max-world-s", "--markdown", "--plot",
          "--out", "--save-rows", "--load-rows", "--rig"},
-        {"--instant-cameras", "--hold-errors"});
+        {"--instant-cameras", "--hold-errors", "--hold-markers"});
     return papertrack::run(args, command);
   });
 }

@@ -167,6 +167,40 @@ TEST(IsometricModel, FirstFrameOfAStronglyCurvedSheetIsRightAtTheRim) {
     }
 }
 
+TEST(IsometricModel, FollowsABendAcrossTheMeshDiagonal) {
+  // A corner of the sheet lifted about a fold at 45 degrees to its edges, radius 30 mm (as a
+  // hanging sheet's corners roll, docs/pickup.md "Held-sheet model errors"), seen by two cameras:
+  // the fold crosses the solve mesh's quads along their diagonals. With both diagonals as stiff as
+  // the edges (shear_sigma_m = stretch_sigma_m) each quad was rigid, the mesh could bend only
+  // along its rows and columns, and it was 2.0 mm RMS off (0.70 mm with all five cameras); with
+  // soft diagonals 0.53 mm (0.38 mm).
+  const markers::SheetSpec& spec = standard_layout().spec();
+  const double w = spec.width_mm, h = spec.height_mm;
+  const double radius_mm = 30.0, s0_mm = 60.0;  // the fold starts 60 mm from the centre
+  sim::GeneratorBend bend;
+  bend.origin_mm = {0.5 * w, 0.5 * h};
+  bend.across_angle_rad = 0.25 * M_PI;
+  bend.profile = sim::BendProfile({{s0_mm, s0_mm + radius_mm * M_PI / 3.0, 1.0 / radius_mm}});
+  testing::TruthScene scene;
+  scene.state.sheet = sim::bent_mesh(
+      w, h, 43, 60, sim::table_placement(w, h, 0.0, 0.0, 0.3, markers::Face::kFront), bend);
+  sim::rest_on_table(scene.state.sheet);
+  scene.truth =
+      sim::compute_ground_truth(scene.state, standard_layout(), testing::default_cameras());
+  const ModelFrame all = model_frame(scene, 0.2, 5);
+  for (const std::size_t cameras : {2u, 5u}) {
+    const ModelFrame frame = first_cameras(all, cameras);
+    IsometricModel model(standard_layout());
+    for (int k = 0; k < 5; ++k)
+      model.update(frame.input());
+    const double rms = surface_rms_error_m(model.state().surface, scene.state);
+    EXPECT_LE(rms, cameras == 2 ? 1.0e-3 : 0.6e-3) << cameras;
+    // The soft diagonals let the quads shear where the fold crosses them (2.6 % at most on the
+    // output grid's edges; the edges of the solve mesh keep their lengths).
+    EXPECT_LE(testing::max_edge_strain(model.state().surface), 0.03) << cameras;
+  }
+}
+
 TEST(IsometricModel, HalfTheMarkersHiddenWithinThreeMillimetres) {
   // Every other marker hidden from every camera, from the first frame on.
   for (const char* scenario : {"flat", "cylinder", "s_bend", "hanging"}) {
@@ -505,6 +539,9 @@ TEST(IsometricModel, OptionsOutOfRangeAreRefused) {
   EXPECT_THROW(IsometricModel(standard_layout(), o), std::invalid_argument);
   o = {};
   o.stretch_sigma_m = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(IsometricModel(standard_layout(), o), std::invalid_argument);
+  o = {};
+  o.shear_sigma_m = 0.0;
   EXPECT_THROW(IsometricModel(standard_layout(), o), std::invalid_argument);
   o = {};
   o.warm_iterations = 0;

@@ -183,7 +183,7 @@ SolveResult solve_with_ceres(const IsoProblem& p, std::vector<Eigen::Vector3d>& 
                              at(t.at.node[1]), at(t.at.node[2]), at(t.at.node[3]));
   }
   for (const EdgeTerm& e : p.edges)
-    problem.AddResidualBlock(new EdgeCost(e.length_m, p.stretch_weight), nullptr, at(e.a), at(e.b));
+    problem.AddResidualBlock(new EdgeCost(e.length_m, p.edge_weight(e)), nullptr, at(e.a), at(e.b));
   std::vector<double*> blocks;
   for (std::size_t i = 0; i < p.smoothness.size(); ++i) {
     const LinearTerm& t = p.smoothness[i];

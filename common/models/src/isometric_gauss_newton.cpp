@@ -399,22 +399,22 @@ double assemble(const IsoProblem& p, const std::vector<Eigen::Vector3d>& x, Hess
     cost += huber_rho(e2, p.huber);
     add_stencil(t.at, Eigen::Matrix3d::Identity() * (w * pw2), (w * p.point_weight) * r);
   }
-  const double sw2 = p.stretch_weight * p.stretch_weight;
   for (const EdgeTerm& e : p.edges) {
     const Eigen::Vector3d d = x[e.a] - x[e.b];
     const double length = d.norm();
     if (!(length > 1e-12)) continue;
     const Eigen::Vector3d u = d / length;
-    const double r = p.stretch_weight * (length - e.length_m);
+    const double ew = p.edge_weight(e);
+    const double r = ew * (length - e.length_m);
     cost += r * r;
     if (with_hessian) {
-      const Eigen::Matrix3d h = sw2 * u * u.transpose();
+      const Eigen::Matrix3d h = ew * ew * u * u.transpose();
       hessian.add_block(e.a, e.a, h);
       hessian.add_block(e.b, e.b, h);
       hessian.add_block(e.a, e.b, -h);
     }
-    add_gradient(e.a, (p.stretch_weight * r) * u);
-    add_gradient(e.b, -(p.stretch_weight * r) * u);
+    add_gradient(e.a, (ew * r) * u);
+    add_gradient(e.b, -(ew * r) * u);
   }
   for (std::size_t term = 0; term < p.smoothness.size(); ++term) {
     const LinearTerm& t = p.smoothness[term];

@@ -35,6 +35,7 @@ void validate(const IsometricOptions& o) {
   check(o.solve_quads_per_marker >= 1, "solve_quads_per_marker must be >= 1");
   check(positive(o.huber_px), "huber_px must be > 0");
   check(positive(o.stretch_sigma_m), "stretch_sigma_m must be > 0");
+  check(positive(o.shear_sigma_m), "shear_sigma_m must be > 0");
   check(positive(o.curvature_sigma_per_m), "curvature_sigma_per_m must be > 0");
   check(positive(o.prior_sigma_m), "prior_sigma_m must be > 0");
   check(std::isfinite(o.curvature_change_sigma_per_m2) && o.curvature_change_sigma_per_m2 >= 0,
@@ -155,6 +156,7 @@ struct IsometricModel::Impl {
         third_order ? area_scale / options.curvature_change_sigma_per_m2 : 0.0);
     problem.huber = options.huber_px;
     problem.stretch_weight = 1.0 / options.stretch_sigma_m;
+    problem.shear_weight = 1.0 / options.shear_sigma_m;
     problem.point_weight = 1.0 / options.point_sigma_m;
     problem.table = options.table_plane;
     problem.table_z_m = options.table_z_m;
@@ -675,6 +677,8 @@ struct IsometricModel::Impl {
     stats.warm = warm;
     stats.markers_reseeded = reseeded;
     stats.support_grew = grows;
+    stats.nodes_weakly_held = static_cast<int>(std::count_if(
+        observed.begin(), observed.end(), [](std::uint64_t s) { return std::popcount(s) < 2; }));
     stats.motion_m = warm ? motion_applied.translation().norm() : 0.0;
     stats.motion_deg =
         warm ? Eigen::AngleAxisd(motion_applied.linear()).angle() * 180.0 / M_PI : 0.0;

@@ -30,8 +30,8 @@ void add_regularisers(IsoProblem& problem, double bending_weight, double curvatu
       if (r + 1 < m.rows) problem.edges.push_back({m.index(c, r), m.index(c, r + 1), hy});
       if (c + 1 < m.cols && r + 1 < m.rows) {
         // Both diagonals: shear is as stiff both ways, so a fold is not biased to one diagonal.
-        problem.edges.push_back({m.index(c, r), m.index(c + 1, r + 1), diag});
-        problem.edges.push_back({m.index(c + 1, r), m.index(c, r + 1), diag});
+        problem.edges.push_back({m.index(c, r), m.index(c + 1, r + 1), diag, true});
+        problem.edges.push_back({m.index(c + 1, r), m.index(c, r + 1), diag, true});
       }
     }
   }
@@ -116,7 +116,7 @@ double data_terms(const IsoProblem& p, const std::vector<Eigen::Vector3d>& x,
         (p.point_weight * (geometry::interpolate(t.at, x) - t.target_m)).squaredNorm(), p.huber);
   }
   for (const EdgeTerm& e : p.edges) {
-    const double r = p.stretch_weight * ((x[e.a] - x[e.b]).norm() - e.length_m);
+    const double r = p.edge_weight(e) * ((x[e.a] - x[e.b]).norm() - e.length_m);
     cost += r * r;
   }
   return cost;

@@ -66,10 +66,11 @@ struct PointTerm {
   Eigen::Vector3d target_m = Eigen::Vector3d::Zero();
 };
 
-/// Inextensibility: (|x_a - x_b| - length) * stretch_weight.
+/// Inextensibility: (|x_a - x_b| - length) * stretch_weight (diagonals: shear_weight).
 struct EdgeTerm {
   int a = 0, b = 0;
   double length_m = 0.0;
+  bool diagonal = false;  // a quad's diagonal: weighted by IsoProblem::shear_weight instead
 };
 
 /// Smoothness: weight * sum_k coefficient_k x_node_k (a second difference, the mixed one or a
@@ -100,6 +101,8 @@ struct IsoProblem {
   double table_weight = 1.0;
   double huber = 1.0;  // on rays (px) and points (point_weight units)
   double stretch_weight = 1.0;
+  double shear_weight = 1.0;  // the quads' diagonals
+  double edge_weight(const EdgeTerm& e) const { return e.diagonal ? shear_weight : stretch_weight; }
   double point_weight = 1.0;
 };
 

@@ -161,6 +161,9 @@ const TrackerTiming& PaperTracker::last_timing() const {
 models::ModelKind PaperTracker::model_kind() const {
   return impl_->model->kind();
 }
+const models::PaperModel& PaperTracker::model() const {
+  return *impl_->model;
+}
 const std::vector<geometry::PinholeCamera>& PaperTracker::cameras() const {
   return impl_->estimator.cameras();
 }

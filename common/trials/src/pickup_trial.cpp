@@ -62,6 +62,7 @@ class TrackedCameras {
     seen_[c] = static_cast<int>(found.size());
     return tracker_.deliver(c, world.time_s, estimation::pixels_from_detections(c, found));
   }
+  const tracking::PaperTracker& tracker() const { return tracker_; }
   /// Markers in every camera's newest frame.
   int markers_seen() const {
     int n = 0;
@@ -204,7 +205,8 @@ TrialResult run_pickup_trial(const TrialOptions& options, const geometry::Camera
     if (now_s >= options.max_world_s) break;
     world.step(options.step_s);
     if (options.observe)
-      options.observe({world, controller, model ? &*model : nullptr, markers_now});
+      options.observe({world, controller, model ? &*model : nullptr, markers_now,
+                       cameras ? &cameras->tracker() : nullptr});
   }
 
   const robot::TaskState& state = controller.state();

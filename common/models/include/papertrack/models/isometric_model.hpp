@@ -41,8 +41,13 @@ struct IsometricOptions {
   int solve_quads_per_marker = 2;
   /// Data: robust (Huber) loss scale of a dot's reprojection error, pixels.
   double huber_px = 1.0;
-  /// Inextensibility: edge length error (structural and both diagonals of every quad), metres.
+  /// Inextensibility: length error of the mesh's structural edges (rows and columns), metres.
   double stretch_sigma_m = 0.05e-3;
+  /// The same for both diagonals of every quad (its shear), metres. Softer: with diagonals as
+  /// stiff as the edges every quad is rigid and the mesh bends only along its rows and columns,
+  /// so a fold across the quads' diagonals (a hanging sheet's rolled corners) is out of reach
+  /// (test FollowsABendAcrossTheMeshDiagonal; docs/isometric.md).
+  double shear_sigma_m = 1e-3;
   /// Bending: the curvature (1/m, from second differences of the nodes) that costs one pixel per
   /// 10 mm x 10 mm of paper. Weak, so that creases and curls follow the dots.
   double curvature_sigma_per_m = 20.0;
@@ -71,8 +76,10 @@ struct IsometricOptions {
   /// guessed while hidden, a fast deformation): the nodes near such markers are solved again from
   /// the blend of the marker poses, without memory, for up to cold_iterations, and that solution
   /// is kept when it fits the rays (and edge lengths) better. Without it the Huber-weighted rays,
-  /// far off, cannot pull the shape out of its memory (docs/isometric.md).
-  double reseed_px = 8.0;
+  /// far off, cannot pull the shape out of its memory (docs/isometric.md). 4 px since the soft
+  /// shear (8 px before): the warm solve now follows a fast deformation part of the way, and a
+  /// region left 4 mm off stayed under 8 px.
+  double reseed_px = 4.0;
   double reseed_distance_m = 10e-3;
   /// The table plane (world z = table_z_m, docs/sim.md: z = 0, z up): no node below it, by a
   /// one-sided residual (node z below the plane, sigma table_sigma_m per 10 mm x 10 mm).
@@ -109,6 +116,9 @@ struct IsometricSolveStats {
   /// This update's rays reached nodes no camera or only one had seen: solved as a cold start
   /// (cold_iterations, then the settling passes) instead of warm_iterations.
   bool support_grew = false;
+  /// Nodes of the solve mesh fewer than two cameras' rays have constrained since they last
+  /// started afresh, after this update: they keep only the weak memory and bend towards flat.
+  int nodes_weakly_held = 0;
   /// The rigid motion the previous shape was moved by before the solve (warm updates).
   double motion_m = 0.0;
   double motion_deg = 0.0;  // observed markers far from the previous shape (reseed_distance_m)

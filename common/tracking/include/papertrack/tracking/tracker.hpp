@@ -90,6 +90,8 @@ class PaperTracker {
   const TrackerTiming& last_timing() const;
 
   models::ModelKind model_kind() const;
+  /// The model itself, for its own diagnostics (models::IsometricModel::last_solve()).
+  const models::PaperModel& model() const;
   const std::vector<geometry::PinholeCamera>& cameras() const;
   const markers::SheetLayout& layout() const;
   /// Forgets every delivery and resets the model.

@@ -25,6 +25,7 @@
 #include "papertrack/models/paper_model.hpp"
 #include "papertrack/robot_sim/sheet_start.hpp"
 #include "papertrack/task/pickup_controller.hpp"
+#include "papertrack/tracking/tracker.hpp"
 
 namespace papertrack::trials {
 
@@ -62,8 +63,9 @@ struct TrialOptions {
   struct Moment {
     const robot_sim::RobotWorld& world;
     const task::PickupController& controller;
-    const models::PaperState* model;  // the newest tracked state; null for the oracle
-    int markers_seen;                 // over all cameras in the newest round
+    const models::PaperState* model;        // the newest tracked state; null for the oracle
+    int markers_seen;                       // over all cameras in the newest round
+    const tracking::PaperTracker* tracker;  // its last poses and rays; null for the oracle
   };
   std::function<void(const Moment&)> observe;  // may be empty
 };
