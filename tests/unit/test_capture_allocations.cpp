@@ -31,9 +31,11 @@ namespace {
 constexpr std::size_t kLargeBytes = 128 * 1024;
 std::atomic<long> large_allocations{0};
 std::atomic<long> large_bytes{0};
+#if PAPERTRACK_COUNT_ALLOCATIONS
 void count(std::size_t size) {
   if (size >= kLargeBytes) ++large_allocations, large_bytes += static_cast<long>(size);
 }
+#endif
 }  // namespace
 
 #if PAPERTRACK_COUNT_ALLOCATIONS
