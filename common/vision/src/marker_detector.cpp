@@ -700,6 +700,7 @@ bool MarkerDetector::Impl::read_deblurred(const GreyImageView& image, const Pixe
   auto known = std::find_if(blur_windows.begin(), blur_windows.end(),
                             [&](const BlurWindow& w) { return w.x == wx && w.y == wy; });
   if (known == blur_windows.end()) {
+    if (static_cast<int>(blur_windows.size()) >= options.max_blur_windows) return false;
     blur_windows.push_back(
         {wx, wy, motion_deblur.estimate({image.row(wy) + wx, side, side, image.stride})});
     known = blur_windows.end() - 1;

@@ -48,6 +48,10 @@ struct DetectorOptions {
   /// RMS distance, in marker units along the marker's axes, of the dots from the places the bars
   /// predict; a single dot may be off by 1.6 times this. A merged or missing dot is off by a unit.
   double max_dot_residual = 0.4;
+  /// Motion blur is measured on at most this many windows of a frame (about 0.3 ms each): a
+  /// frame of blurred markers needs a few dozen, a frame of clutter or noise could ask for a
+  /// thousand. Boxes beyond the budget are not deblurred.
+  int max_blur_windows = 64;
 };
 
 struct DetectedDot {
