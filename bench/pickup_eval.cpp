@@ -602,8 +602,7 @@ int run(const cli::Args& args, const std::string& command) {
 
   const markers::SheetLayout layout = markers::SheetLayout::make({});
   const std::optional<std::string> rig_folder = args.value("--rig");
-  const geometry::CameraRig rig =
-      rig_folder ? geometry::load_rig(*rig_folder) : geometry::make_default_rig(15.0);
+  const geometry::CameraRig rig = geometry::load_rig_or_default(rig_folder);
   std::vector<Row> rows = run_in_process(sources, trials, oracle_trials, first_seed, jobs,
                                          max_world_s, !args.has("--instant-cameras"),
                                          args.has("--hold-errors") || args.has("--hold-markers"),

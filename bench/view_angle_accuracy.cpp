@@ -153,9 +153,8 @@ int main(int argc, char** argv) {
     };
     int frame_index = 0;
     // The pick-up's hanging sheet: the oracle trial of each seed (the robot's physics; the
-    // controller fed the true sheet) observed 1 s into the hold, seen by the default rig.
-    const geometry::CameraRig rig = args.value("--rig") ? geometry::load_rig(*args.value("--rig"))
-                                                        : geometry::make_default_rig();
+    // controller fed the true sheet) observed 1 s into the hold, seen by the rig (--rig).
+    const geometry::CameraRig rig = geometry::load_rig_or_default(args.value("--rig"));
     for (int seed = 1; seed <= pickup_seeds; ++seed) {
       trials::TrialOptions options;
       options.seed = static_cast<std::uint32_t>(seed);

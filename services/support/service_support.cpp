@@ -37,8 +37,7 @@ DdsFlags dds_flags(const cli::Args& args) {
 }
 
 geometry::CameraRig load_rig(const std::optional<std::string>& folder) {
-  if (!folder) return geometry::make_default_rig();
-  return geometry::load_rig(*folder);
+  return geometry::load_rig_or_default(folder);
 }
 
 markers::SheetLayout load_layout(const std::optional<std::string>& file) {

@@ -81,6 +81,10 @@ CameraRig make_default_rig(double frame_rate_hz) {
   return rig_of(default_rig_mounts(), frame_rate_hz);
 }
 
+CameraRig load_rig_or_default(const std::optional<std::filesystem::path>& folder) {
+  return folder ? load_rig(*folder) : make_default_rig();
+}
+
 CameraMount aimed_mount(std::string id, const Eigen::Vector3d& position_m,
                         const Eigen::Vector3d& target_m, CameraIntrinsics intrinsics) {
   const Eigen::Vector3d d = target_m - position_m;

@@ -5,6 +5,8 @@
 // of them. Generated, not measured: a starting point and the simulator's rig until a real rig is
 // calibrated.
 
+#include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -41,6 +43,10 @@ Workspace default_workspace();
 
 /// The default rig at 15 or 30 Hz (any rate > 0 is accepted; those two are what the cameras do).
 CameraRig make_default_rig(double frame_rate_hz = 15.0);
+
+/// The rig of a calibration folder (load_rig), or the default rig at 15 Hz when none is named:
+/// what every program's --rig flag means.
+CameraRig load_rig_or_default(const std::optional<std::filesystem::path>& folder);
 
 /// A mount at position_m whose optical axis passes through target_m, horizon level (roll 0).
 CameraMount aimed_mount(std::string id, const Eigen::Vector3d& position_m,
